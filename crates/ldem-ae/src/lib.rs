@@ -1,0 +1,1 @@
+//! ldem-ae: acoustic-emission analysis.

@@ -1,0 +1,1 @@
+//! ldem-report: figures and report.

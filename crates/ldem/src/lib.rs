@@ -1,0 +1,1 @@
+//! ldem: the simulator library.
