@@ -1,1 +1,18 @@
-//! ldem: the simulator library.
+//! ldem: the Lattice Discrete Element Method of the seed paper — a lattice of Nayfeh–Hefzy cubic
+//! modules of bars with a bilinear damage law, Weibull random fracture energy, explicit central
+//! differences — with virtual acoustic-emission sensors and the run folder of contract.md.
+//!
+//! Data flow: [`deck::Deck`] (parsed, range-checked) → [`model::Model`] (immutable) →
+//! [`solver::State`] stepped by [`solver::Solver`] → [`run`] writes the run folder.
+
+pub mod deck;
+pub mod error;
+pub mod lattice;
+pub mod material;
+pub mod model;
+pub mod nodeset;
+pub mod random;
+
+pub use deck::Deck;
+pub use error::{ModelError, RunError};
+pub use model::Model;

@@ -1,0 +1,849 @@
+//! The input deck (TOML) of `../shared/spec/contract.md`: serde structures, parsing with unknown
+//! keys refused, `--set KEY=VALUE` overrides, and the range checks that name the key at fault.
+//! Physical meaning of each key is in `docs/deck.md`.
+
+use crate::error::ModelError;
+use serde::{Deserialize, Serialize};
+
+/// A coordinate axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Axis {
+    /// x
+    X,
+    /// y
+    Y,
+    /// z
+    Z,
+}
+
+impl Axis {
+    /// 0, 1 or 2.
+    pub fn index(self) -> usize {
+        match self {
+            Axis::X => 0,
+            Axis::Y => 1,
+            Axis::Z => 2,
+        }
+    }
+}
+
+/// The whole deck.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Deck {
+    /// A title for plots and reports.
+    #[serde(default)]
+    pub title: String,
+    /// The lattice of modules.
+    pub lattice: LatticeDeck,
+    /// Material parameters.
+    pub material: MaterialDeck,
+    /// Time integration.
+    pub solver: SolverDeck,
+    /// Prescribed motions of node sets.
+    #[serde(default)]
+    pub boundary: Vec<BoundaryDeck>,
+    /// Applied forces and pressures.
+    #[serde(default)]
+    pub load: Vec<LoadDeck>,
+    /// Virtual AE sensors.
+    #[serde(default)]
+    pub sensor: Vec<SensorDeck>,
+    /// Output cadence.
+    #[serde(default)]
+    pub output: OutputDeck,
+}
+
+/// `[lattice]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LatticeDeck {
+    /// Module length `L`, m.
+    pub module_length: f64,
+    /// Modules along x, y, z of the block.
+    pub modules: [usize; 3],
+    /// Mesh orientation: rotation of the lattice about `rotation_axis` through the block's
+    /// centre, degrees. The specimen's shape, supports and loads stay fixed in space.
+    #[serde(default)]
+    pub rotation_deg: f64,
+    /// Axis of `rotation_deg` (default z).
+    #[serde(default = "default_axis_z")]
+    pub rotation_axis: Axis,
+    /// Keep only the modules whose centre lies inside this shape.
+    #[serde(default)]
+    pub shape: Option<ShapeDeck>,
+    /// Remove every bar that crosses one of these boxes (notches).
+    #[serde(default)]
+    pub cut: Vec<CutDeck>,
+}
+
+fn default_axis_z() -> Axis {
+    Axis::Z
+}
+
+/// A specimen shape cut out of the block.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
+pub enum ShapeDeck {
+    /// A cylinder (a disk if short) with its axis along `axis` through `center` (the two other
+    /// coordinates, in axis order), of radius `radius`, m.
+    Cylinder {
+        /// The cylinder's axis.
+        axis: Axis,
+        /// The two other coordinates of the axis, m.
+        center: [f64; 2],
+        /// Radius, m.
+        radius: f64,
+    },
+    /// A box `[[xmin, ymin, zmin], [xmax, ymax, zmax]]`, m.
+    Box([[f64; 3]; 2]),
+}
+
+/// `[[lattice.cut]]`: a notch.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CutDeck {
+    /// `[[min], [max]]`, m.
+    #[serde(rename = "box")]
+    pub bounds: [[f64; 3]; 2],
+}
+
+/// `[material]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialDeck {
+    /// Young's modulus `E`, Pa.
+    pub young_modulus: f64,
+    /// Poisson's ratio `ν` (0.20–0.30 for a near-isotropic lattice; 0.25 is exact).
+    pub poisson_ratio: f64,
+    /// Density `ρ`, kg/m³.
+    pub density: f64,
+    /// Mean specific fracture energy `μ(G_f)`, N/m.
+    pub fracture_energy: f64,
+    /// Coefficient of variation of the Weibull field of `G_f` (0 = deterministic).
+    #[serde(default)]
+    pub fracture_energy_cv: f64,
+    /// Correlation length of the random fields, m (0 = independent per bar).
+    #[serde(default)]
+    pub correlation_length: f64,
+    /// Mean critical strain `ε_p`; give this or `d_eq`.
+    #[serde(default)]
+    pub critical_strain: Option<f64>,
+    /// Equivalent length `d_eq`, m; give this or `critical_strain`.
+    #[serde(default)]
+    pub d_eq: Option<f64>,
+    /// Coefficient of variation of a Weibull field of Young's modulus (0 = uniform).
+    #[serde(default)]
+    pub young_modulus_cv: f64,
+    /// `CV_p`: standard deviation of the node perturbation as a fraction of `L` (Eq. 17).
+    #[serde(default)]
+    pub mesh_perturbation_cv: f64,
+    /// Regions whose bars have their critical strain scaled.
+    #[serde(default)]
+    pub region: Vec<RegionDeck>,
+}
+
+/// `[[material.region]]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionDeck {
+    /// `[[min], [max]]`, m: bars whose midpoint lies inside.
+    #[serde(rename = "box")]
+    pub bounds: [[f64; 3]; 2],
+    /// Factor on `ε_p` (and on `ε_r`; the fracture energy scales with its square).
+    pub critical_strain_factor: f64,
+}
+
+/// `solver.time_step`: `"auto"` or a value in s.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum TimeStepDeck {
+    /// A step in seconds.
+    Value(f64),
+    /// `"auto"`.
+    Keyword(String),
+}
+
+impl Default for TimeStepDeck {
+    fn default() -> Self {
+        TimeStepDeck::Keyword("auto".into())
+    }
+}
+
+/// `[solver]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverDeck {
+    /// Mass-proportional damping `D_f`, 1/s.
+    #[serde(default)]
+    pub damping: f64,
+    /// Time step, s, or `"auto"` (0.9 of the stability limit).
+    #[serde(default)]
+    pub time_step: TimeStepDeck,
+    /// Simulated time, s.
+    pub duration: f64,
+    /// Seed of every random number of the model.
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+    /// Plane strain: no motion along this axis.
+    #[serde(default)]
+    pub plane_strain: Option<Axis>,
+    /// Stop when the force of `failure_boundary` has fallen below this fraction of its peak
+    /// after the peak (failure). Absent: run for `duration`.
+    #[serde(default)]
+    pub failure_load_fraction: Option<f64>,
+    /// The boundary whose force defines failure (default: the first with a non-fixed motion).
+    #[serde(default)]
+    pub failure_boundary: Option<String>,
+}
+
+fn default_seed() -> u64 {
+    1
+}
+
+/// A node set.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
+pub enum NodeSetDeck {
+    /// Nodes inside `[[min], [max]]` (boundary included), reference coordinates, m.
+    Box([[f64; 3]; 2]),
+    /// Nodes on a face of the specimen's bounding box: `x-`, `x+`, `y-`, `y+`, `z-`, `z+`.
+    Face(String),
+    /// The node nearest to a point.
+    Nearest([f64; 3]),
+}
+
+/// A prescribed motion of one component: `"fixed"`, `{ velocity = V }` or
+/// `{ table = [[t, u], …] }`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum MotionDeck {
+    /// `"fixed"`.
+    Keyword(String),
+    /// Constant velocity, m/s.
+    Velocity {
+        /// m/s
+        velocity: f64,
+    },
+    /// Piecewise-linear displacement (m) over time (s), constant after the last point.
+    Table {
+        /// `[[t, u], …]`
+        table: Vec<[f64; 2]>,
+    },
+}
+
+/// An affine prescribed motion `u = g(t)·G·(x − x0)` (a homogeneous strain such as pure shear).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AffineDeck {
+    /// Displacement gradient `G` (rows: components of u).
+    pub gradient: [[f64; 3]; 3],
+    /// Point `x0` that does not move, m.
+    #[serde(default)]
+    pub origin: [f64; 3],
+    /// `g(t) = rate·t` (1/s).
+    #[serde(default)]
+    pub rate: Option<f64>,
+    /// `g(t)` as a piecewise-linear table `[[t, g], …]`.
+    #[serde(default)]
+    pub table: Option<Vec<[f64; 2]>>,
+    /// Components prescribed (default all three).
+    #[serde(default)]
+    pub components: Option<Vec<Axis>>,
+}
+
+/// `[[boundary]]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundaryDeck {
+    /// Name used for history columns (`NAME_fx`, …).
+    pub name: String,
+    /// The nodes.
+    pub nodes: NodeSetDeck,
+    /// Motion along x.
+    #[serde(default)]
+    pub ux: Option<MotionDeck>,
+    /// Motion along y.
+    #[serde(default)]
+    pub uy: Option<MotionDeck>,
+    /// Motion along z.
+    #[serde(default)]
+    pub uz: Option<MotionDeck>,
+    /// Affine motion (instead of ux/uy/uz).
+    #[serde(default)]
+    pub affine: Option<AffineDeck>,
+}
+
+/// `[[load]]`: forces applied to a node set.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadDeck {
+    /// Name used for history columns.
+    pub name: String,
+    /// The nodes.
+    pub nodes: NodeSetDeck,
+    /// Total force, N, shared equally by the nodes.
+    #[serde(default)]
+    pub force: Option<[f64; 3]>,
+    /// Pressure, Pa, on a `face` node set, pointing into the body, shared by tributary area.
+    #[serde(default)]
+    pub pressure: Option<f64>,
+    /// Multiplier over time `[[t, m], …]` (default 1 at all times).
+    #[serde(default)]
+    pub ramp: Option<Vec<[f64; 2]>>,
+}
+
+/// `direction` of a sensor: `"normal"` or a vector.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum DirectionDeck {
+    /// `"normal"`.
+    Keyword(String),
+    /// A vector (normalised).
+    Vector([f64; 3]),
+}
+
+impl Default for DirectionDeck {
+    fn default() -> Self {
+        DirectionDeck::Keyword("normal".into())
+    }
+}
+
+/// `[[sensor]]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorDeck {
+    /// Column name in `sensors.csv`.
+    pub name: String,
+    /// The sensor sits on the surface node nearest to this point, m.
+    pub at: [f64; 3],
+    /// Direction of the recorded acceleration.
+    #[serde(default)]
+    pub direction: DirectionDeck,
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputDeck {
+    /// Steps between rows of `history.csv`.
+    #[serde(default = "default_history_every")]
+    pub history_every: usize,
+    /// Number of VTK snapshots over the run (0 = none).
+    #[serde(default = "default_snapshots")]
+    pub snapshots: usize,
+    /// Steps between rows of `sensors.csv` (1 = every step, the AE sampling rate 1/Δt).
+    #[serde(default = "default_sensors_every")]
+    pub sensors_every: usize,
+}
+
+fn default_history_every() -> usize {
+    100
+}
+fn default_snapshots() -> usize {
+    20
+}
+fn default_sensors_every() -> usize {
+    1
+}
+
+impl Default for OutputDeck {
+    fn default() -> Self {
+        OutputDeck {
+            history_every: default_history_every(),
+            snapshots: default_snapshots(),
+            sensors_every: default_sensors_every(),
+        }
+    }
+}
+
+/// Parses deck text into a TOML table, without interpreting it.
+pub fn parse_table(text: &str) -> Result<toml::Table, ModelError> {
+    text.parse::<toml::Table>()
+        .map_err(|e| ModelError::Parse(format!("not valid TOML: {}", e.message())))
+}
+
+/// Applies `KEY=VALUE` to a deck table: `KEY` is a dotted path (`material.young_modulus`, or
+/// `boundary.0.uy` for the first `[[boundary]]`); `VALUE` is a TOML value (`30e9`, `"auto"`,
+/// `[1, 2]`, `{ velocity = -0.01 }`); a bare word that is not TOML is taken as a string.
+pub fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), ModelError> {
+    let (key, value) = assignment.split_once('=').ok_or_else(|| {
+        ModelError::Parse(format!(
+            "--set {assignment}: expected KEY=VALUE, e.g. material.young_modulus=30e9"
+        ))
+    })?;
+    let key = key.trim();
+    let value_text = value.trim();
+    if key.is_empty() || value_text.is_empty() {
+        return Err(ModelError::Parse(format!(
+            "--set {assignment}: expected KEY=VALUE with a non-empty key and value"
+        )));
+    }
+    let value: toml::Value = format!("v = {value_text}")
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(value_text.to_string()));
+    let parts: Vec<&str> = key.split('.').collect();
+    let mut root = toml::Value::Table(std::mem::take(table));
+    let result = set_path(&mut root, &parts, value, assignment);
+    if let toml::Value::Table(t) = root {
+        *table = t;
+    }
+    result
+}
+
+fn set_path(
+    root: &mut toml::Value,
+    parts: &[&str],
+    value: toml::Value,
+    assignment: &str,
+) -> Result<(), ModelError> {
+    let mut cur = root;
+    for (i, part) in parts.iter().enumerate() {
+        let last = i + 1 == parts.len();
+        cur = match cur {
+            toml::Value::Table(t) => {
+                if last {
+                    t.insert(part.to_string(), value);
+                    return Ok(());
+                }
+                t.entry(part.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            }
+            toml::Value::Array(a) => {
+                let idx: usize = part.parse().map_err(|_| {
+                    ModelError::Parse(format!(
+                        "--set {assignment}: `{}` is a list; give an index, e.g. {}.0",
+                        parts[..i].join("."),
+                        parts[..i].join(".")
+                    ))
+                })?;
+                let len = a.len();
+                let slot = a.get_mut(idx).ok_or_else(|| {
+                    ModelError::Parse(format!(
+                        "--set {assignment}: `{}` has {len} entries; index {idx} is out of range",
+                        parts[..i].join(".")
+                    ))
+                })?;
+                if last {
+                    *slot = value;
+                    return Ok(());
+                }
+                slot
+            }
+            _ => {
+                return Err(ModelError::Parse(format!(
+                    "--set {assignment}: `{}` is a value, not a table",
+                    parts[..i].join(".")
+                )))
+            }
+        };
+    }
+    Ok(())
+}
+
+
+impl Deck {
+    /// Parses deck text, applies the `--set` overrides in order, and range-checks every value.
+    pub fn parse(text: &str, overrides: &[String]) -> Result<Deck, ModelError> {
+        let mut table = parse_table(text)?;
+        for o in overrides {
+            apply_override(&mut table, o)?;
+        }
+        Self::from_table(table)
+    }
+
+    /// Interprets a TOML table as a deck (unknown keys refused) and range-checks it.
+    pub fn from_table(table: toml::Table) -> Result<Deck, ModelError> {
+        let deck: Deck = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| ModelError::Parse(e.message().to_string()))?;
+        deck.validate()?;
+        Ok(deck)
+    }
+
+    /// The deck as TOML text (what `deck.toml` of a run folder holds).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Range checks, each naming its key and the valid range.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        let pos = |key: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(ModelError::invalid(
+                    key,
+                    format!("must be a positive number, got {v}"),
+                ))
+            }
+        };
+        let nonneg = |key: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(ModelError::invalid(
+                    key,
+                    format!("must be zero or positive, got {v}"),
+                ))
+            }
+        };
+        let l = &self.lattice;
+        pos("lattice.module_length", l.module_length)?;
+        if l.modules.iter().any(|&n| n == 0) {
+            return Err(ModelError::invalid(
+                "lattice.modules",
+                format!("every count must be at least 1, got {:?}", l.modules),
+            ));
+        }
+        if !l.rotation_deg.is_finite() {
+            return Err(ModelError::invalid(
+                "lattice.rotation_deg",
+                "must be a finite angle",
+            ));
+        }
+        if let Some(ShapeDeck::Cylinder { radius, .. }) = &l.shape {
+            pos("lattice.shape.cylinder.radius", *radius)?;
+        }
+        if let Some(ShapeDeck::Box(b)) = &l.shape {
+            check_box("lattice.shape.box", b)?;
+        }
+        for (i, c) in l.cut.iter().enumerate() {
+            check_box(&format!("lattice.cut[{i}].box"), &c.bounds)?;
+        }
+        let m = &self.material;
+        pos("material.young_modulus", m.young_modulus)?;
+        if !(m.poisson_ratio > 0.0 && m.poisson_ratio < 0.5) {
+            return Err(ModelError::invalid(
+                "material.poisson_ratio",
+                format!(
+                    "must lie in (0, 0.5) and should lie in [0.20, 0.30] where the lattice is near \
+                     isotropic (0.25 exact), got {}",
+                    m.poisson_ratio
+                ),
+            ));
+        }
+        pos("material.density", m.density)?;
+        pos("material.fracture_energy", m.fracture_energy)?;
+        for (key, v) in [
+            ("material.fracture_energy_cv", m.fracture_energy_cv),
+            ("material.young_modulus_cv", m.young_modulus_cv),
+        ] {
+            if !(v.is_finite() && (0.0..=3.0).contains(&v)) {
+                return Err(ModelError::invalid(
+                    key,
+                    format!("must lie in [0, 3] (0 = deterministic), got {v}"),
+                ));
+            }
+        }
+        nonneg("material.correlation_length", m.correlation_length)?;
+        if !(m.mesh_perturbation_cv.is_finite() && (0.0..=0.2).contains(&m.mesh_perturbation_cv)) {
+            return Err(ModelError::invalid(
+                "material.mesh_perturbation_cv",
+                format!(
+                    "must lie in [0, 0.2] (a fraction of the module length; the paper uses 0.025 \
+                     and 0.075), got {}",
+                    m.mesh_perturbation_cv
+                ),
+            ));
+        }
+        match (m.critical_strain, m.d_eq) {
+            (Some(_), Some(_)) => {
+                return Err(ModelError::invalid(
+                    "material.critical_strain",
+                    "give either critical_strain or d_eq, not both",
+                ))
+            }
+            (None, None) => {
+                return Err(ModelError::invalid(
+                    "material.critical_strain",
+                    "give the mean critical strain (critical_strain) or the equivalent length d_eq",
+                ))
+            }
+            (Some(e), None) => pos("material.critical_strain", e)?,
+            (None, Some(d)) => pos("material.d_eq", d)?,
+        }
+        for (i, r) in m.region.iter().enumerate() {
+            check_box(&format!("material.region[{i}].box"), &r.bounds)?;
+            pos(
+                &format!("material.region[{i}].critical_strain_factor"),
+                r.critical_strain_factor,
+            )?;
+        }
+        let s = &self.solver;
+        nonneg("solver.damping", s.damping)?;
+        pos("solver.duration", s.duration)?;
+        match &s.time_step {
+            TimeStepDeck::Value(v) => pos("solver.time_step", *v)?,
+            TimeStepDeck::Keyword(k) if k == "auto" => {}
+            TimeStepDeck::Keyword(k) => {
+                return Err(ModelError::invalid(
+                    "solver.time_step",
+                    format!("must be a number of seconds or \"auto\", got \"{k}\""),
+                ))
+            }
+        }
+        if let Some(f) = s.failure_load_fraction {
+            if !(f > 0.0 && f < 1.0) {
+                return Err(ModelError::invalid(
+                    "solver.failure_load_fraction",
+                    format!("must lie in (0, 1), got {f}"),
+                ));
+            }
+        }
+        if let Some(b) = &s.failure_boundary {
+            if !self.boundary.iter().any(|x| &x.name == b) {
+                return Err(ModelError::invalid(
+                    "solver.failure_boundary",
+                    format!(
+                        "no boundary is named \"{b}\"; boundaries: {}",
+                        self.boundary_names().join(", ")
+                    ),
+                ));
+            }
+        }
+        let mut names = std::collections::HashSet::new();
+        for (i, b) in self.boundary.iter().enumerate() {
+            let key = format!("boundary[{i}]");
+            check_name(&format!("{key}.name"), &b.name)?;
+            if !names.insert(b.name.clone()) {
+                return Err(ModelError::invalid(
+                    format!("{key}.name"),
+                    format!("\"{}\" is used twice; names must be unique", b.name),
+                ));
+            }
+            check_node_set(&format!("{key}.nodes"), &b.nodes)?;
+            for (c, m) in [("ux", &b.ux), ("uy", &b.uy), ("uz", &b.uz)] {
+                if let Some(m) = m {
+                    check_motion(&format!("{key}.{c}"), m)?;
+                    if b.affine.is_some() {
+                        return Err(ModelError::invalid(
+                            format!("{key}.{c}"),
+                            "give either affine or ux/uy/uz, not both",
+                        ));
+                    }
+                }
+            }
+            if let Some(a) = &b.affine {
+                match (&a.rate, &a.table) {
+                    (Some(_), None) => {}
+                    (None, Some(t)) => check_table(&format!("{key}.affine.table"), t)?,
+                    _ => {
+                        return Err(ModelError::invalid(
+                            format!("{key}.affine"),
+                            "give exactly one of rate (1/s) or table ([[t, g], ...])",
+                        ))
+                    }
+                }
+            }
+            if b.ux.is_none() && b.uy.is_none() && b.uz.is_none() && b.affine.is_none() {
+                return Err(ModelError::invalid(
+                    format!("{key} ({})", b.name),
+                    "prescribes nothing: give ux, uy, uz (\"fixed\", { velocity = V } or { table = [[t, u], ...] }) or affine",
+                ));
+            }
+        }
+        for (i, l) in self.load.iter().enumerate() {
+            let key = format!("load[{i}]");
+            check_name(&format!("{key}.name"), &l.name)?;
+            if !names.insert(l.name.clone()) {
+                return Err(ModelError::invalid(
+                    format!("{key}.name"),
+                    format!("\"{}\" is used twice; names must be unique", l.name),
+                ));
+            }
+            check_node_set(&format!("{key}.nodes"), &l.nodes)?;
+            match (&l.force, &l.pressure) {
+                (Some(_), None) => {}
+                (None, Some(_)) => {
+                    if !matches!(l.nodes, NodeSetDeck::Face(_)) {
+                        return Err(ModelError::invalid(
+                            format!("{key}.pressure"),
+                            "a pressure needs a face node set, e.g. nodes = { face = \"x-\" }",
+                        ));
+                    }
+                }
+                _ => {
+                    return Err(ModelError::invalid(
+                        format!("{key}"),
+                        "give exactly one of force = [fx, fy, fz] (N) or pressure (Pa)",
+                    ))
+                }
+            }
+            if let Some(r) = &l.ramp {
+                check_table(&format!("{key}.ramp"), r)?;
+            }
+        }
+        let mut sensor_names = std::collections::HashSet::new();
+        for (i, s) in self.sensor.iter().enumerate() {
+            check_name(&format!("sensor[{i}].name"), &s.name)?;
+            if !sensor_names.insert(s.name.clone()) {
+                return Err(ModelError::invalid(
+                    format!("sensor[{i}].name"),
+                    format!("\"{}\" is used twice", s.name),
+                ));
+            }
+            match &s.direction {
+                DirectionDeck::Keyword(k) if k == "normal" => {}
+                DirectionDeck::Keyword(k) => {
+                    return Err(ModelError::invalid(
+                        format!("sensor[{i}].direction"),
+                        format!("must be \"normal\" or a vector [x, y, z], got \"{k}\""),
+                    ))
+                }
+                DirectionDeck::Vector(v) => {
+                    if v.iter().map(|x| x * x).sum::<f64>() == 0.0 {
+                        return Err(ModelError::invalid(
+                            format!("sensor[{i}].direction"),
+                            "the vector must not be zero",
+                        ));
+                    }
+                }
+            }
+        }
+        if self.output.history_every == 0 {
+            return Err(ModelError::invalid(
+                "output.history_every",
+                "must be at least 1",
+            ));
+        }
+        if self.output.sensors_every == 0 {
+            return Err(ModelError::invalid(
+                "output.sensors_every",
+                "must be at least 1",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Names of the boundaries, in deck order.
+    pub fn boundary_names(&self) -> Vec<String> {
+        self.boundary.iter().map(|b| b.name.clone()).collect()
+    }
+}
+
+fn check_name(key: &str, name: &str) -> Result<(), ModelError> {
+    if name.is_empty()
+        || !name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    {
+        return Err(ModelError::invalid(
+            key,
+            format!("\"{name}\" must be non-empty and use only letters, digits, _ and - (it names CSV columns)"),
+        ));
+    }
+    Ok(())
+}
+
+fn check_box(key: &str, b: &[[f64; 3]; 2]) -> Result<(), ModelError> {
+    if b.iter().flatten().any(|v| !v.is_finite()) || (0..3).any(|i| b[0][i] > b[1][i]) {
+        return Err(ModelError::invalid(
+            key,
+            format!("must be [[xmin, ymin, zmin], [xmax, ymax, zmax]] with min <= max, got {b:?}"),
+        ));
+    }
+    Ok(())
+}
+
+fn check_node_set(key: &str, n: &NodeSetDeck) -> Result<(), ModelError> {
+    match n {
+        NodeSetDeck::Box(b) => check_box(&format!("{key}.box"), b),
+        NodeSetDeck::Face(f) => {
+            if crate::nodeset::parse_face(f).is_none() {
+                Err(ModelError::invalid(
+                    format!("{key}.face"),
+                    format!("\"{f}\" is not a face; valid: x-, x+, y-, y+, z-, z+"),
+                ))
+            } else {
+                Ok(())
+            }
+        }
+        NodeSetDeck::Nearest(p) => {
+            if p.iter().all(|v| v.is_finite()) {
+                Ok(())
+            } else {
+                Err(ModelError::invalid(
+                    format!("{key}.nearest"),
+                    "must be a finite point",
+                ))
+            }
+        }
+    }
+}
+
+fn check_table(key: &str, t: &[[f64; 2]]) -> Result<(), ModelError> {
+    if t.is_empty() {
+        return Err(ModelError::invalid(key, "needs at least one [t, value] row"));
+    }
+    if t.iter().flatten().any(|v| !v.is_finite()) || t.windows(2).any(|w| w[1][0] <= w[0][0]) {
+        return Err(ModelError::invalid(
+            key,
+            "rows must be finite [t, value] with strictly increasing times",
+        ));
+    }
+    Ok(())
+}
+
+fn check_motion(key: &str, m: &MotionDeck) -> Result<(), ModelError> {
+    match m {
+        MotionDeck::Keyword(k) if k == "fixed" => Ok(()),
+        MotionDeck::Keyword(k) => Err(ModelError::invalid(
+            key,
+            format!(
+                "\"{k}\" is not a motion; valid: \"fixed\", {{ velocity = V }}, {{ table = [[t, u], ...] }}"
+            ),
+        )),
+        MotionDeck::Velocity { velocity } => {
+            if velocity.is_finite() {
+                Ok(())
+            } else {
+                Err(ModelError::invalid(key, "velocity must be finite"))
+            }
+        }
+        MotionDeck::Table { table } => check_table(&format!("{key}.table"), table),
+    }
+}
+
+/// Piecewise-linear interpolation in a `[[t, v], …]` table, constant outside it.
+pub fn interpolate(table: &[[f64; 2]], t: f64) -> f64 {
+    match table.iter().position(|r| r[0] > t) {
+        None => table.last().map_or(0.0, |r| r[1]),
+        Some(0) => table[0][1],
+        Some(i) => {
+            let (a, b) = (table[i - 1], table[i]);
+            a[1] + (b[1] - a[1]) * (t - a[0]) / (b[0] - a[0])
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn override_sets_nested_and_indexed_values() {
+        let mut t = parse_table("[a]\nb = 1\n[[c]]\nd = 2\n").unwrap();
+        apply_override(&mut t, "a.b=3.5").unwrap();
+        apply_override(&mut t, "c.0.d = { velocity = 1 }").unwrap();
+        apply_override(&mut t, "a.e=auto").unwrap();
+        assert_eq!(t["a"]["b"].as_float(), Some(3.5));
+        assert_eq!(t["a"]["e"].as_str(), Some("auto"));
+        assert_eq!(t["c"][0]["d"]["velocity"].as_integer(), Some(1));
+        assert!(apply_override(&mut t, "nokey").is_err());
+        assert!(apply_override(&mut t, "c.5.d=1").is_err());
+        assert!(apply_override(&mut t, "a.b.c=1").is_err());
+    }
+
+    #[test]
+    fn interpolation_is_piecewise_linear_and_clamped() {
+        let t = [[0.0, 0.0], [1.0, 2.0], [3.0, 2.0]];
+        assert_eq!(interpolate(&t, -1.0), 0.0);
+        assert_eq!(interpolate(&t, 0.5), 1.0);
+        assert_eq!(interpolate(&t, 2.0), 2.0);
+        assert_eq!(interpolate(&t, 9.0), 2.0);
+    }
+}

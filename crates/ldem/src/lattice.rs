@@ -1,0 +1,494 @@
+//! The Nayfeh–Hefzy lattice (physics.md §1–2, Fig. 1a–b): corner and centre nodes of a block of
+//! cubic modules, normal bars (edges and centre–centre) and diagonal bars, the area shares of
+//! edge bars on faces and specimen edges, specimen shapes (box, cylinder/disk), notches (cuts)
+//! and the mesh orientation (a rotation of the lattice relative to the specimen).
+
+use crate::deck::{Axis, LatticeDeck, ShapeDeck};
+use crate::material::BarType;
+
+/// Relative tolerance of geometric selections, as a fraction of the module length (§5).
+pub const GEOMETRY_TOLERANCE: f64 = 1e-6;
+
+/// Which of the two node families a node belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NodeKind {
+    /// A module corner, shared by up to 8 modules.
+    Corner,
+    /// A module centre.
+    Centre,
+}
+
+/// The lattice topology and its ideal (unperturbed) geometry in space.
+#[derive(Clone, Debug)]
+pub struct Lattice {
+    /// Module length `L`, m.
+    pub module_length: f64,
+    /// Ideal positions of the nodes in space (rotation applied, no perturbation), m.
+    pub positions: Vec<[f64; 3]>,
+    /// Corner or centre.
+    pub node_kind: Vec<NodeKind>,
+    /// Lumped mass of each node in units of `ρ·L³` (½ from its module for a centre, 1/16 from
+    /// each module for a corner).
+    pub mass_share: Vec<f64>,
+    /// Outward surface normal of corner nodes on the specimen's surface (unit; zero inside).
+    pub surface_normal: Vec<[f64; 3]>,
+    /// End nodes of each bar.
+    pub bars: Vec<[u32; 2]>,
+    /// Type of each bar.
+    pub bar_type: Vec<BarType>,
+    /// Share of the interior cross-section: 1, or for an edge bar the number of kept modules
+    /// around it divided by 4 (½ on a face, ¼ on a specimen edge).
+    pub area_factor: Vec<f64>,
+    /// Number of modules kept.
+    pub modules: usize,
+    /// Rotation from lattice axes to space.
+    pub rotation: [[f64; 3]; 3],
+}
+
+/// Rotation matrix about `axis` by `deg` degrees.
+pub fn rotation_matrix(axis: Axis, deg: f64) -> [[f64; 3]; 3] {
+    let (s, c) = deg.to_radians().sin_cos();
+    match axis {
+        Axis::X => [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]],
+        Axis::Y => [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]],
+        Axis::Z => [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],
+    }
+}
+
+fn mat_vec(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
+    [
+        m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
+        m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+        m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
+    ]
+}
+
+fn mat_t_vec(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
+    [
+        m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2],
+        m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
+        m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2],
+    ]
+}
+
+/// Whether a point lies inside an axis-aligned box, boundary included within `tol`.
+pub fn in_box(p: [f64; 3], b: &[[f64; 3]; 2], tol: f64) -> bool {
+    (0..3).all(|i| p[i] >= b[0][i] - tol && p[i] <= b[1][i] + tol)
+}
+
+/// Whether the segment `a`–`b` passes through the interior of box `bx` shrunk by `tol`
+/// (a bar that only touches the box's boundary does not cross it).
+pub fn segment_crosses_box(a: [f64; 3], b: [f64; 3], bx: &[[f64; 3]; 2], tol: f64) -> bool {
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for i in 0..3 {
+        let lo = bx[0][i] + tol;
+        let hi = bx[1][i] - tol;
+        if lo >= hi {
+            return false;
+        }
+        let d = b[i] - a[i];
+        if d.abs() < 1e-300 {
+            if a[i] <= lo || a[i] >= hi {
+                return false;
+            }
+        } else {
+            let (mut s0, mut s1) = ((lo - a[i]) / d, (hi - a[i]) / d);
+            if s0 > s1 {
+                std::mem::swap(&mut s0, &mut s1);
+            }
+            t0 = t0.max(s0);
+            t1 = t1.min(s1);
+            if t0 >= t1 {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+fn in_shape(p: [f64; 3], shape: &Option<ShapeDeck>, tol: f64) -> bool {
+    match shape {
+        None => true,
+        Some(ShapeDeck::Box(b)) => in_box(p, b, tol),
+        Some(ShapeDeck::Cylinder {
+            axis,
+            center,
+            radius,
+        }) => {
+            let a = axis.index();
+            let (u, v) = ((a + 1) % 3, (a + 2) % 3);
+            // center is given in axis order of the two other coordinates
+            let (cu, cv) = if u < v {
+                (center[0], center[1])
+            } else {
+                (center[1], center[0])
+            };
+            let (du, dv) = (p[u] - cu, p[v] - cv);
+            (du * du + dv * dv).sqrt() <= radius + tol
+        }
+    }
+}
+
+impl Lattice {
+    /// Builds the lattice of a `[lattice]` deck section.
+    pub fn build(deck: &LatticeDeck) -> Lattice {
+        let l = deck.module_length;
+        let tol = GEOMETRY_TOLERANCE * l;
+        let n = deck.modules;
+        let block = [[0.0; 3], [n[0] as f64 * l, n[1] as f64 * l, n[2] as f64 * l]];
+        let centre = [block[1][0] / 2.0, block[1][1] / 2.0, block[1][2] / 2.0];
+        let rot = rotation_matrix(deck.rotation_axis, deck.rotation_deg);
+        let to_space = |q: [f64; 3]| {
+            let r = mat_vec(&rot, [q[0] - centre[0], q[1] - centre[1], q[2] - centre[2]]);
+            [r[0] + centre[0], r[1] + centre[1], r[2] + centre[2]]
+        };
+        // Module index range covering the block in lattice coordinates.
+        let (lo, hi) = if deck.rotation_deg == 0.0 {
+            ([0i64; 3], [n[0] as i64, n[1] as i64, n[2] as i64])
+        } else {
+            let mut lo = [i64::MAX; 3];
+            let mut hi = [i64::MIN; 3];
+            for c in 0..8 {
+                let p = [
+                    block[c & 1][0] - centre[0],
+                    block[(c >> 1) & 1][1] - centre[1],
+                    block[(c >> 2) & 1][2] - centre[2],
+                ];
+                let q = mat_t_vec(&rot, p);
+                for i in 0..3 {
+                    let qi = (q[i] + centre[i]) / l;
+                    lo[i] = lo[i].min(qi.floor() as i64 - 1);
+                    hi[i] = hi[i].max(qi.ceil() as i64 + 1);
+                }
+            }
+            (lo, hi)
+        };
+        let dims = [
+            (hi[0] - lo[0]) as usize,
+            (hi[1] - lo[1]) as usize,
+            (hi[2] - lo[2]) as usize,
+        ];
+        let midx = |i: usize, j: usize, k: usize| (i * dims[1] + j) * dims[2] + k;
+        let cdims = [dims[0] + 1, dims[1] + 1, dims[2] + 1];
+        let cidx = |i: usize, j: usize, k: usize| (i * cdims[1] + j) * cdims[2] + k;
+        let lattice_point = |i: f64, j: f64, k: f64| {
+            [
+                (lo[0] as f64 + i) * l,
+                (lo[1] as f64 + j) * l,
+                (lo[2] as f64 + k) * l,
+            ]
+        };
+        // 1. Modules kept: centre inside the block and the shape.
+        let mut kept = vec![false; dims[0] * dims[1] * dims[2]];
+        for i in 0..dims[0] {
+            for j in 0..dims[1] {
+                for k in 0..dims[2] {
+                    let c = to_space(lattice_point(
+                        i as f64 + 0.5,
+                        j as f64 + 0.5,
+                        k as f64 + 0.5,
+                    ));
+                    kept[midx(i, j, k)] = in_box(c, &block, tol) && in_shape(c, &deck.shape, tol);
+                }
+            }
+        }
+        let is_kept = |i: i64, j: i64, k: i64| {
+            i >= 0
+                && j >= 0
+                && k >= 0
+                && (i as usize) < dims[0]
+                && (j as usize) < dims[1]
+                && (k as usize) < dims[2]
+                && kept[midx(i as usize, j as usize, k as usize)]
+        };
+        // 2. Corner nodes of kept modules, then centre nodes.
+        let mut positions = Vec::new();
+        let mut node_kind = Vec::new();
+        let mut mass_share = Vec::new();
+        let mut surface_normal = Vec::new();
+        let mut corner_id = vec![u32::MAX; cdims[0] * cdims[1] * cdims[2]];
+        for i in 0..cdims[0] {
+            for j in 0..cdims[1] {
+                for k in 0..cdims[2] {
+                    let (ii, jj, kk) = (i as i64, j as i64, k as i64);
+                    let mut count = 0;
+                    let mut normal = [0.0; 3];
+                    for d in 0..8 {
+                        let (di, dj, dk) = ((d & 1) as i64, ((d >> 1) & 1) as i64, (d >> 2) as i64);
+                        if is_kept(ii - 1 + di, jj - 1 + dj, kk - 1 + dk) {
+                            count += 1;
+                        } else {
+                            // the missing module lies towards (di−½, dj−½, dk−½)
+                            normal[0] += di as f64 - 0.5;
+                            normal[1] += dj as f64 - 0.5;
+                            normal[2] += dk as f64 - 0.5;
+                        }
+                    }
+                    if count == 0 {
+                        continue;
+                    }
+                    corner_id[cidx(i, j, k)] = positions.len() as u32;
+                    positions.push(to_space(lattice_point(i as f64, j as f64, k as f64)));
+                    node_kind.push(NodeKind::Corner);
+                    mass_share.push(count as f64 / 16.0);
+                    let nn = (normal.iter().map(|x| x * x).sum::<f64>()).sqrt();
+                    surface_normal.push(if count < 8 && nn > 0.0 {
+                        mat_vec(&rot, [normal[0] / nn, normal[1] / nn, normal[2] / nn])
+                    } else {
+                        [0.0; 3]
+                    });
+                }
+            }
+        }
+        let mut centre_id = vec![u32::MAX; kept.len()];
+        let mut modules = 0;
+        for i in 0..dims[0] {
+            for j in 0..dims[1] {
+                for k in 0..dims[2] {
+                    if kept[midx(i, j, k)] {
+                        centre_id[midx(i, j, k)] = positions.len() as u32;
+                        positions.push(to_space(lattice_point(
+                            i as f64 + 0.5,
+                            j as f64 + 0.5,
+                            k as f64 + 0.5,
+                        )));
+                        node_kind.push(NodeKind::Centre);
+                        mass_share.push(0.5);
+                        surface_normal.push([0.0; 3]);
+                        modules += 1;
+                    }
+                }
+            }
+        }
+        // 3. Bars: edges (area share = kept modules around / 4), centre–centre, diagonals.
+        let mut bars = Vec::new();
+        let mut bar_type = Vec::new();
+        let mut area_factor = Vec::new();
+        for i in 0..cdims[0] {
+            for j in 0..cdims[1] {
+                for k in 0..cdims[2] {
+                    let a = corner_id[cidx(i, j, k)];
+                    if a == u32::MAX {
+                        continue;
+                    }
+                    for axis in 0..3 {
+                        let mut e = [i, j, k];
+                        e[axis] += 1;
+                        if e[axis] >= cdims[axis] {
+                            continue;
+                        }
+                        let b = corner_id[cidx(e[0], e[1], e[2])];
+                        if b == u32::MAX {
+                            continue;
+                        }
+                        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+                        let mut count = 0;
+                        for du in 0..2 {
+                            for dv in 0..2 {
+                                let mut m = [i as i64, j as i64, k as i64];
+                                m[u] += du - 1;
+                                m[v] += dv - 1;
+                                if is_kept(m[0], m[1], m[2]) {
+                                    count += 1;
+                                }
+                            }
+                        }
+                        if count > 0 {
+                            bars.push([a, b]);
+                            bar_type.push(BarType::Normal);
+                            area_factor.push(count as f64 / 4.0);
+                        }
+                    }
+                }
+            }
+        }
+        for i in 0..dims[0] {
+            for j in 0..dims[1] {
+                for k in 0..dims[2] {
+                    let c = centre_id[midx(i, j, k)];
+                    if c == u32::MAX {
+                        continue;
+                    }
+                    for axis in 0..3 {
+                        let mut e = [i, j, k];
+                        e[axis] += 1;
+                        if e[axis] < dims[axis] {
+                            let d = centre_id[midx(e[0], e[1], e[2])];
+                            if d != u32::MAX {
+                                bars.push([c, d]);
+                                bar_type.push(BarType::Normal);
+                                area_factor.push(1.0);
+                            }
+                        }
+                    }
+                    for d in 0..8 {
+                        let corner = corner_id[cidx(i + (d & 1), j + ((d >> 1) & 1), k + (d >> 2))];
+                        bars.push([c, corner]);
+                        bar_type.push(BarType::Diagonal);
+                        area_factor.push(1.0);
+                    }
+                }
+            }
+        }
+        let mut lat = Lattice {
+            module_length: l,
+            positions,
+            node_kind,
+            mass_share,
+            surface_normal,
+            bars,
+            bar_type,
+            area_factor,
+            modules,
+            rotation: rot,
+        };
+        for cut in &deck.cut {
+            lat.remove_bars_crossing(&cut.bounds);
+        }
+        lat
+    }
+
+    /// Removes every bar whose segment passes through the interior of the box (a notch).
+    pub fn remove_bars_crossing(&mut self, bx: &[[f64; 3]; 2]) {
+        let tol = GEOMETRY_TOLERANCE * self.module_length;
+        let keep: Vec<bool> = self
+            .bars
+            .iter()
+            .map(|&[a, b]| {
+                !segment_crosses_box(
+                    self.positions[a as usize],
+                    self.positions[b as usize],
+                    bx,
+                    tol,
+                )
+            })
+            .collect();
+        let mut it = keep.iter();
+        self.bars.retain(|_| *it.next().unwrap());
+        let mut it = keep.iter();
+        self.bar_type.retain(|_| *it.next().unwrap());
+        let mut it = keep.iter();
+        self.area_factor.retain(|_| *it.next().unwrap());
+    }
+
+    /// Number of nodes.
+    pub fn nodes(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Axis-aligned bounding box of the ideal node positions.
+    pub fn bounding_box(&self) -> [[f64; 3]; 2] {
+        let mut b = [[f64::INFINITY; 3], [f64::NEG_INFINITY; 3]];
+        for p in &self.positions {
+            for i in 0..3 {
+                b[0][i] = b[0][i].min(p[i]);
+                b[1][i] = b[1][i].max(p[i]);
+            }
+        }
+        b
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::deck::{CutDeck, LatticeDeck};
+
+    fn block(n: [usize; 3]) -> LatticeDeck {
+        LatticeDeck {
+            module_length: 1.0,
+            modules: n,
+            rotation_deg: 0.0,
+            rotation_axis: Axis::Z,
+            shape: None,
+            cut: vec![],
+        }
+    }
+
+    /// Counts of physics.md §1: one module has 9 nodes and 20 bars; a block has
+    /// (nx+1)(ny+1)(nz+1) + nx·ny·nz nodes; the total mass share is the number of modules.
+    #[test]
+    fn node_and_bar_counts() {
+        let one = Lattice::build(&block([1, 1, 1]));
+        assert_eq!((one.nodes(), one.bars.len()), (9, 20));
+        let (nx, ny, nz) = (4usize, 3usize, 2usize);
+        let b = Lattice::build(&block([nx, ny, nz]));
+        assert_eq!(b.nodes(), (nx + 1) * (ny + 1) * (nz + 1) + nx * ny * nz);
+        let edges = nx * (ny + 1) * (nz + 1) + (nx + 1) * ny * (nz + 1) + (nx + 1) * (ny + 1) * nz;
+        let cc = (nx - 1) * ny * nz + nx * (ny - 1) * nz + nx * ny * (nz - 1);
+        assert_eq!(b.bars.len(), edges + cc + 8 * nx * ny * nz);
+        let m: f64 = b.mass_share.iter().sum();
+        assert!((m - (nx * ny * nz) as f64).abs() < 1e-12);
+    }
+
+    /// A disk keeps exactly the modules whose centre lies inside the circle.
+    #[test]
+    fn disk_keeps_modules_inside_the_circle() {
+        let mut d = block([10, 10, 2]);
+        d.shape = Some(ShapeDeck::Cylinder {
+            axis: Axis::Z,
+            center: [5.0, 5.0],
+            radius: 5.0,
+        });
+        let lat = Lattice::build(&d);
+        let mut expected = 0;
+        for i in 0..10 {
+            for j in 0..10 {
+                let (x, y) = (i as f64 + 0.5 - 5.0, j as f64 + 0.5 - 5.0);
+                if x * x + y * y <= 25.0 {
+                    expected += 2;
+                }
+            }
+        }
+        assert_eq!(lat.modules, expected);
+        for (p, k) in lat.positions.iter().zip(&lat.node_kind) {
+            if *k == NodeKind::Centre {
+                assert!((p[0] - 5.0).powi(2) + (p[1] - 5.0).powi(2) <= 25.0 + 1e-9);
+            }
+        }
+    }
+
+    /// A notch removes exactly the bars whose segment crosses its box, checked against a
+    /// brute-force sampling of each bar's points.
+    #[test]
+    fn notch_removes_exactly_the_bars_crossing_it() {
+        let full = Lattice::build(&block([8, 4, 4]));
+        let mut d = block([8, 4, 4]);
+        let bx = [[3.5, 0.0, 0.0], [4.5, 2.0, 4.0]];
+        d.cut = vec![CutDeck { bounds: bx }];
+        let cut = Lattice::build(&d);
+        let inside = |p: [f64; 3]| (0..3).all(|i| p[i] > bx[0][i] + 1e-9 && p[i] < bx[1][i] - 1e-9);
+        let mut expected = 0;
+        for &[a, b] in &full.bars {
+            let (pa, pb) = (full.positions[a as usize], full.positions[b as usize]);
+            let crosses = (1..1000).any(|s| {
+                let t = s as f64 / 1000.0;
+                inside([
+                    pa[0] + t * (pb[0] - pa[0]),
+                    pa[1] + t * (pb[1] - pa[1]),
+                    pa[2] + t * (pb[2] - pa[2]),
+                ])
+            });
+            if !crosses {
+                expected += 1;
+            }
+        }
+        assert_eq!(cut.bars.len(), expected);
+        assert!(cut.bars.len() < full.bars.len());
+    }
+
+    /// A rotated lattice stays inside the block and keeps about the same number of modules.
+    #[test]
+    fn rotation_keeps_the_specimen_fixed() {
+        let mut d = block([10, 10, 2]);
+        d.rotation_deg = 30.0;
+        let lat = Lattice::build(&d);
+        for (p, k) in lat.positions.iter().zip(&lat.node_kind) {
+            if *k == NodeKind::Centre {
+                assert!(in_box(*p, &[[0.0; 3], [10.0, 10.0, 2.0]], 1e-9));
+            }
+        }
+        // area of the square covered by rotated unit modules: within a perimeter layer
+        assert!((lat.modules as f64 / 200.0 - 1.0).abs() < 0.15, "{}", lat.modules);
+    }
+}

@@ -1,0 +1,569 @@
+//! The immutable model built from a deck (design.md's "Deck → Model"): per-bar constants
+//! (`E·A` of Eqs. 1–2 with face/edge shares, perturbed `ℓ0` of Eq. 17, random `ε_p` of Eq. 13
+//! from the `G_f` field, `ε_r = K_r·ε_p` of Eqs. 14–15, region factors), lumped masses (Eq. 3),
+//! the prescribed motions, applied loads and sensors, and the time step with its stability
+//! bound (physics.md §3).
+
+use crate::deck::{
+    interpolate, Axis, Deck, DirectionDeck, MotionDeck, NodeSetDeck, TimeStepDeck,
+};
+use crate::error::ModelError;
+use crate::lattice::{in_box, Lattice, GEOMETRY_TOLERANCE};
+use crate::material::{BarType, MaterialParams};
+use crate::nodeset;
+use crate::random::{perturb, rng, symmetric_uniform, Stream, WeibullField};
+use std::sync::Arc;
+
+/// A function of time that scales a prescribed displacement.
+#[derive(Clone, Debug)]
+pub enum TimeFunction {
+    /// `h(t) = rate·t`.
+    Linear(f64),
+    /// Piecewise-linear table, constant outside.
+    Table(Arc<Vec<[f64; 2]>>),
+}
+
+impl TimeFunction {
+    /// `h(t)`.
+    pub fn at(&self, t: f64) -> f64 {
+        match self {
+            TimeFunction::Linear(r) => r * t,
+            TimeFunction::Table(tab) => interpolate(tab, t),
+        }
+    }
+}
+
+/// One prescribed component of one node: `x_c(t) = x0_c + scale·h(t)`.
+#[derive(Clone, Debug)]
+pub struct PrescribedDof {
+    /// Component 0, 1, 2.
+    pub component: u8,
+    /// Scale of the time function (1 for velocity/table motions, `Σ_j G_cj (x_j − x0_j)` for an
+    /// affine one, 0 for a fixed one).
+    pub scale: f64,
+    /// Index into [`Model::time_functions`] (None for fixed).
+    pub function: Option<usize>,
+}
+
+/// The prescribed components of one node.
+#[derive(Clone, Debug)]
+pub struct PrescribedNode {
+    /// The node.
+    pub node: u32,
+    /// The boundary it belongs to.
+    pub boundary: usize,
+    /// Its prescribed components.
+    pub dofs: Vec<PrescribedDof>,
+}
+
+/// A named boundary: its nodes and the direction of its motion.
+#[derive(Clone, Debug)]
+pub struct Boundary {
+    /// Name (history columns `NAME_fx`, …).
+    pub name: String,
+    /// The nodes, increasing.
+    pub nodes: Vec<u32>,
+    /// Unit direction of its mean motion over the run (zero for a fixed or antisymmetric one):
+    /// its peak force is the largest force component along it.
+    pub motion_direction: [f64; 3],
+}
+
+/// An applied load: per-node forces times a ramp.
+#[derive(Clone, Debug)]
+pub struct AppliedLoad {
+    /// Name.
+    pub name: String,
+    /// The nodes.
+    pub nodes: Vec<u32>,
+    /// Force on each node at multiplier 1, N.
+    pub node_force: Vec<[f64; 3]>,
+    /// Multiplier over time (None = 1).
+    pub ramp: Option<Vec<[f64; 2]>>,
+}
+
+impl AppliedLoad {
+    /// The multiplier at time `t`.
+    pub fn multiplier(&self, t: f64) -> f64 {
+        self.ramp.as_ref().map_or(1.0, |r| interpolate(r, t))
+    }
+}
+
+/// A virtual AE sensor.
+#[derive(Clone, Debug)]
+pub struct Sensor {
+    /// Column name.
+    pub name: String,
+    /// The surface node it sits on.
+    pub node: u32,
+    /// Unit direction of the recorded acceleration.
+    pub direction: [f64; 3],
+}
+
+/// The model: everything that does not change during a run.
+pub struct Model {
+    /// The deck it was built from (overrides applied).
+    pub deck: Deck,
+    /// Derived material constants.
+    pub material: MaterialParams,
+    /// Ideal lattice positions and topology.
+    pub lattice: Lattice,
+    /// Initial (perturbed) node positions, m.
+    pub x0: Vec<[f64; 3]>,
+    /// Lumped nodal masses, kg.
+    pub mass: Vec<f64>,
+    /// Bar end nodes.
+    pub bar_nodes: Vec<[u32; 2]>,
+    /// `E·A` of each bar, N.
+    pub ea: Vec<f64>,
+    /// Initial length `ℓ0`, m.
+    pub l0: Vec<f64>,
+    /// Critical strain `ε_p` of each bar.
+    pub critical_strain: Vec<f64>,
+    /// Limit strain `ε_r = K_r·ε_p` of each bar.
+    pub limit_strain: Vec<f64>,
+    /// Node → bars: `(bar << 1) | end`, end 0 for the first node of the bar; CSR by node.
+    pub node_bars: Vec<u32>,
+    /// Offsets of [`Model::node_bars`], length nodes + 1.
+    pub node_bar_offsets: Vec<u32>,
+    /// Per node: bit c set if component c is not integrated (prescribed or plane strain).
+    pub constrained: Vec<u8>,
+    /// Nodes with prescribed components, in boundary then node order.
+    pub prescribed: Vec<PrescribedNode>,
+    /// Time functions of the prescribed motions.
+    pub time_functions: Vec<TimeFunction>,
+    /// Named boundaries.
+    pub boundaries: Vec<Boundary>,
+    /// Applied loads.
+    pub loads: Vec<AppliedLoad>,
+    /// Sensors.
+    pub sensors: Vec<Sensor>,
+    /// Damping `D_f`, 1/s.
+    pub damping: f64,
+    /// Time step, s.
+    pub time_step: f64,
+    /// Estimated stability limit `2/ω_max`, s.
+    pub stable_time_step: f64,
+    /// The rigorous but pessimistic Gershgorin bound, s.
+    pub gershgorin_time_step: f64,
+    /// Number of steps of the run.
+    pub steps: u64,
+}
+
+/// Fraction of the estimated stability limit taken by `time_step = "auto"`.
+pub const AUTO_STEP_FRACTION: f64 = 0.9;
+
+impl Model {
+    /// Builds and checks the model of a validated deck.
+    pub fn build(deck: &Deck) -> Result<Model, ModelError> {
+        deck.validate()?;
+        let lattice = Lattice::build(&deck.lattice);
+        let l = deck.lattice.module_length;
+        if lattice.modules == 0 {
+            return Err(ModelError::invalid(
+                "lattice.shape",
+                "keeps no module of the block: check its centre and size against lattice.modules × module_length",
+            ));
+        }
+        let m = &deck.material;
+        let e = m.young_modulus;
+        let d_eq = match (m.d_eq, m.critical_strain) {
+            (Some(d), _) => d,
+            (None, Some(eps)) => m.fracture_energy / (e * eps * eps),
+            _ => unreachable!("validated"),
+        };
+        let material = MaterialParams::new(l, e, m.poisson_ratio, m.fracture_energy, d_eq);
+        material.check_stability(l)?;
+        let seed = deck.solver.seed;
+        let mut x0 = lattice.positions.clone();
+        perturb(
+            &mut x0,
+            m.mesh_perturbation_cv,
+            l,
+            rng(seed, Stream::Perturbation),
+        );
+        let mass: Vec<f64> = lattice
+            .mass_share
+            .iter()
+            .map(|s| s * m.density * l * l * l)
+            .collect();
+        // Per-bar constants; the random fields are evaluated at the ideal midpoints in bar order.
+        let bounds = lattice.bounding_box();
+        let mut gf_field = WeibullField::new(
+            m.fracture_energy,
+            m.fracture_energy_cv,
+            m.correlation_length,
+            bounds,
+            rng(seed, Stream::FractureEnergy),
+        );
+        let mut e_field = WeibullField::new(
+            e,
+            m.young_modulus_cv,
+            m.correlation_length,
+            bounds,
+            rng(seed, Stream::YoungModulus),
+        );
+        let tol = GEOMETRY_TOLERANCE * l;
+        let nb = lattice.bars.len();
+        let (mut ea, mut l0, mut eps_p, mut eps_r) = (
+            Vec::with_capacity(nb),
+            Vec::with_capacity(nb),
+            Vec::with_capacity(nb),
+            Vec::with_capacity(nb),
+        );
+        for (b, &[na, nb_]) in lattice.bars.iter().enumerate() {
+            let (pa, pb) = (lattice.positions[na as usize], lattice.positions[nb_ as usize]);
+            let mid = [
+                0.5 * (pa[0] + pb[0]),
+                0.5 * (pa[1] + pb[1]),
+                0.5 * (pa[2] + pb[2]),
+            ];
+            let t = lattice.bar_type[b];
+            let p = material.of(t);
+            let e_bar = e_field.value(mid);
+            let gf_bar = gf_field.value(mid);
+            ea.push(e_bar * p.area_m2 * lattice.area_factor[b]);
+            let (qa, qb) = (x0[na as usize], x0[nb_ as usize]);
+            l0.push(((qb[0] - qa[0]).powi(2) + (qb[1] - qa[1]).powi(2) + (qb[2] - qa[2]).powi(2)).sqrt());
+            let mut ep = (gf_bar / (d_eq * e_bar)).sqrt();
+            for r in &m.region {
+                if in_box(mid, &r.bounds, tol) {
+                    ep *= r.critical_strain_factor;
+                }
+            }
+            eps_p.push(ep);
+            eps_r.push(p.kr * ep);
+        }
+        // Node → bar list (CSR), bars in increasing order at each node: a fixed summation order.
+        let nn = lattice.nodes();
+        let mut offsets = vec![0u32; nn + 1];
+        for &[a, b] in &lattice.bars {
+            offsets[a as usize + 1] += 1;
+            offsets[b as usize + 1] += 1;
+        }
+        for i in 0..nn {
+            offsets[i + 1] += offsets[i];
+        }
+        let mut fill = offsets.clone();
+        let mut node_bars = vec![0u32; 2 * nb];
+        for (b, &[a, c]) in lattice.bars.iter().enumerate() {
+            node_bars[fill[a as usize] as usize] = (b as u32) << 1;
+            fill[a as usize] += 1;
+            node_bars[fill[c as usize] as usize] = ((b as u32) << 1) | 1;
+            fill[c as usize] += 1;
+        }
+        // Constraints.
+        let mut constrained = vec![0u8; nn];
+        if let Some(axis) = deck.solver.plane_strain {
+            for c in constrained.iter_mut() {
+                *c |= 1 << axis.index();
+            }
+        }
+        let mut owner: Vec<[Option<usize>; 3]> = vec![[None; 3]; nn];
+        let mut prescribed = Vec::new();
+        let mut time_functions = Vec::new();
+        let mut boundaries = Vec::new();
+        for (bi, bd) in deck.boundary.iter().enumerate() {
+            let key = format!("boundary[{bi}] ({})", bd.name);
+            let nodes = nodeset::select(&lattice, &bd.nodes, &format!("{key}.nodes"))?;
+            // (component, motion) pairs
+            let mut specs: Vec<(usize, Option<usize>, Box<dyn Fn([f64; 3]) -> f64>)> = Vec::new();
+            for (c, mo) in [(0usize, &bd.ux), (1, &bd.uy), (2, &bd.uz)] {
+                let Some(mo) = mo else { continue };
+                let f = match mo {
+                    MotionDeck::Keyword(_) => None,
+                    MotionDeck::Velocity { velocity } => {
+                        time_functions.push(TimeFunction::Linear(*velocity));
+                        Some(time_functions.len() - 1)
+                    }
+                    MotionDeck::Table { table } => {
+                        time_functions.push(TimeFunction::Table(Arc::new(table.clone())));
+                        Some(time_functions.len() - 1)
+                    }
+                };
+                specs.push((c, f, Box::new(|_| 1.0)));
+            }
+            if let Some(a) = &bd.affine {
+                time_functions.push(match (&a.rate, &a.table) {
+                    (Some(r), _) => TimeFunction::Linear(*r),
+                    (None, Some(t)) => TimeFunction::Table(Arc::new(t.clone())),
+                    _ => unreachable!("validated"),
+                });
+                let f = time_functions.len() - 1;
+                let comps: Vec<usize> = a
+                    .components
+                    .clone()
+                    .unwrap_or_else(|| vec![Axis::X, Axis::Y, Axis::Z])
+                    .iter()
+                    .map(|c| c.index())
+                    .collect();
+                for c in comps {
+                    let g = a.gradient[c];
+                    let o = a.origin;
+                    specs.push((
+                        c,
+                        Some(f),
+                        Box::new(move |x: [f64; 3]| {
+                            g[0] * (x[0] - o[0]) + g[1] * (x[1] - o[1]) + g[2] * (x[2] - o[2])
+                        }),
+                    ));
+                }
+            }
+            let mut mean_end = [0.0f64; 3];
+            for &n in &nodes {
+                let mut dofs = Vec::new();
+                for (c, f, scale) in &specs {
+                    let c = *c;
+                    if let Some(axis) = deck.solver.plane_strain {
+                        if axis.index() == c {
+                            if f.is_some() {
+                                return Err(ModelError::invalid(
+                                    format!("{key}.u{}", ["x", "y", "z"][c]),
+                                    "moves along the plane-strain axis, where nothing can move",
+                                ));
+                            }
+                            continue;
+                        }
+                    }
+                    if let Some(other) = owner[n as usize][c] {
+                        return Err(ModelError::invalid(
+                            format!("{key}.nodes"),
+                            format!(
+                                "node {n} at {:?} is also in boundary \"{}\", which prescribes the same component u{}; a component can be prescribed once",
+                                lattice.positions[n as usize], deck.boundary[other].name, ["x", "y", "z"][c]
+                            ),
+                        ));
+                    }
+                    owner[n as usize][c] = Some(bi);
+                    constrained[n as usize] |= 1 << c;
+                    let s = if f.is_some() { scale(x0[n as usize]) } else { 0.0 };
+                    if let Some(fi) = f {
+                        mean_end[c] += s * time_functions[*fi].at(deck.solver.duration);
+                    }
+                    dofs.push(PrescribedDof {
+                        component: c as u8,
+                        scale: s,
+                        function: *f,
+                    });
+                }
+                if !dofs.is_empty() {
+                    prescribed.push(PrescribedNode {
+                        node: n,
+                        boundary: bi,
+                        dofs,
+                    });
+                }
+            }
+            let norm = mean_end.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let relative = norm / nodes.len() as f64;
+            let motion_direction = if relative > 1e-12 * l {
+                [mean_end[0] / norm, mean_end[1] / norm, mean_end[2] / norm]
+            } else {
+                [0.0; 3]
+            };
+            boundaries.push(Boundary {
+                name: bd.name.clone(),
+                nodes,
+                motion_direction,
+            });
+        }
+        // Loads.
+        let mut loads = Vec::new();
+        for (li, ld) in deck.load.iter().enumerate() {
+            let key = format!("load[{li}] ({})", ld.name);
+            let nodes = nodeset::select(&lattice, &ld.nodes, &format!("{key}.nodes"))?;
+            let node_force: Vec<[f64; 3]> = match (&ld.force, &ld.pressure, &ld.nodes) {
+                (Some(f), _, _) => {
+                    let k = nodes.len() as f64;
+                    vec![[f[0] / k, f[1] / k, f[2] / k]; nodes.len()]
+                }
+                (None, Some(p), NodeSetDeck::Face(face)) => {
+                    let (axis, side) = nodeset::parse_face(face).expect("validated");
+                    let inward = if side { -1.0 } else { 1.0 };
+                    nodes
+                        .iter()
+                        .map(|&n| {
+                            // tributary area of a face node: (kept modules at the node)/4 · L²
+                            let area = 4.0 * lattice.mass_share[n as usize] * l * l;
+                            let mut f = [0.0; 3];
+                            f[axis] = inward * p * area;
+                            f
+                        })
+                        .collect()
+                }
+                _ => unreachable!("validated"),
+            };
+            loads.push(AppliedLoad {
+                name: ld.name.clone(),
+                nodes,
+                node_force,
+                ramp: ld.ramp.clone(),
+            });
+        }
+        // Sensors on surface nodes.
+        let mut sensors = Vec::new();
+        for (si, sd) in deck.sensor.iter().enumerate() {
+            let node = nodeset::nearest(&lattice, sd.at, |n| {
+                lattice.surface_normal[n] != [0.0; 3]
+            })
+            .ok_or_else(|| {
+                ModelError::invalid(format!("sensor[{si}].at"), "the lattice has no surface node")
+            })?;
+            let direction = match &sd.direction {
+                DirectionDeck::Vector(v) => {
+                    let n = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+                    [v[0] / n, v[1] / n, v[2] / n]
+                }
+                DirectionDeck::Keyword(_) => lattice.surface_normal[node as usize],
+            };
+            sensors.push(Sensor {
+                name: sd.name.clone(),
+                node,
+                direction,
+            });
+        }
+        let bar_nodes = lattice.bars.clone();
+        let mut model = Model {
+            deck: deck.clone(),
+            material,
+            lattice,
+            x0,
+            mass,
+            bar_nodes,
+            ea,
+            l0,
+            critical_strain: eps_p,
+            limit_strain: eps_r,
+            node_bars,
+            node_bar_offsets: offsets,
+            constrained,
+            prescribed,
+            time_functions,
+            boundaries,
+            loads,
+            sensors,
+            damping: deck.solver.damping,
+            time_step: 0.0,
+            stable_time_step: 0.0,
+            gershgorin_time_step: 0.0,
+            steps: 0,
+        };
+        model.stable_time_step = model.estimate_stable_time_step(seed);
+        model.gershgorin_time_step = model.gershgorin_bound();
+        model.time_step = match deck.solver.time_step {
+            TimeStepDeck::Value(dt) => {
+                if dt > model.stable_time_step {
+                    return Err(ModelError::Unstable(format!(
+                        "solver.time_step = {dt:.4e} s is above the stability limit {:.4e} s \
+                         (2/ω_max of this lattice); use at most that, or \"auto\" ({:.4e} s)",
+                        model.stable_time_step,
+                        AUTO_STEP_FRACTION * model.stable_time_step
+                    )));
+                }
+                dt
+            }
+            TimeStepDeck::Keyword(_) => AUTO_STEP_FRACTION * model.stable_time_step,
+        };
+        model.steps = (deck.solver.duration / model.time_step).round().max(1.0) as u64;
+        Ok(model)
+    }
+
+    /// Number of nodes.
+    pub fn nodes(&self) -> usize {
+        self.x0.len()
+    }
+
+    /// Number of bars.
+    pub fn bars(&self) -> usize {
+        self.bar_nodes.len()
+    }
+
+    /// The type of bar `b`.
+    pub fn bar_type(&self, b: usize) -> BarType {
+        self.lattice.bar_type[b]
+    }
+
+    /// `y = M⁻¹ᐟ² K M⁻¹ᐟ² x` with the elastic stiffness of the intact lattice at `x0`.
+    fn scaled_stiffness_product(&self, x: &[[f64; 3]], y: &mut [[f64; 3]], inv_sqrt_m: &[f64]) {
+        y.iter_mut().for_each(|v| *v = [0.0; 3]);
+        for (b, &[a, c]) in self.bar_nodes.iter().enumerate() {
+            let (a, c) = (a as usize, c as usize);
+            let (pa, pc) = (self.x0[a], self.x0[c]);
+            let d = [pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]];
+            let l = self.l0[b];
+            let n = [d[0] / l, d[1] / l, d[2] / l];
+            let k = self.ea[b] / l;
+            let du: f64 = (0..3)
+                .map(|i| n[i] * (x[c][i] * inv_sqrt_m[c] - x[a][i] * inv_sqrt_m[a]))
+                .sum();
+            for i in 0..3 {
+                let f = k * du * n[i];
+                y[c][i] += f * inv_sqrt_m[c];
+                y[a][i] -= f * inv_sqrt_m[a];
+            }
+        }
+    }
+
+    /// Stability limit `2/√λ_max(M⁻¹K)` from 100 power iterations (Rayleigh quotient), with a
+    /// 5 % margin on `λ` for an estimate that converges from below.
+    fn estimate_stable_time_step(&self, seed: u64) -> f64 {
+        let n = self.nodes();
+        let inv_sqrt_m: Vec<f64> = self.mass.iter().map(|m| 1.0 / m.sqrt()).collect();
+        let mut r = rng(seed, Stream::PowerIteration);
+        let mut x: Vec<[f64; 3]> = (0..n)
+            .map(|_| {
+                [
+                    symmetric_uniform(&mut r),
+                    symmetric_uniform(&mut r),
+                    symmetric_uniform(&mut r),
+                ]
+            })
+            .collect();
+        let mut y = vec![[0.0; 3]; n];
+        let mut lambda = 0.0;
+        for _ in 0..100 {
+            self.scaled_stiffness_product(&x, &mut y, &inv_sqrt_m);
+            let xy: f64 = x.iter().zip(&y).map(|(a, b)| a[0] * b[0] + a[1] * b[1] + a[2] * b[2]).sum();
+            let xx: f64 = x.iter().map(|a| a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sum();
+            let yy: f64 = y.iter().map(|a| a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sum();
+            lambda = xy / xx;
+            let s = 1.0 / yy.sqrt();
+            for (xi, yi) in x.iter_mut().zip(&y) {
+                *xi = [yi[0] * s, yi[1] * s, yi[2] * s];
+            }
+        }
+        2.0 / (1.05 * lambda).sqrt()
+    }
+
+    /// Gershgorin bound: `λ_max ≤ max_i Σ_j |(M⁻¹K)_ij|` (safe, about 25 % low on the step).
+    fn gershgorin_bound(&self) -> f64 {
+        let n = self.nodes();
+        let mut row = vec![[0.0f64; 3]; n];
+        for (b, &[a, c]) in self.bar_nodes.iter().enumerate() {
+            let (pa, pc) = (self.x0[a as usize], self.x0[c as usize]);
+            let l = self.l0[b];
+            let nvec = [(pc[0] - pa[0]) / l, (pc[1] - pa[1]) / l, (pc[2] - pa[2]) / l];
+            let k = self.ea[b] / l;
+            for i in 0..3 {
+                // row i of the 3×3 block k·n nᵀ, twice (diagonal and off-diagonal blocks)
+                let s: f64 = (0..3).map(|j| (k * nvec[i] * nvec[j]).abs()).sum::<f64>() * 2.0;
+                row[a as usize][i] += s;
+                row[c as usize][i] += s;
+            }
+        }
+        let lmax = row
+            .iter()
+            .zip(&self.mass)
+            .map(|(r, m)| r[0].max(r[1]).max(r[2]) / m)
+            .fold(0.0, f64::max);
+        2.0 / lmax.sqrt()
+    }
+
+    /// Bytes the solver state of a run will need (model and state arrays), an estimate.
+    pub fn memory_estimate_bytes(&self) -> usize {
+        let nb = self.bars();
+        let nn = self.nodes();
+        // model: bar nodes 8, ea/l0/eps_p/eps_r 32, csr 8, type 1, area 8 (lattice copy 8);
+        // state: max strain 8, state 1, force buffer 24; nodes: ~200 bytes with lattice copies
+        nb * (8 + 32 + 8 + 1 + 8 + 8 + 8 + 1 + 24) + nn * 200
+    }
+}
