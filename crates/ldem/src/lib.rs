@@ -12,6 +12,7 @@ pub mod material;
 pub mod model;
 pub mod nodeset;
 pub mod random;
+pub mod solver;
 
 pub use deck::Deck;
 pub use error::{ModelError, RunError};
