@@ -1,1 +1,33 @@
-//! ldem-ae: acoustic-emission analysis.
+//! ldem-ae: acoustic-emission (AE) analysis of waveforms, hits and event catalogues.
+//!
+//! The crate does not depend on the simulator: a laboratory can run it on measured waveforms
+//! (volts) as well as on the virtual sensors of an `ldem` run (acceleration, m/s²).
+//!
+//! | module | what it owns |
+//! |---|---|
+//! | [`features`] | features of one hit (vallenae definitions): amplitude, dB_AE, rise time, duration, counts, energy, signal strength, RMS, RA, AF |
+//! | [`pickers`] | arrival-time pickers: Hinkley, AIC, energy ratio, modified energy ratio |
+//! | [`hits`] | hit detection in a continuous signal (threshold, HDT, HLT, maximum duration) and the automatic threshold from pre-damage noise |
+//! | [`bvalue`] | b-value estimators (Aki, Utsu, Tinti–Mulargia, least squares), Shi–Bolt σ, magnitude of completeness, Ib, sliding windows |
+//! | [`rafa`] | RA–AF crack classification (tensile vs shear) |
+//! | [`locate`] | source location from arrival times (2-D and 3-D least squares) |
+//! | [`catalogue`] | the simulation's bar-event catalogue: space–time clustering into AE events and their magnitudes |
+//! | [`io`] | reading the CSV inputs (waveforms, arrivals, event catalogues, numeric columns) |
+//! | [`analyze`] | the analysis of a run folder, writing `RUN_DIR/ae/` |
+//! | [`error`] | the crate's error type |
+//!
+//! Units are SI unless a name says otherwise (`_db`, `_eu`, `_nvs`). Functions never panic on bad
+//! input: they return an [`AeError`] naming the file, column or parameter.
+
+pub mod analyze;
+pub mod bvalue;
+pub mod catalogue;
+pub mod error;
+pub mod features;
+pub mod hits;
+pub mod io;
+pub mod locate;
+pub mod pickers;
+pub mod rafa;
+
+pub use error::AeError;

@@ -212,6 +212,9 @@ pub enum NodeSetDeck {
     Face(String),
     /// The node nearest to a point.
     Nearest([f64; 3]),
+    /// The surface nodes (corner nodes of the specimen's outer surface) inside a box: the rim
+    /// of a disk under a loading strip, say.
+    Surface([[f64; 3]; 2]),
 }
 
 /// A prescribed motion of one component: `"fixed"`, `{ velocity = V }` or
@@ -448,6 +451,13 @@ fn set_path(
 impl Deck {
     /// Parses deck text, applies the `--set` overrides in order, and range-checks every value.
     pub fn parse(text: &str, overrides: &[String]) -> Result<Deck, ModelError> {
+        if overrides.is_empty() {
+            // Parsing the text directly keeps line and column in the message.
+            let deck: Deck = toml::from_str(text)
+                .map_err(|e| ModelError::Parse(with_suggestion(&e.to_string())))?;
+            deck.validate()?;
+            return Ok(deck);
+        }
         let mut table = parse_table(text)?;
         for o in overrides {
             apply_override(&mut table, o)?;
@@ -459,7 +469,7 @@ impl Deck {
     pub fn from_table(table: toml::Table) -> Result<Deck, ModelError> {
         let deck: Deck = toml::Value::Table(table)
             .try_into()
-            .map_err(|e: toml::de::Error| ModelError::Parse(e.message().to_string()))?;
+            .map_err(|e: toml::de::Error| ModelError::Parse(with_suggestion(e.message())))?;
         deck.validate()?;
         Ok(deck)
     }
@@ -725,6 +735,45 @@ impl Deck {
     }
 }
 
+/// Appends "did you mean `…`?" to serde's "unknown field `x`, expected one of `a`, `b`" message,
+/// with the valid key nearest to the unknown one (edit distance).
+pub fn with_suggestion(message: &str) -> String {
+    let Some(rest) = message.split("unknown field `").nth(1) else {
+        return message.trim_end().to_string();
+    };
+    let Some((unknown, expected)) = rest.split_once('`') else {
+        return message.trim_end().to_string();
+    };
+    let candidates: Vec<&str> = expected
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .collect();
+    let best = candidates
+        .iter()
+        .min_by_key(|c| edit_distance(unknown, c));
+    match best {
+        Some(b) => format!("{}\nunknown key `{unknown}`: did you mean `{b}`?", message.trim_end()),
+        None => message.trim_end().to_string(),
+    }
+}
+
+/// Levenshtein distance between two strings.
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1; b.len() + 1];
+        for (j, cb) in b.iter().enumerate() {
+            cur[j + 1] = (prev[j] + (ca != *cb) as usize)
+                .min(prev[j + 1] + 1)
+                .min(cur[j] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
 fn check_name(key: &str, name: &str) -> Result<(), ModelError> {
     if name.is_empty()
         || !name
@@ -752,6 +801,7 @@ fn check_box(key: &str, b: &[[f64; 3]; 2]) -> Result<(), ModelError> {
 fn check_node_set(key: &str, n: &NodeSetDeck) -> Result<(), ModelError> {
     match n {
         NodeSetDeck::Box(b) => check_box(&format!("{key}.box"), b),
+        NodeSetDeck::Surface(b) => check_box(&format!("{key}.surface"), b),
         NodeSetDeck::Face(f) => {
             if crate::nodeset::parse_face(f).is_none() {
                 Err(ModelError::invalid(
@@ -836,6 +886,14 @@ mod tests {
         assert!(apply_override(&mut t, "nokey").is_err());
         assert!(apply_override(&mut t, "c.5.d=1").is_err());
         assert!(apply_override(&mut t, "a.b.c=1").is_err());
+    }
+
+    #[test]
+    fn unknown_key_gets_the_nearest_valid_one() {
+        let text = "[lattice]\nmodule_length = 0.01\nmodules = [1, 1, 1]\n[material]\nyoung_modulas = 1e9\n";
+        let e = Deck::parse(text, &[]).unwrap_err().to_string();
+        assert!(e.contains("did you mean `young_modulus`"), "{e}");
+        assert!(e.contains("line 5"), "{e}");
     }
 
     #[test]

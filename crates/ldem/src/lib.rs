@@ -5,13 +5,17 @@
 //! Data flow: [`deck::Deck`] (parsed, range-checked) → [`model::Model`] (immutable) →
 //! [`solver::State`] stepped by [`solver::Solver`] → [`run`] writes the run folder.
 
+pub mod bench;
 pub mod deck;
+pub mod derived;
 pub mod error;
 pub mod lattice;
 pub mod material;
 pub mod model;
 pub mod nodeset;
+pub mod output;
 pub mod random;
+pub mod run;
 pub mod solver;
 
 pub use deck::Deck;

@@ -1,4 +1,4 @@
-//! Node sets of the deck (`box`, `face`, `nearest`), selected on the ideal lattice positions so
+//! Node sets of the deck (`box`, `face`, `nearest`, `surface`), selected on the ideal lattice positions so
 //! that the mesh perturbation does not move nodes out of a set; boundaries included within
 //! [`GEOMETRY_TOLERANCE`](crate::lattice::GEOMETRY_TOLERANCE)·L (physics.md §5).
 
@@ -29,6 +29,12 @@ pub fn select(lattice: &Lattice, set: &NodeSetDeck, key: &str) -> Result<Vec<u32
     let nodes: Vec<u32> = match set {
         NodeSetDeck::Box(b) => (0..lattice.nodes() as u32)
             .filter(|&n| in_box(lattice.positions[n as usize], b, tol))
+            .collect(),
+        NodeSetDeck::Surface(b) => (0..lattice.nodes() as u32)
+            .filter(|&n| {
+                lattice.surface_normal[n as usize] != [0.0; 3]
+                    && in_box(lattice.positions[n as usize], b, tol)
+            })
             .collect(),
         NodeSetDeck::Face(f) => {
             let (axis, side) = parse_face(f).ok_or_else(|| {

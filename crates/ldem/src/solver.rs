@@ -208,6 +208,20 @@ impl<'m> Solver<'m> {
         }
     }
 
+    /// Bytes of memory traffic per bar of one step, each array counted once: the bar pass reads
+    /// the end nodes (8), `ℓ0`, `E·A`, `ε_p`, `ε_r` (32), the two end positions (48, from
+    /// cache when neighbours share nodes: counted once per node instead), reads and writes the
+    /// largest strain (16), reads the state (1) and writes the force (24); the node pass reads
+    /// the node→bar list (8) and the forces (24) and, per node, position and velocity (read and
+    /// write, 96), mass, applied force, constraint and offsets (37).
+    pub fn bytes_per_bar_update(&self) -> f64 {
+        let nb = self.model.bars() as f64;
+        let nn = self.model.nodes() as f64;
+        let per_bar = 8.0 + 32.0 + 16.0 + 1.0 + 24.0 + 8.0 + 24.0;
+        let per_node = 96.0 + 8.0 + 24.0 + 1.0 + 4.0 + 24.0;
+        per_bar + per_node * nn / nb
+    }
+
     /// Advances `state` by one step `t_n → t_{n+1}`, appends the bar events it detected to
     /// `events`, and leaves what it measured at `t_n` in [`Solver::measures`]. With `measure`,
     /// also the kinetic, elastic and damage energies (one more sum per bar and node).

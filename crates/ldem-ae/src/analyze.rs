@@ -1,0 +1,841 @@
+//! The AE analysis of a run folder: reads `RUN_DIR/sensors.csv` and `RUN_DIR/events.csv`
+//! (either may be missing) and writes `RUN_DIR/ae/`:
+//!
+//! | file | columns |
+//! |---|---|
+//! | `hits.csv` | `sensor,hit,time_s,amplitude,amplitude_db,rise_time_s,duration_s,counts,energy,signal_strength,rms,ra,af_hz,class` |
+//! | `bvalue_time.csv` | `source,window_end_time_s,b,sigma,n` |
+//! | `cumulative.csv` | `time_s,source,cumulative_hits,cumulative_energy` |
+//! | `catalogue_events.csv` | `event,time_s,x_m,y_m,z_m,bars,energy_j,magnitude` |
+//! | `ae_summary.json` | units, thresholds, per-sensor and catalogue statistics, missing inputs |
+//!
+//! All five files are always written (a file whose source is missing has only its header).
+//!
+//! Units of the hit features: without a sensor sensitivity they are in the signal's own unit,
+//! m/s² (amplitude m/s², `amplitude_db` dB re 1 µm/s², energy (m/s²)²·s, signal strength m/s,
+//! RA s/(m/s²)); with a sensitivity `S` (V per m/s²) the signal is first turned into volts
+//! (`V = S·a`) and the features are in the AE units (V, dB_AE re 1 µV, eu, nVs, s/V).
+//! `ae_summary.json` states them under `"units"`.
+//!
+//! Hit magnitudes are `amplitude_db / 20` (both unit systems), binned at `delta_m` for the
+//! completeness magnitude (maximum curvature) and the binned estimators (Utsu, Tinti–Mulargia,
+//! least squares); Aki's continuous estimator uses the unbinned magnitudes above the lower edge
+//! of the completeness bin, `m_c − Δm/2`. The catalogue's magnitudes are
+//! [`crate::catalogue::event_magnitude`]. `bvalue_time.csv` uses `bvalue_method` over windows of
+//! `bvalue_window` hits moved by `bvalue_step`, with the source's overall `m_c`.
+
+use std::collections::BTreeMap;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::bvalue::{self, BMethod, BValue};
+use crate::catalogue::{self, ClusterParams, EventKind, KindFilter};
+use crate::features::EU_V2S;
+use crate::hits::{self, HitEnd, HitParams, NoiseRule};
+use crate::io;
+use crate::rafa::{self, RaAfCounts};
+use crate::AeError;
+
+/// Options of [`analyze_run`]. The defaults suit a simulated run sampled at about 2 MHz.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct AnalyzeOptions {
+    /// Threshold, m/s² (of the acceleration, also when a sensitivity is given). `None`: chosen
+    /// per sensor from the noise before the first bar event (before 5 % of the record when there
+    /// are no events) with `noise_rule`. Default `None`.
+    pub threshold: Option<f64>,
+    /// Rule of the automatic threshold. Default `2 × peak |noise|`.
+    pub noise_rule: NoiseRule,
+    /// Fallback of the automatic threshold when the noise is zero: this fraction of the
+    /// sensor's peak |a|. Default 1e-3 (60 dB below the peak).
+    pub noise_floor_fraction: f64,
+    /// Hit definition time, s. Default 200 µs.
+    pub hdt_s: f64,
+    /// Hit lockout time, s. Default 300 µs.
+    pub hlt_s: f64,
+    /// Maximum hit duration, s. Default 10 ms.
+    pub max_duration_s: f64,
+    /// Sensor sensitivity, V per m/s². `None` (default): features in m/s².
+    pub sensitivity_v_per_ms2: Option<f64>,
+    /// Slope of the RA–AF dividing line, Hz per (s per feature unit). Default 1e6
+    /// (1 kHz per ms/V).
+    pub ra_af_slope: f64,
+    /// Hits (or catalogue events) per b-value window. Default 100.
+    pub bvalue_window: usize,
+    /// Hits between the starts of consecutive windows. Default 10.
+    pub bvalue_step: usize,
+    /// Method of the windowed b-value. Default Tinti–Mulargia.
+    pub bvalue_method: BMethod,
+    /// Magnitude bin Δm. Default 0.05 (1 dB of amplitude).
+    pub delta_m: f64,
+    /// Added to the maximum-curvature m_c. Default 0.
+    pub mc_correction: f64,
+    /// Ib factors α1, α2. Default 1, 1.
+    pub ib_alpha1: f64,
+    /// See `ib_alpha1`.
+    pub ib_alpha2: f64,
+    /// Clustering radius R, m. Default 0.01 m.
+    pub cluster_radius_m: f64,
+    /// Clustering time window T, s. Default 1e-5 s.
+    pub cluster_time_s: f64,
+    /// Bar events that enter the catalogue. Default all.
+    pub catalogue_kinds: KindFilter,
+}
+
+impl Default for AnalyzeOptions {
+    fn default() -> Self {
+        AnalyzeOptions {
+            threshold: None,
+            noise_rule: NoiseRule::PeakTimes(2.0),
+            noise_floor_fraction: 1e-3,
+            hdt_s: 200e-6,
+            hlt_s: 300e-6,
+            max_duration_s: 10e-3,
+            sensitivity_v_per_ms2: None,
+            ra_af_slope: rafa::DEFAULT_SLOPE,
+            bvalue_window: 100,
+            bvalue_step: 10,
+            bvalue_method: BMethod::TintiMulargia,
+            delta_m: 0.05,
+            mc_correction: 0.0,
+            ib_alpha1: 1.0,
+            ib_alpha2: 1.0,
+            cluster_radius_m: 0.01,
+            cluster_time_s: 1e-5,
+            catalogue_kinds: KindFilter::All,
+        }
+    }
+}
+
+/// One b-value estimate in the summary.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BEntry {
+    /// b.
+    pub b: f64,
+    /// Its standard deviation (null when undefined).
+    pub sigma: f64,
+    /// Magnitudes used.
+    pub n: usize,
+    /// The cut m_c used by this method.
+    pub mc: f64,
+}
+
+impl From<BValue> for BEntry {
+    fn from(v: BValue) -> Self {
+        BEntry {
+            b: v.b,
+            sigma: v.sigma,
+            n: v.n,
+            mc: v.mc,
+        }
+    }
+}
+
+/// The magnitude statistics of one source (a sensor or the catalogue).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BStats {
+    /// How magnitudes are defined.
+    pub magnitude_definition: String,
+    /// Number of magnitudes.
+    pub magnitudes: usize,
+    /// Bin Δm.
+    pub delta_m: f64,
+    /// Magnitude of completeness (maximum curvature + correction), or null.
+    pub mc: Option<f64>,
+    /// Aki (continuous, on unbinned magnitudes >= m_c − Δm/2).
+    pub aki: Option<BEntry>,
+    /// Utsu (binned).
+    pub utsu: Option<BEntry>,
+    /// Tinti–Mulargia (binned).
+    pub tinti_mulargia: Option<BEntry>,
+    /// Least squares on the cumulative distribution (binned).
+    pub least_squares: Option<BEntry>,
+    /// Shiotani's Ib on the unbinned magnitudes.
+    pub ib: Option<f64>,
+    /// Ib's α1.
+    pub ib_alpha1: f64,
+    /// Ib's α2.
+    pub ib_alpha2: f64,
+    /// Why an estimate is missing, if one is.
+    pub notes: Vec<String>,
+}
+
+/// The summary of one sensor.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SensorSummary {
+    /// Column name in `sensors.csv`.
+    pub name: String,
+    /// Sample rate, Hz.
+    pub sample_rate_hz: f64,
+    /// Number of samples.
+    pub samples: usize,
+    /// Threshold used, in the feature unit (`threshold_unit`).
+    pub threshold: f64,
+    /// The same threshold in m/s².
+    pub threshold_ms2: f64,
+    /// `"m/s^2"` or `"V"`.
+    pub threshold_unit: String,
+    /// `"given"` or `"automatic"`.
+    pub threshold_source: String,
+    /// How the threshold was chosen, in words.
+    pub threshold_how: String,
+    /// End of the noise window of an automatic threshold, s.
+    pub noise_end_time_s: Option<f64>,
+    /// Number of hits.
+    pub hits: usize,
+    /// Hits closed by the maximum duration.
+    pub hits_at_max_duration: usize,
+    /// Sum of the hits' energies (energy unit).
+    pub total_energy: f64,
+    /// Magnitude statistics.
+    pub bvalue: BStats,
+    /// RA–AF classes.
+    pub ra_af: RaAfCounts,
+    /// b-value windows written to `bvalue_time.csv`.
+    pub bvalue_windows: usize,
+}
+
+/// The summary of the bar-event catalogue.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CatalogueSummary {
+    /// Rows of `events.csv`.
+    pub bar_events: usize,
+    /// Damage events among them.
+    pub damage_events: usize,
+    /// Rupture events among them.
+    pub rupture_events: usize,
+    /// Kinds that entered the clustering.
+    pub kinds_used: KindFilter,
+    /// Bar events that entered the clustering.
+    pub bar_events_used: usize,
+    /// Number of AE events (clusters).
+    pub clustered_events: usize,
+    /// Clustering radius, m.
+    pub cluster_radius_m: f64,
+    /// Clustering time window, s.
+    pub cluster_time_s: f64,
+    /// Sum of the clustered events' energies, J.
+    pub total_energy_j: f64,
+    /// Magnitude statistics of the AE events.
+    pub bvalue: BStats,
+    /// b-value windows written to `bvalue_time.csv`.
+    pub bvalue_windows: usize,
+}
+
+/// What [`analyze_run`] found and wrote; also written as `ae_summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AnalyzeSummary {
+    /// The run folder.
+    pub run_dir: PathBuf,
+    /// The folder written (`RUN_DIR/ae`).
+    pub output_dir: PathBuf,
+    /// Unit of the signal the features were computed on: `"m/s^2"` or `"V"`.
+    pub signal_unit: String,
+    /// The sensitivity used, V per m/s².
+    pub sensitivity_v_per_ms2: Option<f64>,
+    /// Unit of every column of `hits.csv` (and of `cumulative_energy` for sensors).
+    pub units: BTreeMap<String, String>,
+    /// Units of the catalogue's columns.
+    pub catalogue_units: BTreeMap<String, String>,
+    /// The options used.
+    pub options: AnalyzeOptions,
+    /// Per sensor.
+    pub sensors: Vec<SensorSummary>,
+    /// The catalogue, when `events.csv` exists.
+    pub catalogue: Option<CatalogueSummary>,
+    /// Inputs that were not found (`sensors.csv`, `events.csv`).
+    pub missing_inputs: Vec<String>,
+    /// Files written, relative to the run folder.
+    pub files: Vec<String>,
+}
+
+/// Formats a float for CSV: plain decimals in a readable range, exponent form outside it.
+pub fn fmt_f64(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || (1e-4..1e15).contains(&a) || !v.is_finite() {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+fn units_for(volts: bool) -> BTreeMap<String, String> {
+    let pairs: [(&str, &str); 13] = if volts {
+        [
+            ("time_s", "s"),
+            ("amplitude", "V"),
+            ("amplitude_db", "dB_AE re 1 uV"),
+            ("rise_time_s", "s"),
+            ("duration_s", "s"),
+            ("counts", "1"),
+            ("energy", "eu (1e-14 V^2 s)"),
+            ("signal_strength", "nVs"),
+            ("rms", "V"),
+            ("ra", "s/V"),
+            ("af_hz", "Hz"),
+            ("cumulative_energy", "eu (1e-14 V^2 s)"),
+            ("threshold", "V"),
+        ]
+    } else {
+        [
+            ("time_s", "s"),
+            ("amplitude", "m/s^2"),
+            ("amplitude_db", "dB re 1 um/s^2"),
+            ("rise_time_s", "s"),
+            ("duration_s", "s"),
+            ("counts", "1"),
+            ("energy", "(m/s^2)^2 s"),
+            ("signal_strength", "m/s"),
+            ("rms", "m/s^2"),
+            ("ra", "s/(m/s^2)"),
+            ("af_hz", "Hz"),
+            ("cumulative_energy", "(m/s^2)^2 s"),
+            ("threshold", "m/s^2"),
+        ]
+    };
+    pairs
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect()
+}
+
+fn check_options(o: &AnalyzeOptions) -> Result<(), AeError> {
+    if let Some(t) = o.threshold {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(AeError::param(
+                "threshold",
+                t,
+                "must be a finite acceleration > 0 m/s^2",
+            ));
+        }
+    }
+    if let Some(s) = o.sensitivity_v_per_ms2 {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(AeError::param(
+                "sensitivity",
+                s,
+                "must be a finite number > 0 V per m/s^2",
+            ));
+        }
+    }
+    if !(o.ra_af_slope.is_finite() && o.ra_af_slope >= 0.0) {
+        return Err(AeError::param(
+            "ra_af_slope",
+            o.ra_af_slope,
+            "must be a finite number >= 0",
+        ));
+    }
+    if !(o.delta_m.is_finite() && o.delta_m > 0.0) {
+        return Err(AeError::param("delta_m", o.delta_m, "must be > 0"));
+    }
+    if !o.mc_correction.is_finite() {
+        return Err(AeError::param(
+            "mc_correction",
+            o.mc_correction,
+            "must be finite",
+        ));
+    }
+    if o.bvalue_window < 2 {
+        return Err(AeError::param(
+            "bvalue_window",
+            o.bvalue_window,
+            "must be >= 2",
+        ));
+    }
+    if o.bvalue_step < 1 {
+        return Err(AeError::param("bvalue_step", o.bvalue_step, "must be >= 1"));
+    }
+    for (n, v) in [("ib_alpha1", o.ib_alpha1), ("ib_alpha2", o.ib_alpha2)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(AeError::param(n, v, "must be > 0"));
+        }
+    }
+    Ok(())
+}
+
+/// Magnitude statistics of `raw` magnitudes with the options' Δm, m_c correction and Ib factors.
+fn bstats(raw: &[f64], o: &AnalyzeOptions, definition: &str) -> BStats {
+    let mut notes = Vec::new();
+    let dm = o.delta_m;
+    let binned = bvalue::bin_magnitudes(raw, dm).unwrap_or_default();
+    let mc = match bvalue::mc_max_curvature(&binned, dm, o.mc_correction) {
+        Ok(v) => Some(v),
+        Err(e) => {
+            notes.push(format!("mc: {e}"));
+            None
+        }
+    };
+    let mut run = |name: &str, r: Result<BValue, AeError>| match r {
+        Ok(v) => Some(BEntry::from(v)),
+        Err(e) => {
+            notes.push(format!("{name}: {e}"));
+            None
+        }
+    };
+    let (aki, utsu, tinti, lsq) = match mc {
+        Some(mc) => (
+            run("aki", bvalue::b_aki(raw, mc - dm / 2.0)),
+            run("utsu", bvalue::b_utsu(&binned, mc, dm)),
+            run("tinti_mulargia", bvalue::b_tinti_mulargia(&binned, mc, dm)),
+            run("least_squares", bvalue::b_least_squares(&binned, mc, dm)),
+        ),
+        None => (None, None, None, None),
+    };
+    let ib = match bvalue::ib_value(raw, o.ib_alpha1, o.ib_alpha2) {
+        Ok(v) => Some(v),
+        Err(e) => {
+            notes.push(format!("ib: {e}"));
+            None
+        }
+    };
+    BStats {
+        magnitude_definition: definition.to_string(),
+        magnitudes: raw.len(),
+        delta_m: dm,
+        mc,
+        aki,
+        utsu,
+        tinti_mulargia: tinti,
+        least_squares: lsq,
+        ib,
+        ib_alpha1: o.ib_alpha1,
+        ib_alpha2: o.ib_alpha2,
+        notes,
+    }
+}
+
+/// Windowed b-values of one source, as rows of `bvalue_time.csv`.
+fn windows(
+    times: &[f64],
+    raw: &[f64],
+    mc: Option<f64>,
+    o: &AnalyzeOptions,
+) -> Vec<bvalue::WindowB> {
+    let Some(mc) = mc else { return Vec::new() };
+    let dm = o.delta_m;
+    let result = if o.bvalue_method == BMethod::Aki {
+        bvalue::b_value_windows(
+            times,
+            raw,
+            o.bvalue_window,
+            o.bvalue_step,
+            Some(mc - dm / 2.0),
+            0.0,
+            BMethod::Aki,
+        )
+    } else {
+        let binned = bvalue::bin_magnitudes(raw, dm).unwrap_or_default();
+        bvalue::b_value_windows(
+            times,
+            &binned,
+            o.bvalue_window,
+            o.bvalue_step,
+            Some(mc),
+            dm,
+            o.bvalue_method,
+        )
+    };
+    result.unwrap_or_default()
+}
+
+struct Out {
+    dir: PathBuf,
+}
+
+impl Out {
+    fn writer(&self, name: &str, header: &[&str]) -> Result<csv::Writer<fs::File>, AeError> {
+        let path = self.dir.join(name);
+        let f = fs::File::create(&path).map_err(|error| AeError::Io {
+            path: path.clone(),
+            error,
+        })?;
+        let mut w = csv::Writer::from_writer(f);
+        w.write_record(header).map_err(|e| self.err(name, e))?;
+        Ok(w)
+    }
+    fn err(&self, name: &str, e: csv::Error) -> AeError {
+        AeError::Io {
+            path: self.dir.join(name),
+            error: std::io::Error::other(e.to_string()),
+        }
+    }
+    fn finish(&self, name: &str, mut w: csv::Writer<fs::File>) -> Result<(), AeError> {
+        w.flush().map_err(|error| AeError::Io {
+            path: self.dir.join(name),
+            error,
+        })
+    }
+}
+
+struct SensorHit {
+    sensor: String,
+    time_s: f64,
+    f: crate::features::HitFeatures,
+    class: rafa::CrackClass,
+}
+
+/// Analyses the run folder `run_dir` with `opts` and writes `run_dir/ae/` (see the module doc).
+///
+/// Errors: bad options, unreadable or malformed inputs (naming file, line and column), a folder
+/// with neither `sensors.csv` nor `events.csv`, or an unwritable output folder.
+pub fn analyze_run(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSummary, AeError> {
+    check_options(opts)?;
+    if !run_dir.is_dir() {
+        return Err(AeError::Io {
+            path: run_dir.to_path_buf(),
+            error: std::io::Error::new(std::io::ErrorKind::NotFound, "run folder not found"),
+        });
+    }
+    let sensors_path = run_dir.join("sensors.csv");
+    let events_path = run_dir.join("events.csv");
+    let mut missing = Vec::new();
+    let waves = if sensors_path.is_file() {
+        Some(io::read_waveform_csv(&sensors_path)?)
+    } else {
+        missing.push("sensors.csv".to_string());
+        None
+    };
+    let events = if events_path.is_file() {
+        Some(io::read_events_csv(&events_path)?)
+    } else {
+        missing.push("events.csv".to_string());
+        None
+    };
+    if waves.is_none() && events.is_none() {
+        return Err(AeError::NothingToAnalyse {
+            dir: run_dir.to_path_buf(),
+        });
+    }
+    let out = Out {
+        dir: run_dir.join("ae"),
+    };
+    fs::create_dir_all(&out.dir).map_err(|error| AeError::Io {
+        path: out.dir.clone(),
+        error,
+    })?;
+
+    let volts = opts.sensitivity_v_per_ms2.is_some();
+    let scale = opts.sensitivity_v_per_ms2.unwrap_or(1.0);
+    let units = units_for(volts);
+    let signal_unit = if volts { "V" } else { "m/s^2" };
+    // Feature values written: energy in eu and signal strength in nVs for volts.
+    let (energy_factor, ss_factor) = if volts {
+        (1.0 / EU_V2S, 1e9)
+    } else {
+        (1.0, 1.0)
+    };
+    let first_event_time = events.as_ref().and_then(|ev| {
+        ev.iter()
+            .map(|e| e.time_s)
+            .filter(|t| t.is_finite())
+            .min_by(|a, b| a.total_cmp(b))
+    });
+
+    let mut sensor_summaries = Vec::new();
+    let mut all_hits: Vec<SensorHit> = Vec::new();
+    let mut bt_rows: Vec<(String, bvalue::WindowB)> = Vec::new();
+    if let Some(w) = &waves {
+        let t = &w.time_s;
+        let (t0, t1) = (t[0], t[t.len() - 1]);
+        let (noise_end_time, why) = match first_event_time {
+            Some(te) => (te, format!("before the first bar event (t = {te} s)")),
+            None => (
+                t0 + 0.05 * (t1 - t0),
+                "before 5 % of the record (no bar events)".to_string(),
+            ),
+        };
+        let noise_end = t.partition_point(|v| *v < noise_end_time);
+        for ch in &w.channels {
+            let x: Vec<f64> = ch.samples.iter().map(|v| v * scale).collect();
+            let (threshold, source, how, noise_t) = match opts.threshold {
+                Some(thr) => (thr * scale, "given", format!("given: {thr} m/s^2"), None),
+                None => {
+                    let a = hits::auto_threshold(
+                        &x,
+                        noise_end,
+                        opts.noise_rule,
+                        opts.noise_floor_fraction,
+                    )?;
+                    (
+                        a.threshold,
+                        "automatic",
+                        format!("{} {why}", a.how),
+                        Some(noise_end_time),
+                    )
+                }
+            };
+            let params = HitParams {
+                threshold,
+                hdt_s: opts.hdt_s,
+                hlt_s: opts.hlt_s,
+                max_duration_s: opts.max_duration_s,
+            };
+            let found = hits::detect_hits(&x, w.sample_rate_hz, &params)?;
+            let mut times = Vec::with_capacity(found.len());
+            let mut mags = Vec::with_capacity(found.len());
+            let mut classes = RaAfCounts::default();
+            let mut total_energy = 0.0;
+            for h in &found {
+                let mut f = h.features;
+                f.energy *= energy_factor;
+                f.signal_strength *= ss_factor;
+                let class = rafa::classify(f.ra, f.af_hz, opts.ra_af_slope);
+                match class {
+                    rafa::CrackClass::Tensile => classes.tensile += 1,
+                    rafa::CrackClass::Shear => classes.shear += 1,
+                }
+                total_energy += f.energy;
+                times.push(t[h.start_index]);
+                mags.push(bvalue::magnitude_from_db(f.amplitude_db));
+                all_hits.push(SensorHit {
+                    sensor: ch.name.clone(),
+                    time_s: t[h.start_index],
+                    f,
+                    class,
+                });
+            }
+            let definition = if volts {
+                "amplitude_db / 20 (dB_AE re 1 uV)"
+            } else {
+                "amplitude_db / 20 (dB re 1 um/s^2)"
+            };
+            let stats = bstats(&mags, opts, definition);
+            let win = windows(&times, &mags, stats.mc, opts);
+            let nwin = win.len();
+            bt_rows.extend(win.into_iter().map(|v| (ch.name.clone(), v)));
+            sensor_summaries.push(SensorSummary {
+                name: ch.name.clone(),
+                sample_rate_hz: w.sample_rate_hz,
+                samples: x.len(),
+                threshold,
+                threshold_ms2: threshold / scale,
+                threshold_unit: signal_unit.to_string(),
+                threshold_source: source.to_string(),
+                threshold_how: how,
+                noise_end_time_s: noise_t,
+                hits: found.len(),
+                hits_at_max_duration: found
+                    .iter()
+                    .filter(|h| h.ended_by == HitEnd::MaxDuration)
+                    .count(),
+                total_energy,
+                bvalue: stats,
+                ra_af: classes,
+                bvalue_windows: nwin,
+            });
+        }
+    }
+
+    // Catalogue.
+    let mut clusters = Vec::new();
+    let mut catalogue_summary = None;
+    if let Some(ev) = &events {
+        let params = ClusterParams {
+            radius_m: opts.cluster_radius_m,
+            time_s: opts.cluster_time_s,
+        };
+        clusters = catalogue::cluster_events(ev, &params, opts.catalogue_kinds)?;
+        let times: Vec<f64> = clusters
+            .iter()
+            .filter(|c| c.magnitude.is_finite())
+            .map(|c| c.time_s)
+            .collect();
+        let mags: Vec<f64> = clusters
+            .iter()
+            .filter(|c| c.magnitude.is_finite())
+            .map(|c| c.magnitude)
+            .collect();
+        let stats = bstats(
+            &mags,
+            opts,
+            "0.5 * log10(energy_j / 1 J) of the clustered event",
+        );
+        let win = windows(&times, &mags, stats.mc, opts);
+        let nwin = win.len();
+        bt_rows.extend(win.into_iter().map(|v| ("catalogue".to_string(), v)));
+        catalogue_summary = Some(CatalogueSummary {
+            bar_events: ev.len(),
+            damage_events: ev.iter().filter(|e| e.kind == EventKind::Damage).count(),
+            rupture_events: ev.iter().filter(|e| e.kind == EventKind::Rupture).count(),
+            kinds_used: opts.catalogue_kinds,
+            bar_events_used: ev
+                .iter()
+                .filter(|e| opts.catalogue_kinds.accepts(e.kind))
+                .count(),
+            clustered_events: clusters.len(),
+            cluster_radius_m: opts.cluster_radius_m,
+            cluster_time_s: opts.cluster_time_s,
+            total_energy_j: clusters.iter().map(|c| c.energy_j).sum(),
+            bvalue: stats,
+            bvalue_windows: nwin,
+        });
+    }
+
+    // hits.csv
+    let name = "hits.csv";
+    let mut w = out.writer(
+        name,
+        &[
+            "sensor",
+            "hit",
+            "time_s",
+            "amplitude",
+            "amplitude_db",
+            "rise_time_s",
+            "duration_s",
+            "counts",
+            "energy",
+            "signal_strength",
+            "rms",
+            "ra",
+            "af_hz",
+            "class",
+        ],
+    )?;
+    let mut per_sensor: BTreeMap<&str, usize> = BTreeMap::new();
+    for h in &all_hits {
+        let k = per_sensor.entry(h.sensor.as_str()).or_insert(0);
+        *k += 1;
+        let f = &h.f;
+        w.write_record([
+            h.sensor.clone(),
+            k.to_string(),
+            fmt_f64(h.time_s),
+            fmt_f64(f.amplitude),
+            fmt_f64(f.amplitude_db),
+            fmt_f64(f.rise_time_s),
+            fmt_f64(f.duration_s),
+            f.counts.to_string(),
+            fmt_f64(f.energy),
+            fmt_f64(f.signal_strength),
+            fmt_f64(f.rms),
+            fmt_f64(f.ra),
+            fmt_f64(f.af_hz),
+            h.class.name().to_string(),
+        ])
+        .map_err(|e| out.err(name, e))?;
+    }
+    out.finish(name, w)?;
+
+    // bvalue_time.csv
+    let name = "bvalue_time.csv";
+    let mut w = out.writer(name, &["source", "window_end_time_s", "b", "sigma", "n"])?;
+    for (src, v) in &bt_rows {
+        w.write_record([
+            src.clone(),
+            fmt_f64(v.window_end_time_s),
+            fmt_f64(v.value.b),
+            fmt_f64(v.value.sigma),
+            v.value.n.to_string(),
+        ])
+        .map_err(|e| out.err(name, e))?;
+    }
+    out.finish(name, w)?;
+
+    // cumulative.csv: per sensor (hits are in time order within a sensor), then the catalogue.
+    let name = "cumulative.csv";
+    let mut w = out.writer(
+        name,
+        &["time_s", "source", "cumulative_hits", "cumulative_energy"],
+    )?;
+    let mut acc: BTreeMap<&str, (usize, f64)> = BTreeMap::new();
+    for h in &all_hits {
+        let a = acc.entry(h.sensor.as_str()).or_insert((0, 0.0));
+        a.0 += 1;
+        a.1 += h.f.energy;
+        w.write_record([
+            fmt_f64(h.time_s),
+            h.sensor.clone(),
+            a.0.to_string(),
+            fmt_f64(a.1),
+        ])
+        .map_err(|e| out.err(name, e))?;
+    }
+    let mut e_acc = 0.0;
+    for (i, c) in clusters.iter().enumerate() {
+        e_acc += c.energy_j;
+        w.write_record([
+            fmt_f64(c.time_s),
+            "catalogue".to_string(),
+            (i + 1).to_string(),
+            fmt_f64(e_acc),
+        ])
+        .map_err(|e| out.err(name, e))?;
+    }
+    out.finish(name, w)?;
+
+    // catalogue_events.csv
+    let name = "catalogue_events.csv";
+    let mut w = out.writer(
+        name,
+        &[
+            "event",
+            "time_s",
+            "x_m",
+            "y_m",
+            "z_m",
+            "bars",
+            "energy_j",
+            "magnitude",
+        ],
+    )?;
+    for (i, c) in clusters.iter().enumerate() {
+        w.write_record([
+            (i + 1).to_string(),
+            fmt_f64(c.time_s),
+            fmt_f64(c.position[0]),
+            fmt_f64(c.position[1]),
+            fmt_f64(c.position[2]),
+            c.bars.to_string(),
+            fmt_f64(c.energy_j),
+            fmt_f64(c.magnitude),
+        ])
+        .map_err(|e| out.err(name, e))?;
+    }
+    out.finish(name, w)?;
+
+    let catalogue_units: BTreeMap<String, String> = [
+        ("time_s", "s"),
+        ("x_m", "m"),
+        ("y_m", "m"),
+        ("z_m", "m"),
+        ("bars", "1"),
+        ("energy_j", "J"),
+        ("magnitude", "0.5 log10(energy_j / 1 J)"),
+        ("cumulative_energy", "J"),
+    ]
+    .iter()
+    .map(|(k, v)| (k.to_string(), v.to_string()))
+    .collect();
+    let summary = AnalyzeSummary {
+        run_dir: run_dir.to_path_buf(),
+        output_dir: out.dir.clone(),
+        signal_unit: signal_unit.to_string(),
+        sensitivity_v_per_ms2: opts.sensitivity_v_per_ms2,
+        units,
+        catalogue_units,
+        options: opts.clone(),
+        sensors: sensor_summaries,
+        catalogue: catalogue_summary,
+        missing_inputs: missing,
+        files: [
+            "hits.csv",
+            "bvalue_time.csv",
+            "cumulative.csv",
+            "catalogue_events.csv",
+            "ae_summary.json",
+        ]
+        .iter()
+        .map(|f| format!("ae/{f}"))
+        .collect(),
+    };
+    let path = out.dir.join("ae_summary.json");
+    let text = serde_json::to_string_pretty(&summary).map_err(|e| AeError::Io {
+        path: path.clone(),
+        error: std::io::Error::other(e.to_string()),
+    })?;
+    fs::write(&path, text + "\n").map_err(|error| AeError::Io { path, error })?;
+    Ok(summary)
+}

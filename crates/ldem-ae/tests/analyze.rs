@@ -1,0 +1,198 @@
+//! `analyze_run` on synthetic run folders written in a temporary directory.
+
+use std::fmt::Write as _;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use ldem_ae::analyze::{analyze_run, AnalyzeOptions};
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+
+fn temp_run(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ldem-ae-test-{}-{name}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+const FS: f64 = 2e6; // a 0.5 µs solver step
+const BURSTS_MS: [f64; 5] = [3.0, 4.0, 5.0, 6.0, 7.0];
+const AMPS: [f64; 5] = [1.0, 0.5, 0.2, 0.8, 0.3];
+
+/// Two sensors, 10 ms at 2 MHz: uniform noise ±1e-3 m/s², and the same five decaying 100 kHz
+/// bursts (1 ms apart, much more than HDT + HLT + burst length) on both, the second sensor's
+/// 20 µs later and half as strong.
+fn write_sensors(dir: &Path) {
+    let mut rng = Pcg64::seed_from_u64(3);
+    let n = 20_000;
+    let mut s = String::from("time_s,S1,S2\n");
+    for i in 0..n {
+        let t = (i + 1) as f64 / FS;
+        let mut a = [rng.gen_range(-1e-3..1e-3), rng.gen_range(-1e-3..1e-3)];
+        for (k, delay, gain) in [(0usize, 0.0, 1.0), (1, 20e-6, 0.5)] {
+            for (&tb, &amp) in BURSTS_MS.iter().zip(&AMPS) {
+                let tau = t - (tb * 1e-3 + delay);
+                if (0.0..400e-6).contains(&tau) {
+                    a[k] += gain
+                        * amp
+                        * (-tau / 20e-6).exp()
+                        * (2.0 * std::f64::consts::PI * 1e5 * tau).sin();
+                }
+            }
+        }
+        writeln!(s, "{t:.7e},{:.6e},{:.6e}", a[0], a[1]).unwrap();
+    }
+    fs::write(dir.join("sensors.csv"), s).unwrap();
+}
+
+fn write_events(dir: &Path) {
+    // First damage at 2.5 ms (the automatic threshold uses the noise before it); three AE
+    // events: two bars together at 2.5 ms, one far away at 2.502 ms, two bars at 6 ms.
+    let s = "time_s,t_norm,bar,kind,type,x_m,y_m,z_m,critical_strain,energy_j\n\
+             2.5e-3,0.25,10,damage,normal,0.10,0.05,0.0,1.7e-4,1e-6\n\
+             2.503e-3,0.2503,11,damage,diagonal,0.104,0.05,0.0,1.7e-4,2e-6\n\
+             2.502e-3,0.2502,40,damage,normal,0.30,0.05,0.0,1.7e-4,4e-6\n\
+             6.0e-3,0.6,10,rupture,normal,0.10,0.05,0.0,1.7e-4,8e-6\n\
+             6.001e-3,0.6001,12,rupture,normal,0.101,0.052,0.0,1.7e-4,1e-5\n";
+    fs::write(dir.join("events.csv"), s).unwrap();
+}
+
+const FILES: [(&str, &str); 4] = [
+    ("hits.csv", "sensor,hit,time_s,amplitude,amplitude_db,rise_time_s,duration_s,counts,energy,signal_strength,rms,ra,af_hz,class"),
+    ("bvalue_time.csv", "source,window_end_time_s,b,sigma,n"),
+    ("cumulative.csv", "time_s,source,cumulative_hits,cumulative_energy"),
+    ("catalogue_events.csv", "event,time_s,x_m,y_m,z_m,bars,energy_j,magnitude"),
+];
+
+#[test]
+fn full_run_folder() {
+    let dir = temp_run("full");
+    write_sensors(&dir);
+    write_events(&dir);
+    let opts = AnalyzeOptions {
+        bvalue_window: 3,
+        bvalue_step: 1,
+        ..AnalyzeOptions::default()
+    };
+    let s = analyze_run(&dir, &opts).unwrap();
+    assert!(s.missing_inputs.is_empty());
+    for (f, header) in FILES {
+        let text = fs::read_to_string(dir.join("ae").join(f)).unwrap();
+        assert_eq!(text.lines().next(), Some(header), "{f}");
+    }
+    assert!(dir.join("ae/ae_summary.json").is_file());
+
+    // Five bursts per sensor → five hits each; automatic threshold = 2 × peak noise before the
+    // first event, i.e. at most 2e-3 m/s² and at least 2 × (a peak of ~5000 uniform samples in
+    // ±1e-3, > 0.99e-3 with overwhelming probability) — well below the weakest burst (0.1).
+    assert_eq!(s.sensors.len(), 2);
+    for sensor in &s.sensors {
+        assert_eq!(sensor.hits, 5, "{}", sensor.name);
+        assert_eq!(sensor.threshold_source, "automatic");
+        assert!(
+            sensor.threshold > 1.98e-3 && sensor.threshold <= 2e-3,
+            "{}",
+            sensor.threshold
+        );
+        assert_eq!(sensor.noise_end_time_s, Some(2.5e-3));
+        assert_eq!(sensor.ra_af.tensile + sensor.ra_af.shear, 5);
+    }
+    // hits.csv: 10 rows; the hit times are the burst onsets to within 2 samples (the first
+    // sample of a sine burst above 2e-3 is its 1st or 2nd: sin(2π·1e5·0.5 µs)·A ≈ 0.31 A).
+    let hits = fs::read_to_string(dir.join("ae/hits.csv")).unwrap();
+    let rows: Vec<Vec<String>> = hits
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    assert_eq!(rows.len(), 10);
+    for (k, r) in rows.iter().filter(|r| r[0] == "S1").enumerate() {
+        let t: f64 = r[2].parse().unwrap();
+        assert!(
+            (t - BURSTS_MS[k] * 1e-3).abs() <= 2.0 / FS,
+            "hit {k} at {t}"
+        );
+        // Amplitude ≈ A·(peak of e^(−t/τ) sin) — within 20 % of A (the first crest, at 2.5 µs,
+        // is e^(−0.125) ≈ 0.88 of A) plus noise.
+        let a: f64 = r[3].parse().unwrap();
+        assert!((a / AMPS[k] - 0.88).abs() < 0.05, "amplitude {a}");
+        assert!(r[13] == "tensile" || r[13] == "shear");
+    }
+    // Catalogue: 5 bar events → 3 clustered events (R = 1 cm, T = 10 µs).
+    let cat = s.catalogue.as_ref().unwrap();
+    assert_eq!((cat.bar_events, cat.clustered_events), (5, 3));
+    let ce = fs::read_to_string(dir.join("ae/catalogue_events.csv")).unwrap();
+    assert_eq!(ce.lines().count(), 4);
+    // cumulative.csv: one row per hit (10) and per clustered event (3).
+    let cu = fs::read_to_string(dir.join("ae/cumulative.csv")).unwrap();
+    assert_eq!(cu.lines().count(), 1 + 10 + 3);
+    // bvalue_time.csv has windows of 3 hits: some rows for the sensors.
+    let bt = fs::read_to_string(dir.join("ae/bvalue_time.csv")).unwrap();
+    assert!(bt.lines().skip(1).any(|l| l.starts_with("S1,")), "{bt}");
+    // The summary JSON states units.
+    let j: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(dir.join("ae/ae_summary.json")).unwrap()).unwrap();
+    assert_eq!(j["units"]["amplitude"], "m/s^2");
+    assert_eq!(j["units"]["energy"], "(m/s^2)^2 s");
+    assert_eq!(j["sensors"][0]["hits"], 5);
+    assert_eq!(j["catalogue"]["clustered_events"], 3);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn sensitivity_turns_features_into_volts_and_threshold_can_be_given() {
+    let dir = temp_run("volts");
+    write_sensors(&dir);
+    // 0.01 V per m/s² and a given threshold of 0.01 m/s² (= 1e-4 V).
+    let opts = AnalyzeOptions {
+        sensitivity_v_per_ms2: Some(0.01),
+        threshold: Some(0.01),
+        ..AnalyzeOptions::default()
+    };
+    let s = analyze_run(&dir, &opts).unwrap();
+    assert_eq!(s.missing_inputs, vec!["events.csv".to_string()]);
+    assert_eq!(s.units["amplitude"], "V");
+    assert_eq!(s.units["energy"], "eu (1e-14 V^2 s)");
+    // Threshold scaled exactly by the sensitivity (one multiplication: 1e-15 relative).
+    assert!((s.sensors[0].threshold - 1e-4).abs() < 1e-19);
+    assert_eq!(s.sensors[0].threshold_source, "given");
+    assert_eq!(s.sensors[0].hits, 5);
+    // Amplitudes in V: 0.01 × (≈ 0.88 m/s² for the first burst).
+    let hits = fs::read_to_string(dir.join("ae/hits.csv")).unwrap();
+    let first: Vec<&str> = hits.lines().nth(1).unwrap().split(',').collect();
+    let a: f64 = first[3].parse().unwrap();
+    assert!((a / 0.01 - 0.88).abs() < 0.05, "{a}");
+    // No events: the catalogue file has only its header.
+    let ce = fs::read_to_string(dir.join("ae/catalogue_events.csv")).unwrap();
+    assert_eq!(ce.lines().count(), 1);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn events_only_and_nothing_at_all() {
+    let dir = temp_run("events-only");
+    write_events(&dir);
+    let s = analyze_run(&dir, &AnalyzeOptions::default()).unwrap();
+    assert_eq!(s.missing_inputs, vec!["sensors.csv".to_string()]);
+    assert!(s.sensors.is_empty());
+    for (f, _) in FILES {
+        assert!(dir.join("ae").join(f).is_file(), "{f}");
+    }
+    let empty = temp_run("empty");
+    assert!(analyze_run(&empty, &AnalyzeOptions::default()).is_err());
+    // A malformed events.csv names the file, line and column.
+    fs::write(
+        empty.join("events.csv"),
+        "time_s,bar,kind,x_m,y_m,z_m,energy_j\n0.1,1,explosion,0,0,0,1\n",
+    )
+    .unwrap();
+    let e = analyze_run(&empty, &AnalyzeOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("events.csv") && e.contains("line 2") && e.contains("kind"),
+        "{e}"
+    );
+    fs::remove_dir_all(&dir).unwrap();
+    fs::remove_dir_all(&empty).unwrap();
+}

@@ -1,0 +1,154 @@
+//! Hit detection in a continuous signal: bursts in noise, HDT, HLT, maximum duration.
+
+use ldem_ae::hits::{detect_hits, HitEnd, HitParams};
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+
+const FS: f64 = 1e6; // 1 MHz: 1 µs per sample, so times below read as sample counts.
+
+fn params(threshold: f64, hdt: usize, hlt: usize, max: usize) -> HitParams {
+    HitParams {
+        threshold,
+        hdt_s: hdt as f64 / FS,
+        hlt_s: hlt as f64 / FS,
+        max_duration_s: max as f64 / FS,
+    }
+}
+
+/// Blocks of ±1 (alternating sign every sample) on a zero signal.
+fn blocks(n: usize, ranges: &[(usize, usize)]) -> Vec<f64> {
+    let mut x = vec![0.0; n];
+    for &(a, b) in ranges {
+        for (i, v) in x.iter_mut().enumerate().take(b + 1).skip(a) {
+            *v = if i % 2 == 0 { 1.0 } else { -1.0 };
+        }
+    }
+    x
+}
+
+#[test]
+fn bursts_in_noise_give_one_hit_each_with_the_right_start() {
+    // Decaying 100 kHz bursts that start on a crest of amplitude A (so the first sample of each
+    // burst is the first above threshold, whatever the noise), in uniform noise of ±0.01, with
+    // threshold 0.05: the noise never reaches it. Envelope e^(−t/20 µs): a burst of A = 0.5
+    // stays above 0.05 for ≈ 20·ln(10) ≈ 46 µs, far less than the gaps.
+    let mut rng = Pcg64::seed_from_u64(1);
+    let n = 20_000;
+    let mut x: Vec<f64> = (0..n).map(|_| rng.gen_range(-0.01..0.01)).collect();
+    let starts = [1000usize, 4000, 4700, 9000, 15000];
+    let amps = [1.0, 0.5, 0.8, 0.2, 0.6];
+    for (&s, &a) in starts.iter().zip(&amps) {
+        for k in 0..400 {
+            let t = k as f64 / FS;
+            x[s + k] += a * (-t / 20e-6).exp() * (2.0 * std::f64::consts::PI * 1e5 * t).cos();
+        }
+    }
+    // HDT 100 µs, HLT 200 µs: the bursts at 4000 and 4700 are 700 µs apart, so separate hits.
+    let hits = detect_hits(&x, FS, &params(0.05, 100, 200, 5000)).unwrap();
+    let found: Vec<usize> = hits.iter().map(|h| h.start_index).collect();
+    assert_eq!(found, starts.to_vec());
+    for (h, &a) in hits.iter().zip(&amps) {
+        assert_eq!(h.ended_by, HitEnd::Hdt);
+        // Amplitude = A plus at most the noise at the crest: 0.01.
+        assert!(
+            (h.features.amplitude - a).abs() <= 0.01 + 1e-12,
+            "amplitude {}",
+            h.features.amplitude
+        );
+        // Rise time 0: the crest is the first sample. Duration: the last crossing is within one
+        // 10-sample period of where the envelope meets the threshold, t = 20 µs·ln(A/0.05),
+        // (noise shifts it by at most a period): tolerance 10 µs.
+        assert_eq!(h.features.rise_time_s, 0.0);
+        let expect = 20e-6 * (a / 0.05f64).ln();
+        assert!(
+            (h.features.duration_s - expect).abs() <= 10e-6,
+            "duration {} vs {expect}",
+            h.features.duration_s
+        );
+    }
+}
+
+#[test]
+fn hdt_joins_crossings_up_to_hdt_apart() {
+    // Block A 100..=199, block B from 199 + g. HDT = 50 samples, HLT = 0. A gap of exactly 50
+    // samples is within HDT (one hit); 51 is not (two hits).
+    let p = params(0.5, 50, 0, 10_000);
+    let x = blocks(1000, &[(100, 199), (249, 300)]);
+    let h = detect_hits(&x, FS, &p).unwrap();
+    assert_eq!(h.len(), 1);
+    assert_eq!((h[0].start_index, h[0].end_index), (100, 300));
+    assert_eq!(h[0].close_index, 350); // last + HDT
+    let x = blocks(1000, &[(100, 199), (250, 300)]);
+    let h = detect_hits(&x, FS, &p).unwrap();
+    assert_eq!(
+        h.iter().map(|h| h.start_index).collect::<Vec<_>>(),
+        vec![100, 250]
+    );
+    assert_eq!(h[0].end_index, 199);
+    assert_eq!(h[0].close_index, 249);
+}
+
+#[test]
+fn hlt_locks_out_crossings_after_the_hit_closes() {
+    // Hit A 100..=199 closes at 249 (HDT 50). With HLT 100 the detector re-arms after 349.
+    let p = params(0.5, 50, 100, 10_000);
+    // B (300..=320) lies wholly in the lockout: ignored, one hit.
+    let x = blocks(1000, &[(100, 199), (300, 320)]);
+    let h = detect_hits(&x, FS, &p).unwrap();
+    assert_eq!(h.len(), 1);
+    assert_eq!(h[0].end_index, 199);
+    // B (300..=400) straddles the end of the lockout: a new hit starts at 350, the first
+    // above-threshold sample after 349.
+    let x = blocks(1000, &[(100, 199), (300, 400)]);
+    let h = detect_hits(&x, FS, &p).unwrap();
+    assert_eq!(
+        h.iter().map(|h| h.start_index).collect::<Vec<_>>(),
+        vec![100, 350]
+    );
+    // Without HLT the same B is a hit from 300.
+    let h = detect_hits(&x, FS, &params(0.5, 50, 0, 10_000)).unwrap();
+    assert_eq!(
+        h.iter().map(|h| h.start_index).collect::<Vec<_>>(),
+        vec![100, 300]
+    );
+}
+
+#[test]
+fn max_duration_cuts_long_hits() {
+    // One block of 1000 samples, maximum duration 300 samples, HLT 0: a hit closes at
+    // start + 300 and the next starts at the next sample: 0..300, 301..601, 602..902, 903..999.
+    let x = blocks(1000, &[(0, 999)]);
+    let h = detect_hits(&x, FS, &params(0.5, 50, 0, 300)).unwrap();
+    assert_eq!(
+        h.iter().map(|h| h.start_index).collect::<Vec<_>>(),
+        vec![0, 301, 602, 903]
+    );
+    assert_eq!(h[0].ended_by, HitEnd::MaxDuration);
+    assert_eq!(h[0].end_index, 300);
+    assert_eq!(h[3].ended_by, HitEnd::EndOfSignal);
+    // Counts of the first hit: upward crossings of +0.5 in 0..=300 are at the even indices
+    // 2, 4, ..., 300 (x[odd] = −1 before them): 150. Index 0 has no sample before it.
+    assert_eq!(h[0].features.counts, 150);
+    // The second hit starts at 301 (odd, x = −1); crossings at 302..=600 even: 150.
+    assert_eq!(h[1].features.counts, 150);
+}
+
+#[test]
+fn no_crossing_and_bad_parameters() {
+    let x = vec![0.1; 100];
+    assert!(detect_hits(&x, FS, &params(0.5, 10, 10, 100))
+        .unwrap()
+        .is_empty());
+    assert!(detect_hits(&[], FS, &params(0.5, 10, 10, 100))
+        .unwrap()
+        .is_empty());
+    assert!(detect_hits(&x, FS, &params(0.0, 10, 10, 100)).is_err());
+    assert!(detect_hits(&x, 0.0, &params(0.5, 10, 10, 100)).is_err());
+    let mut p = params(0.5, 10, 10, 100);
+    p.max_duration_s = 0.0;
+    assert!(detect_hits(&x, FS, &p).is_err());
+    p = params(0.5, 10, 10, 100);
+    p.hdt_s = -1.0;
+    assert!(detect_hits(&x, FS, &p).is_err());
+    assert!(detect_hits(&[0.0, f64::INFINITY], FS, &params(0.5, 10, 10, 100)).is_err());
+}

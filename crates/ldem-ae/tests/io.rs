@@ -1,0 +1,86 @@
+//! Reading CSV inputs: good files and the errors that name file, line and column.
+
+use std::fs;
+use std::path::PathBuf;
+
+use ldem_ae::io::{read_arrivals_csv, read_numeric_column, read_waveform_csv};
+use ldem_ae::AeError;
+
+/// Writes `text` to a file of the system's temporary folder (one name per test file, so the
+/// tests, which run in parallel, never share one).
+fn temp(name: &str, text: &str) -> PathBuf {
+    let p = std::env::temp_dir().join(format!("ldem-ae-io-{}-{name}", std::process::id()));
+    fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn waveform_with_two_channels() {
+    let p = temp("two.csv", "time_s,a,b\n0.0,1,2\n1e-6,3,4\n2e-6,5,6\n");
+    let w = read_waveform_csv(&p).unwrap();
+    // fs = 2 rows / 2e-6 s: 1 MHz, up to the rounding of the division (1e-9 relative).
+    assert!((w.sample_rate_hz - 1e6).abs() < 1e-3);
+    assert_eq!(w.channel(Some("b")).unwrap().samples, vec![2.0, 4.0, 6.0]);
+    assert_eq!(w.channel(None).unwrap().name, "a");
+    assert!(matches!(
+        w.channel(Some("c")),
+        Err(AeError::ChannelNotFound { .. })
+    ));
+}
+
+#[test]
+fn waveform_errors_name_what_is_wrong() {
+    let p = temp("bad.csv", "time_s,a\n0.0,1\n1e-6,oops\n");
+    let e = read_waveform_csv(&p).unwrap_err();
+    match &e {
+        AeError::BadValue {
+            line,
+            column,
+            value,
+            ..
+        } => {
+            assert_eq!((*line, column.as_str(), value.as_str()), (3, "a", "oops"));
+        }
+        other => panic!("{other}"),
+    }
+    assert!(e.to_string().contains("bad.csv"));
+    let p = temp("notime.csv", "t,a\n0,1\n1,2\n");
+    assert!(matches!(
+        read_waveform_csv(&p),
+        Err(AeError::MissingColumn { .. })
+    ));
+    let p = temp("short.csv", "time_s,a\n0,1\n");
+    assert!(matches!(
+        read_waveform_csv(&p),
+        Err(AeError::TooFewData { .. })
+    ));
+    // A 3 µs step among 1 µs steps: not uniform.
+    let p = temp("gap.csv", "time_s,a\n0,1\n1e-6,1\n2e-6,1\n5e-6,1\n6e-6,1\n");
+    assert!(matches!(
+        read_waveform_csv(&p),
+        Err(AeError::NonUniformSampling { line: 5, .. })
+    ));
+    let p = temp("ragged.csv", "time_s,a\n0,1\n1e-6\n");
+    assert!(matches!(read_waveform_csv(&p), Err(AeError::Csv { .. })));
+    assert!(matches!(
+        read_waveform_csv(&PathBuf::from("/nonexistent/x.csv")),
+        Err(AeError::Io { .. })
+    ));
+}
+
+#[test]
+fn arrivals_and_columns() {
+    let p = temp(
+        "arr.csv",
+        "sensor,x_m,y_m,time_s\n1,0.6,0.6,3.99\n2,0.15,0.6,3.98\n",
+    );
+    let a = read_arrivals_csv(&p).unwrap();
+    assert_eq!(a.len(), 2);
+    assert_eq!(a[1].x_m, 0.15);
+    assert!(a[0].z_m.is_none());
+    assert_eq!(read_numeric_column(&p, "time_s").unwrap(), vec![3.99, 3.98]);
+    assert!(matches!(
+        read_numeric_column(&p, "z_m"),
+        Err(AeError::MissingColumn { .. })
+    ));
+}

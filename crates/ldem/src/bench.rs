@@ -1,0 +1,132 @@
+//! The solver benchmark behind `ldem bench`: a box lattice with the full damage law (random
+//! `G_f`, perturbed mesh, bars breaking at a pulled face), energy terms measured at the history
+//! cadence of a real run, events recorded; bar updates per second and the bytes a step moves.
+
+use crate::deck::Deck;
+use crate::error::ModelError;
+use crate::model::Model;
+use crate::solver::{Solver, State};
+use serde::Serialize;
+use std::time::Instant;
+
+/// The result of one benchmark.
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchResult {
+    /// Modules nx, ny, nz.
+    pub modules: [usize; 3],
+    /// Nodes.
+    pub nodes: usize,
+    /// Bars.
+    pub bars: usize,
+    /// Steps timed.
+    pub steps: u64,
+    /// Worker threads.
+    pub threads: usize,
+    /// Wall time of the timed steps, s.
+    pub wall_seconds: f64,
+    /// Bars × steps / wall seconds.
+    pub bar_updates_per_second: f64,
+    /// Bytes of memory traffic of one step per bar (arrays read and written once each).
+    pub bytes_per_bar: f64,
+    /// Achieved memory traffic, GB/s (bytes_per_bar × bar updates per second).
+    pub traffic_gb_per_s: f64,
+    /// Peak resident memory of the process, bytes (Linux `VmHWM`; 0 where unknown).
+    pub peak_memory_bytes: u64,
+    /// Peak memory per bar, bytes.
+    pub peak_memory_per_bar: f64,
+    /// Bar events recorded during the timed steps.
+    pub events: usize,
+}
+
+/// The deck of the benchmark lattice.
+pub fn bench_deck(modules: [usize; 3]) -> Deck {
+    let l = 0.005;
+    let top = modules[1] as f64 * l;
+    let text = format!(
+        r#"
+title = "ldem bench"
+[lattice]
+module_length = {l}
+modules = [{}, {}, {}]
+[material]
+young_modulus = 30e9
+poisson_ratio = 0.25
+density = 2400.0
+fracture_energy = 90.0
+fracture_energy_cv = 0.6
+correlation_length = 0.01
+critical_strain = 1e-4
+mesh_perturbation_cv = 0.025
+[solver]
+damping = 500.0
+duration = 1.0
+[[boundary]]
+name = "bottom"
+nodes = {{ face = "y-" }}
+uy = "fixed"
+[[boundary]]
+name = "top"
+nodes = {{ face = "y+" }}
+uy = {{ velocity = 2.0 }}
+[[sensor]]
+name = "S1"
+at = [0.0, {top}, 0.0]
+"#,
+        modules[0], modules[1], modules[2]
+    );
+    Deck::parse(&text, &[]).expect("the bench deck is valid")
+}
+
+/// Peak resident memory of this process, bytes (0 where `/proc` is not available).
+pub fn peak_memory_bytes() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1).and_then(|v| v.parse::<u64>().ok()))
+        })
+        .map_or(0, |kb| kb * 1024)
+}
+
+/// Builds the bench lattice and times `steps` steps on `threads` threads (0 = all cores),
+/// after 5 warm-up steps; energies are measured every 100 steps as in a run.
+pub fn run_bench(modules: [usize; 3], steps: u64, threads: usize) -> Result<BenchResult, ModelError> {
+    let model = Model::build(&bench_deck(modules))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| ModelError::invalid("--threads", e.to_string()))?;
+    let threads = pool.current_num_threads();
+    Ok(pool.install(|| {
+        let mut solver = Solver::new(&model);
+        let mut state = State::new(&model);
+        let mut events = Vec::with_capacity(1 << 16);
+        for _ in 0..5 {
+            solver.step(&mut state, false, &mut events);
+        }
+        events.clear();
+        let start = Instant::now();
+        for s in 0..steps {
+            solver.step(&mut state, s % 100 == 0, &mut events);
+        }
+        let wall = start.elapsed().as_secs_f64();
+        let rate = model.bars() as f64 * steps as f64 / wall;
+        let bpb = solver.bytes_per_bar_update();
+        let peak = peak_memory_bytes();
+        BenchResult {
+            modules,
+            nodes: model.nodes(),
+            bars: model.bars(),
+            steps,
+            threads,
+            wall_seconds: wall,
+            bar_updates_per_second: rate,
+            bytes_per_bar: bpb,
+            traffic_gb_per_s: bpb * rate / 1e9,
+            peak_memory_bytes: peak,
+            peak_memory_per_bar: peak as f64 / model.bars() as f64,
+            events: events.len(),
+        }
+    }))
+}

@@ -1,0 +1,72 @@
+//! The derived model as `ldem check` shows it and `model.json` stores it: counts, masses, the
+//! time step and its stability bound, and the material constants of Eqs. 1–2, 7–8, 12–16 for
+//! both bar types (the spirit of the paper's Table 2).
+
+use crate::material::BarType;
+use crate::model::Model;
+use serde_json::{json, Value};
+
+/// The derived model as one JSON object (keys of contract.md, plus more).
+pub fn model_json(model: &Model) -> Value {
+    let normal = (0..model.bars())
+        .filter(|&b| model.bar_type(b) == BarType::Normal)
+        .count();
+    let m = &model.material;
+    let deck = &model.deck;
+    let c_p = (deck.material.young_modulus / deck.material.density).sqrt();
+    let l = deck.lattice.module_length;
+    let bar_json = |t: BarType| {
+        let p = m.of(t);
+        json!({
+            "length_m": p.length_m,
+            "area_m2": p.area_m2,
+            "ea_n": p.ea_n,
+            "fracture_area_m2": p.fracture_area_m2,
+            "kr": p.kr,
+            "l_cr_m": p.l_cr_m,
+            "limit_strain_mean": p.kr * m.critical_strain_mean,
+            "fracture_energy_per_bar_j": deck.material.fracture_energy * p.fracture_area_m2,
+        })
+    };
+    json!({
+        "title": deck.title,
+        "nodes": model.nodes(),
+        "bars": model.bars(),
+        "bars_normal": normal,
+        "bars_diagonal": model.bars() - normal,
+        "modules": model.lattice.modules,
+        "module_length_m": l,
+        "total_mass_kg": model.mass.iter().sum::<f64>(),
+        "time_step_s": model.time_step,
+        "stable_time_step_s": model.stable_time_step,
+        "gershgorin_time_step_s": model.gershgorin_time_step,
+        "time_step_over_l_by_cp": model.time_step * c_p / l,
+        "p_wave_speed_m_per_s": (1.2 * deck.material.young_modulus / deck.material.density).sqrt(),
+        "steps": model.steps,
+        "duration_s": deck.solver.duration,
+        "damping_per_s": model.damping,
+        "sampling_rate_hz": 1.0 / (model.time_step * deck.output.sensors_every as f64),
+        "memory_estimate_bytes": model.memory_estimate_bytes(),
+        "boundaries": model.boundaries.iter().map(|b| json!({
+            "name": b.name, "nodes": b.nodes.len(), "motion_direction": b.motion_direction,
+        })).collect::<Vec<_>>(),
+        "loads": model.loads.iter().map(|l| json!({"name": l.name, "nodes": l.nodes.len()})).collect::<Vec<_>>(),
+        "sensors": model.sensors.iter().map(|s| json!({
+            "name": s.name, "node": s.node,
+            "position_m": model.x0[s.node as usize], "direction": s.direction,
+        })).collect::<Vec<_>>(),
+        "material": {
+            "young_modulus_pa": deck.material.young_modulus,
+            "poisson_ratio": deck.material.poisson_ratio,
+            "density_kg_m3": deck.material.density,
+            "fracture_energy_n_per_m": deck.material.fracture_energy,
+            "phi": m.phi,
+            "delta": m.delta,
+            "d_eq_m": m.d_eq_m,
+            "critical_strain_mean": m.critical_strain_mean,
+            "tensile_strength_bar_pa": deck.material.young_modulus * m.critical_strain_mean,
+            "normal": bar_json(BarType::Normal),
+            "diagonal": bar_json(BarType::Diagonal),
+        }
+    })
+}

@@ -1,0 +1,296 @@
+//! The files of a run folder (contract.md): `history.csv`, `events.csv`, `sensors.csv`,
+//! `snapshots.pvd` with `snapshots/*.vtu`, and `summary.json`. Each writer flushes as the run
+//! goes, so a run cut short keeps what it had.
+
+use crate::error::RunError;
+use crate::material::{envelope_force, BarType};
+use crate::model::Model;
+use crate::solver::{bar_state, BarEvent, EventKind, State, StepMeasures};
+use ldem_vtk::{Field, FieldData, PvdWriter};
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// An I/O error on `path`.
+pub fn io_error(path: &Path, source: std::io::Error) -> RunError {
+    RunError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// A CSV file written row by row.
+pub struct CsvFile {
+    path: PathBuf,
+    out: BufWriter<File>,
+}
+
+impl CsvFile {
+    /// Creates `path` and writes the header.
+    pub fn create(path: PathBuf, header: &[String]) -> Result<Self, RunError> {
+        let f = File::create(&path).map_err(|e| io_error(&path, e))?;
+        let mut c = CsvFile {
+            out: BufWriter::with_capacity(1 << 16, f),
+            path,
+        };
+        c.line(&header.join(","))?;
+        Ok(c)
+    }
+
+    /// Writes one line.
+    pub fn line(&mut self, text: &str) -> Result<(), RunError> {
+        writeln!(self.out, "{text}").map_err(|e| io_error(&self.path, e))
+    }
+
+    /// Writes a row of numbers.
+    pub fn numbers(&mut self, values: &[f64]) -> Result<(), RunError> {
+        let mut first = true;
+        for v in values {
+            if !first {
+                self.out.write_all(b",").map_err(|e| io_error(&self.path, e))?;
+            }
+            first = false;
+            write!(self.out, "{v:.9e}").map_err(|e| io_error(&self.path, e))?;
+        }
+        self.out.write_all(b"\n").map_err(|e| io_error(&self.path, e))
+    }
+
+    /// Flushes to disk.
+    pub fn flush(&mut self) -> Result<(), RunError> {
+        self.out.flush().map_err(|e| io_error(&self.path, e))
+    }
+}
+
+/// Columns of `history.csv` for a model.
+pub fn history_header(model: &Model) -> Vec<String> {
+    let mut h = vec!["time_s".to_string()];
+    let names = model
+        .boundaries
+        .iter()
+        .map(|b| &b.name)
+        .chain(model.loads.iter().map(|l| &l.name));
+    for n in names {
+        for s in ["ux", "uy", "uz", "fx", "fy", "fz"] {
+            h.push(format!("{n}_{s}"));
+        }
+    }
+    for s in [
+        "kinetic_j",
+        "elastic_j",
+        "damping_j",
+        "damage_j",
+        "external_work_j",
+        "bars_damaged",
+        "bars_broken",
+    ] {
+        h.push(s.to_string());
+    }
+    h
+}
+
+/// Mean displacement of a node set, m.
+pub fn mean_displacement(model: &Model, state: &State, nodes: &[u32]) -> [f64; 3] {
+    let mut s = [0.0; 3];
+    for &n in nodes {
+        let d = state.displacement(model, n as usize);
+        for c in 0..3 {
+            s[c] += d[c];
+        }
+    }
+    let k = nodes.len().max(1) as f64;
+    [s[0] / k, s[1] / k, s[2] / k]
+}
+
+/// One row of `history.csv`.
+pub fn history_row(
+    model: &Model,
+    state: &State,
+    m: &StepMeasures,
+    damaged: usize,
+    broken: usize,
+) -> Vec<f64> {
+    let mut row = vec![m.time];
+    for (b, f) in model.boundaries.iter().zip(&m.boundary_force) {
+        row.extend(mean_displacement(model, state, &b.nodes));
+        row.extend(f);
+    }
+    for (l, f) in model.loads.iter().zip(&m.load_force) {
+        row.extend(mean_displacement(model, state, &l.nodes));
+        row.extend(f);
+    }
+    let e = &m.energies;
+    row.extend([
+        e.kinetic,
+        e.elastic,
+        e.damping,
+        e.damage,
+        e.external_work,
+        damaged as f64,
+        broken as f64,
+    ]);
+    row
+}
+
+/// Columns of `events.csv`.
+pub const EVENTS_HEADER: &str =
+    "time_s,t_norm,bar,kind,type,x_m,y_m,z_m,critical_strain,energy_j";
+
+/// One row of `events.csv`, normalising time by `t_ref`.
+pub fn event_row(model: &Model, e: &BarEvent, t_ref: f64) -> String {
+    let b = e.bar as usize;
+    let [na, nc] = model.bar_nodes[b];
+    let (pa, pc) = (model.x0[na as usize], model.x0[nc as usize]);
+    let (ea, ep, er, l0) = (
+        model.ea[b],
+        model.critical_strain[b],
+        model.limit_strain[b],
+        model.l0[b],
+    );
+    let energy = match e.kind {
+        EventKind::Damage => 0.5 * ea * ep * ep * l0,
+        EventKind::Rupture => 0.5 * ea * ep * er * l0,
+    };
+    format!(
+        "{:.9e},{:.6e},{},{},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}",
+        e.time,
+        e.time / t_ref,
+        b,
+        e.kind.name(),
+        model.bar_type(b).name(),
+        0.5 * (pa[0] + pc[0]),
+        0.5 * (pa[1] + pc[1]),
+        0.5 * (pa[2] + pc[2]),
+        ep,
+        energy
+    )
+}
+
+/// Rewrites the `t_norm` column of an events file for a new reference time (the time of
+/// failure, known only at the end).
+pub fn renormalise_events(path: &Path, t_ref: f64) -> Result<(), RunError> {
+    let text = std::fs::read_to_string(path).map_err(|e| io_error(path, e))?;
+    let mut out = String::with_capacity(text.len());
+    for (i, line) in text.lines().enumerate() {
+        if i == 0 {
+            out.push_str(line);
+        } else {
+            let mut parts = line.splitn(3, ',');
+            let t = parts.next().unwrap_or("");
+            let _old = parts.next();
+            let rest = parts.next().unwrap_or("");
+            let tv: f64 = t.parse().unwrap_or(f64::NAN);
+            out.push_str(&format!("{t},{:.6e},{rest}", tv / t_ref));
+        }
+        out.push('\n');
+    }
+    let tmp = path.with_extension("csv.tmp");
+    std::fs::write(&tmp, out).map_err(|e| io_error(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| io_error(path, e))
+}
+
+/// Writes VTK snapshots and their collection file.
+pub struct Snapshots {
+    dir: PathBuf,
+    pvd: PvdWriter,
+    count: usize,
+    displacement: Vec<[f64; 3]>,
+    damage: Vec<f64>,
+    strain: Vec<f64>,
+    force: Vec<f64>,
+    bar_type: Vec<u8>,
+}
+
+impl Snapshots {
+    /// Creates `run_dir/snapshots/` and `run_dir/snapshots.pvd`.
+    pub fn create(run_dir: &Path) -> Result<Self, RunError> {
+        let dir = run_dir.join("snapshots");
+        std::fs::create_dir_all(&dir).map_err(|e| io_error(&dir, e))?;
+        let pvd_path = run_dir.join("snapshots.pvd");
+        let pvd = PvdWriter::create(&pvd_path).map_err(|e| io_error(&pvd_path, e))?;
+        Ok(Snapshots {
+            dir,
+            pvd,
+            count: 0,
+            displacement: Vec::new(),
+            damage: Vec::new(),
+            strain: Vec::new(),
+            force: Vec::new(),
+            bar_type: Vec::new(),
+        })
+    }
+
+    /// Writes the state at its time: points at the initial positions, point data
+    /// `displacement`, cell data `state`, `damage` (1 − secant/initial stiffness), `strain`,
+    /// `force` (N) and `type` (0 normal, 1 diagonal).
+    pub fn write(&mut self, model: &Model, state: &State) -> Result<(), RunError> {
+        let nb = model.bars();
+        self.displacement.clear();
+        self.displacement
+            .extend((0..model.nodes()).map(|n| state.displacement(model, n)));
+        self.damage.resize(nb, 0.0);
+        self.strain.resize(nb, 0.0);
+        self.force.resize(nb, 0.0);
+        if self.bar_type.len() != nb {
+            self.bar_type = (0..nb)
+                .map(|b| (model.bar_type(b) == BarType::Diagonal) as u8)
+                .collect();
+        }
+        for b in 0..nb {
+            let (eps, f) = state.bar_strain_force(model, b);
+            self.strain[b] = eps;
+            self.force[b] = f;
+            let (ep, er, em) = (
+                model.critical_strain[b],
+                model.limit_strain[b],
+                state.max_strain[b],
+            );
+            self.damage[b] = if em <= ep {
+                0.0
+            } else if em >= er {
+                1.0
+            } else {
+                1.0 - envelope_force(em, 1.0, ep, er) / em
+            };
+        }
+        debug_assert!(state.bar_state.iter().all(|&s| s <= bar_state::BROKEN));
+        let name = format!("snapshot_{:04}.vtu", self.count);
+        let path = self.dir.join(&name);
+        ldem_vtk::write_vtu(
+            &path,
+            &model.x0,
+            &model.bar_nodes,
+            &[Field {
+                name: "displacement",
+                data: FieldData::Vec3(&self.displacement),
+            }],
+            &[
+                Field {
+                    name: "state",
+                    data: FieldData::U8(&state.bar_state),
+                },
+                Field {
+                    name: "damage",
+                    data: FieldData::F64(&self.damage),
+                },
+                Field {
+                    name: "strain",
+                    data: FieldData::F64(&self.strain),
+                },
+                Field {
+                    name: "force",
+                    data: FieldData::F64(&self.force),
+                },
+                Field {
+                    name: "type",
+                    data: FieldData::U8(&self.bar_type),
+                },
+            ],
+        )
+        .map_err(|e| io_error(&path, e))?;
+        self.pvd
+            .add(state.time, &format!("snapshots/{name}"))
+            .map_err(|e| io_error(&self.dir, e))?;
+        self.count += 1;
+        Ok(())
+    }
+}

@@ -1,0 +1,368 @@
+//! The run loop: steps the model, feeds the observers at their cadence (history, events,
+//! sensors, snapshots, peaks per channel), stops at the end, at failure or on interrupt, and
+//! writes `summary.json`. The folder layout is contract.md's.
+
+use crate::derived::model_json;
+use crate::error::RunError;
+use crate::model::Model;
+use crate::output::{
+    event_row, history_header, history_row, io_error, mean_displacement, renormalise_events,
+    CsvFile, Snapshots, EVENTS_HEADER,
+};
+use crate::solver::{EventKind, Solver, State};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// How a run is carried out.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Worker threads (0 = all cores).
+    pub threads: usize,
+    /// Set to true to stop the run cleanly (Ctrl-C).
+    pub interrupt: Option<Arc<AtomicBool>>,
+}
+
+/// What the progress callback is told, about twice a second.
+#[derive(Clone, Debug)]
+pub struct Progress {
+    /// Steps done.
+    pub step: u64,
+    /// Steps of the run.
+    pub steps: u64,
+    /// Simulated time, s.
+    pub time: f64,
+    /// Steps per second of wall time so far.
+    pub steps_per_second: f64,
+    /// Largest force of the loaded channel so far, N.
+    pub peak_force: f64,
+    /// Bars broken so far.
+    pub bars_broken: usize,
+    /// Bars damaged (not broken) so far.
+    pub bars_damaged: usize,
+}
+
+/// The peak of one channel (a boundary or a load).
+#[derive(Clone, Debug, Serialize, Default)]
+pub struct ChannelPeak {
+    /// Largest force along the motion (or largest magnitude), N.
+    pub peak_force_n: f64,
+    /// When, s.
+    pub peak_time_s: f64,
+    /// Magnitude of the channel's mean displacement then, m.
+    pub displacement_at_peak_m: f64,
+}
+
+/// Energy terms at the end and the worst closure of the balance.
+#[derive(Clone, Debug, Serialize, Default)]
+pub struct EnergySummary {
+    /// J
+    pub external_work_j: f64,
+    /// J
+    pub kinetic_j: f64,
+    /// J
+    pub elastic_j: f64,
+    /// J
+    pub damping_j: f64,
+    /// J
+    pub damage_j: f64,
+    /// `max_t |W − (K + U + D_damping + D_damage)| / max_t W`.
+    pub balance_error: f64,
+}
+
+/// `summary.json`.
+#[derive(Clone, Debug, Serialize, Default)]
+pub struct Summary {
+    /// Deck title.
+    pub title: String,
+    /// Steps done.
+    pub steps: u64,
+    /// s
+    pub time_step_s: f64,
+    /// s
+    pub simulated_time_s: f64,
+    /// s
+    pub wall_seconds: f64,
+    /// Worker threads.
+    pub threads: usize,
+    /// Nodes.
+    pub nodes: usize,
+    /// Bars.
+    pub bars: usize,
+    /// Bars × steps / wall seconds.
+    pub bar_updates_per_second: f64,
+    /// Bars damaged, not broken, at the end.
+    pub bars_damaged: usize,
+    /// Bars broken at the end.
+    pub bars_broken: usize,
+    /// Damage-onset events.
+    pub damage_events: usize,
+    /// Rupture events.
+    pub rupture_events: usize,
+    /// Energy terms.
+    pub energy: EnergySummary,
+    /// Peaks per boundary and load.
+    pub channels: BTreeMap<String, ChannelPeak>,
+    /// `duration`, `failure` or `interrupt`.
+    pub stopped_by: String,
+    /// Time of failure (the load fell below `failure_load_fraction` of its peak), s.
+    pub failure_time_s: Option<f64>,
+    /// What `t_norm` in `events.csv` divides by: `duration`, `failure` or `interrupt`
+    /// (the time reached).
+    pub t_norm_reference: String,
+    /// Its value, s.
+    pub t_norm_reference_s: f64,
+    /// Whether the run reached its end (its duration or failure).
+    pub completed: bool,
+}
+
+impl Summary {
+    fn write(&self, dir: &Path) -> Result<(), RunError> {
+        let path = dir.join("summary.json");
+        let text = serde_json::to_string_pretty(self).unwrap_or_default();
+        std::fs::write(&path, text).map_err(|e| io_error(&path, e))
+    }
+}
+
+/// Resistance of a channel to its motion: the force component along the motion direction, or
+/// the magnitude of the force for a fixed channel.
+fn resistance(force: [f64; 3], direction: [f64; 3]) -> f64 {
+    if direction == [0.0; 3] {
+        (force[0] * force[0] + force[1] * force[1] + force[2] * force[2]).sqrt()
+    } else {
+        force[0] * direction[0] + force[1] * direction[1] + force[2] * direction[2]
+    }
+}
+
+/// Runs the model and writes the run folder `out`. `progress` is called about twice a second.
+pub fn run(
+    model: &Model,
+    out: &Path,
+    options: &RunOptions,
+    progress: &mut (dyn FnMut(&Progress) + Send),
+) -> Result<Summary, RunError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.threads)
+        .build()
+        .map_err(|e| io_error(out, std::io::Error::other(e.to_string())))?;
+    let threads = pool.current_num_threads();
+    pool.install(|| run_in_pool(model, out, options, threads, progress))
+}
+
+fn run_in_pool(
+    model: &Model,
+    out: &Path,
+    options: &RunOptions,
+    threads: usize,
+    progress: &mut (dyn FnMut(&Progress) + Send),
+) -> Result<Summary, RunError> {
+    std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
+    let deck = &model.deck;
+    let write = |name: &str, text: String| {
+        let p = out.join(name);
+        std::fs::write(&p, text).map_err(|e| io_error(&p, e))
+    };
+    write("deck.toml", deck.to_toml())?;
+    write(
+        "model.json",
+        serde_json::to_string_pretty(&model_json(model)).unwrap_or_default(),
+    )?;
+    let mut summary = Summary {
+        title: deck.title.clone(),
+        time_step_s: model.time_step,
+        threads,
+        nodes: model.nodes(),
+        bars: model.bars(),
+        stopped_by: "interrupt".into(),
+        t_norm_reference: "duration".into(),
+        t_norm_reference_s: deck.solver.duration,
+        ..Default::default()
+    };
+    summary.write(out)?;
+    let mut history = CsvFile::create(out.join("history.csv"), &history_header(model))?;
+    let events_path = out.join("events.csv");
+    let mut events_file = CsvFile::create(events_path.clone(), &[EVENTS_HEADER.to_string()])?;
+    let mut sensor_header = vec!["time_s".to_string()];
+    sensor_header.extend(model.sensors.iter().map(|s| s.name.clone()));
+    let mut sensors = CsvFile::create(out.join("sensors.csv"), &sensor_header)?;
+    let mut snapshots = if deck.output.snapshots > 0 {
+        Some(Snapshots::create(out)?)
+    } else {
+        None
+    };
+    let mut state = State::new(model);
+    let mut solver = Solver::new(model);
+    let mut events = Vec::with_capacity(1024);
+    // channels: boundaries then loads
+    let mut names: Vec<String> = model.boundaries.iter().map(|b| b.name.clone()).collect();
+    names.extend(model.loads.iter().map(|l| l.name.clone()));
+    let directions: Vec<[f64; 3]> = model
+        .boundaries
+        .iter()
+        .map(|b| b.motion_direction)
+        .chain(model.loads.iter().map(|_| [0.0; 3]))
+        .collect();
+    let channel_nodes: Vec<&[u32]> = model
+        .boundaries
+        .iter()
+        .map(|b| b.nodes.as_slice())
+        .chain(model.loads.iter().map(|l| l.nodes.as_slice()))
+        .collect();
+    let mut peaks = vec![ChannelPeak::default(); names.len()];
+    let failure_channel = deck
+        .solver
+        .failure_boundary
+        .as_ref()
+        .and_then(|n| names.iter().position(|x| x == n))
+        .or_else(|| model.boundaries.iter().position(|b| b.motion_direction != [0.0; 3]));
+    let loaded_channel = failure_channel.unwrap_or(0);
+    let steps = model.steps;
+    let snap_every = if deck.output.snapshots > 0 {
+        (steps / deck.output.snapshots as u64).max(1)
+    } else {
+        u64::MAX
+    };
+    let (mut damaged, mut broken) = (0usize, 0usize);
+    let (mut worst_residual, mut max_work) = (0.0f64, 0.0f64);
+    let start = Instant::now();
+    let mut last_progress = Instant::now();
+    let mut sensor_row = vec![0.0; model.sensors.len() + 1];
+    let mut failure_time = None;
+    let mut completed = true;
+    let mut stopped_by = "duration";
+    for s in 0..steps {
+        if options
+            .interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::Relaxed))
+        {
+            completed = false;
+            stopped_by = "interrupt";
+            break;
+        }
+        if s % snap_every == 0 {
+            if let Some(snap) = snapshots.as_mut() {
+                snap.write(model, &state)?;
+            }
+        }
+        let measure = s % deck.output.history_every as u64 == 0 || s + 1 == steps;
+        events.clear();
+        solver.step(&mut state, measure, &mut events);
+        let m = &solver.measures;
+        for e in &events {
+            match e.kind {
+                EventKind::Damage => {
+                    damaged += 1;
+                    summary.damage_events += 1;
+                }
+                EventKind::Rupture => {
+                    damaged -= 1;
+                    broken += 1;
+                    summary.rupture_events += 1;
+                }
+            }
+            events_file.line(&event_row(model, e, deck.solver.duration))?;
+        }
+        if s % deck.output.sensors_every as u64 == 0 && !model.sensors.is_empty() {
+            sensor_row[0] = m.time;
+            sensor_row[1..].copy_from_slice(&m.sensor_acceleration);
+            sensors.numbers(&sensor_row)?;
+        }
+        // peaks; state holds x_{n+1} here, so the displacement at the peak is taken at t_{n+1}
+        let forces = m.boundary_force.iter().chain(&m.load_force);
+        for (c, f) in forces.enumerate() {
+            let r = resistance(*f, directions[c]);
+            if r > peaks[c].peak_force_n {
+                let d = mean_displacement(model, &state, channel_nodes[c]);
+                peaks[c] = ChannelPeak {
+                    peak_force_n: r,
+                    peak_time_s: m.time,
+                    displacement_at_peak_m: (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt(),
+                };
+            }
+        }
+        if measure {
+            let e = m.energies;
+            max_work = max_work.max(e.external_work.abs());
+            worst_residual = worst_residual.max(e.balance_residual().abs());
+            summary.energy = EnergySummary {
+                external_work_j: e.external_work,
+                kinetic_j: e.kinetic,
+                elastic_j: e.elastic,
+                damping_j: e.damping,
+                damage_j: e.damage,
+                balance_error: 0.0,
+            };
+            history.numbers(&history_row(model, &state, m, damaged, broken))?;
+            history.flush()?;
+            events_file.flush()?;
+            sensors.flush()?;
+        }
+        if let (Some(frac), Some(c)) = (deck.solver.failure_load_fraction, failure_channel) {
+            let f = m
+                .boundary_force
+                .iter()
+                .chain(&m.load_force)
+                .nth(c)
+                .copied()
+                .unwrap_or_default();
+            if broken > 0 && resistance(f, directions[c]) < frac * peaks[c].peak_force_n {
+                failure_time = Some(m.time);
+                stopped_by = "failure";
+                break;
+            }
+        }
+        if last_progress.elapsed().as_secs_f64() > 0.5 {
+            last_progress = Instant::now();
+            let el = start.elapsed().as_secs_f64();
+            progress(&Progress {
+                step: s + 1,
+                steps,
+                time: state.time,
+                steps_per_second: (s + 1) as f64 / el,
+                peak_force: peaks.get(loaded_channel).map_or(0.0, |p| p.peak_force_n),
+                bars_broken: broken,
+                bars_damaged: damaged,
+            });
+        }
+    }
+    // the state at the end: one more snapshot
+    if let Some(snap) = snapshots.as_mut() {
+        snap.write(model, &state)?;
+    }
+    history.flush()?;
+    events_file.flush()?;
+    sensors.flush()?;
+    drop(events_file);
+    let wall = start.elapsed().as_secs_f64();
+    summary.steps = state.step;
+    summary.simulated_time_s = state.time;
+    summary.wall_seconds = wall;
+    summary.bar_updates_per_second = model.bars() as f64 * state.step as f64 / wall.max(1e-9);
+    summary.bars_damaged = damaged;
+    summary.bars_broken = broken;
+    summary.energy.balance_error = if max_work > 0.0 {
+        worst_residual / max_work
+    } else {
+        0.0
+    };
+    summary.channels = names.into_iter().zip(peaks).collect();
+    summary.failure_time_s = failure_time;
+    summary.stopped_by = stopped_by.into();
+    summary.completed = completed;
+    let (reference, t_ref) = match (stopped_by, failure_time) {
+        ("failure", Some(t)) => ("failure", t),
+        ("interrupt", _) => ("interrupt", state.time.max(model.time_step)),
+        _ => ("duration", deck.solver.duration),
+    };
+    if reference != "duration" {
+        renormalise_events(&events_path, t_ref)?;
+    }
+    summary.t_norm_reference = reference.into();
+    summary.t_norm_reference_s = t_ref;
+    summary.write(out)?;
+    Ok(summary)
+}
