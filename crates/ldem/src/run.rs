@@ -220,11 +220,9 @@ fn run_in_pool(
         .or_else(|| model.boundaries.iter().position(|b| b.motion_direction != [0.0; 3]));
     let loaded_channel = failure_channel.unwrap_or(0);
     let steps = model.steps;
-    let snap_every = if deck.output.snapshots > 0 {
-        (steps / deck.output.snapshots as u64).max(1)
-    } else {
-        u64::MAX
-    };
+    // snapshots at steps i·steps/N for i = 0..N−1, and the final state: N + 1 files
+    let n_snap = deck.output.snapshots as u64;
+    let mut next_snap = 0u64;
     let (mut damaged, mut broken) = (0usize, 0usize);
     let (mut worst_residual, mut max_work) = (0.0f64, 0.0f64);
     let start = Instant::now();
@@ -243,7 +241,8 @@ fn run_in_pool(
             stopped_by = "interrupt";
             break;
         }
-        if s % snap_every == 0 {
+        if next_snap < n_snap && s == next_snap * steps / n_snap {
+            next_snap += 1;
             if let Some(snap) = snapshots.as_mut() {
                 snap.write(model, &state)?;
             }
