@@ -1,2 +1,96 @@
-//! The `ldem` binary: parses the command line and turns library errors into messages.
-fn main() {}
+//! The `ldem` binary: parses the command line, dispatches to the commands, and turns library
+//! errors into one clear message and a non-zero exit (no panic or stack trace reaches a user).
+
+mod cmd_ae;
+mod cmd_bench;
+mod cmd_check;
+mod cmd_report;
+mod cmd_run;
+mod presets;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use ldem::{Deck, Model};
+use std::path::Path;
+
+/// Lattice Discrete Element simulations of fracture with virtual acoustic emission.
+#[derive(Parser)]
+#[command(name = "ldem", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a simulation and write its run folder.
+    Run(cmd_run::RunArgs),
+    /// Validate a deck and print the derived model without running.
+    Check(cmd_check::CheckArgs),
+    /// Print a ready deck (`ldem preset list` names them).
+    Preset {
+        /// Preset name, or `list`.
+        name: String,
+    },
+    /// Draw the figures and report.html of a run folder, or compare several.
+    Report(cmd_report::ReportArgs),
+    /// Acoustic-emission analysis of waveforms, hits and catalogues.
+    #[command(subcommand)]
+    Ae(cmd_ae::AeCommand),
+    /// Time the solver's step.
+    Bench(cmd_bench::BenchArgs),
+}
+
+/// Reads a deck file, applies `--set` overrides and builds the model.
+pub fn load_model(path: &Path, sets: &[String]) -> Result<Model> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read the deck file {}", path.display()))?;
+    let deck = Deck::parse(&text, sets).with_context(|| format!("in {}", path.display()))?;
+    Model::build(&deck).with_context(|| format!("in {}", path.display()))
+}
+
+fn preset(name: &str) -> Result<()> {
+    if name == "list" {
+        for p in presets::all() {
+            println!("{:<18} {}", p.name, p.about);
+        }
+        return Ok(());
+    }
+    match presets::find(name) {
+        Some(p) => {
+            print!("{}", p.text);
+            Ok(())
+        }
+        None => {
+            let names: Vec<&str> = presets::all().iter().map(|p| p.name).collect();
+            anyhow::bail!(
+                "no preset named \"{name}\"; presets: {}",
+                names.join(", ")
+            )
+        }
+    }
+}
+
+fn main() {
+    std::panic::set_hook(Box::new(|info| {
+        eprintln!(
+            "ldem: internal error ({info}). This is a bug: please report it with the deck and command."
+        );
+    }));
+    let cli = Cli::parse();
+    let result: Result<i32> = match cli.command {
+        Command::Run(a) => cmd_run::execute(a).map(|interrupted| if interrupted { 130 } else { 0 }),
+        Command::Check(a) => cmd_check::run(a).map(|_| 0),
+        Command::Preset { name } => preset(&name).map(|_| 0),
+        Command::Report(a) => cmd_report::run(a).map(|_| 0),
+        Command::Ae(c) => cmd_ae::run(c).map(|_| 0),
+        Command::Bench(a) => cmd_bench::run(a).map(|_| 0),
+    };
+    match result {
+        Ok(code) => std::process::exit(code),
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::exit(1);
+        }
+    }
+}

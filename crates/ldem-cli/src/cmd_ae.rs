@@ -1,0 +1,549 @@
+//! `ldem ae …`: acoustic-emission analysis of waveforms, hits, magnitudes, arrivals and run
+//! folders, on top of the `ldem-ae` library. Human-readable text by default, one JSON value with
+//! `--json` (an object; a list of hits for `ldem ae hits --json`).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use clap::{Subcommand, ValueEnum};
+use serde_json::{json, Value};
+
+use ldem_ae::analyze::{analyze_run, fmt_f64, AnalyzeOptions};
+use ldem_ae::bvalue::{self, BMethod};
+use ldem_ae::catalogue::KindFilter;
+use ldem_ae::features::{hit_features, HitFeatures};
+use ldem_ae::hits::{detect_hits, HitParams};
+use ldem_ae::io::{read_arrivals_csv, read_numeric_column, read_waveform_csv, WaveformSet};
+use ldem_ae::locate::locate;
+use ldem_ae::pickers::{self, PickerMethod};
+
+/// The `ldem ae` subcommands.
+#[derive(Debug, Subcommand)]
+pub enum AeCommand {
+    /// Features of a whole waveform taken as one hit (vallenae definitions; units assume volts)
+    Features {
+        /// Waveform CSV: `time_s`, then one column per channel
+        wave: PathBuf,
+        /// Threshold, in the signal's unit (V, or m/s² for a simulated sensor)
+        #[arg(long)]
+        threshold: f64,
+        /// Channel (column) to use; default: the first after `time_s`
+        #[arg(long)]
+        channel: Option<String>,
+        /// Print one JSON object
+        #[arg(long)]
+        json: bool,
+    },
+    /// Arrival time of a waveform by a picker
+    Pick {
+        /// Waveform CSV
+        wave: PathBuf,
+        /// Picker
+        #[arg(long, value_enum)]
+        method: PickMethodArg,
+        /// Hinkley's divisor of the negative trend
+        #[arg(long, default_value_t = 5.0)]
+        alpha: f64,
+        /// Window of the energy-ratio pickers, samples
+        #[arg(long, default_value_t = 100)]
+        window: usize,
+        /// Use only the first N samples
+        #[arg(long)]
+        samples: Option<usize>,
+        /// Channel (column) to use; default: the first
+        #[arg(long)]
+        channel: Option<String>,
+        /// Print one JSON object
+        #[arg(long)]
+        json: bool,
+    },
+    /// Hits of a continuous signal, with their features (CSV on stdout, or a JSON list)
+    Hits {
+        /// Waveform CSV
+        wave: PathBuf,
+        /// Threshold, in the signal's unit
+        #[arg(long)]
+        threshold: f64,
+        /// Hit definition time, s
+        #[arg(long, default_value_t = 200e-6)]
+        hdt: f64,
+        /// Hit lockout time, s
+        #[arg(long, default_value_t = 300e-6)]
+        hlt: f64,
+        /// Maximum hit duration, s
+        #[arg(long = "max-duration", default_value_t = 10e-3)]
+        max_duration: f64,
+        /// Channel (column) to use; default: the first
+        #[arg(long)]
+        channel: Option<String>,
+        /// Print a JSON list of hits
+        #[arg(long)]
+        json: bool,
+    },
+    /// b-value of a column of magnitudes
+    Bvalue {
+        /// Any CSV with a header
+        file: PathBuf,
+        /// Column holding the magnitudes (or amplitudes in dB with --db)
+        #[arg(long)]
+        column: String,
+        /// Estimator
+        #[arg(long, value_enum)]
+        method: BMethodArg,
+        /// Completeness magnitude; default: maximum curvature
+        #[arg(long)]
+        mc: Option<f64>,
+        /// Magnitude binning; default 0.1, or 0.05 (1 dB) with --db
+        #[arg(long = "delta-m")]
+        delta_m: Option<f64>,
+        /// The column holds amplitudes in dB: magnitude = value / 20
+        #[arg(long)]
+        db: bool,
+        /// Print one JSON object
+        #[arg(long)]
+        json: bool,
+    },
+    /// Source location from arrival times (columns x_m, y_m, optional z_m, time_s)
+    Locate {
+        /// Arrival table CSV, one row per sensor
+        arrivals: PathBuf,
+        /// Wave speed, m/s
+        #[arg(long)]
+        speed: f64,
+        /// Print one JSON object
+        #[arg(long)]
+        json: bool,
+    },
+    /// Analyse a run folder: writes RUN_DIR/ae/
+    Analyze {
+        /// The run folder (with sensors.csv and/or events.csv)
+        run_dir: PathBuf,
+        /// Threshold, m/s²; default: 2 × peak noise before the first bar event
+        #[arg(long)]
+        threshold: Option<f64>,
+        /// Sensor sensitivity, V per m/s²: features in V, dB_AE, eu, nVs
+        #[arg(long)]
+        sensitivity: Option<f64>,
+        /// Hit definition time, s
+        #[arg(long, default_value_t = 200e-6)]
+        hdt: f64,
+        /// Hit lockout time, s
+        #[arg(long, default_value_t = 300e-6)]
+        hlt: f64,
+        /// Maximum hit duration, s
+        #[arg(long = "max-duration", default_value_t = 10e-3)]
+        max_duration: f64,
+        /// Slope of the RA–AF dividing line, Hz per (s per feature unit)
+        #[arg(long = "ra-af-slope", default_value_t = 1e6)]
+        ra_af_slope: f64,
+        /// Hits per b-value window
+        #[arg(long, default_value_t = 100)]
+        window: usize,
+        /// Hits between b-value windows
+        #[arg(long, default_value_t = 10)]
+        step: usize,
+        /// Magnitude binning Δm
+        #[arg(long = "delta-m", default_value_t = 0.05)]
+        delta_m: f64,
+        /// Clustering radius of bar events, m
+        #[arg(long = "cluster-radius", default_value_t = 0.01)]
+        cluster_radius: f64,
+        /// Clustering time window of bar events, s
+        #[arg(long = "cluster-time", default_value_t = 1e-5)]
+        cluster_time: f64,
+        /// Bar events that enter the catalogue
+        #[arg(long, value_enum, default_value_t = KindsArg::All)]
+        kinds: KindsArg,
+        /// Print the summary as one JSON object
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// Pickers on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PickMethodArg {
+    /// Hinkley criterion (--alpha)
+    Hinkley,
+    /// Akaike information criterion
+    Aic,
+    /// Energy ratio (--window)
+    EnergyRatio,
+    /// Modified energy ratio (--window)
+    ModifiedEnergyRatio,
+}
+
+/// b-value methods on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BMethodArg {
+    /// Aki, continuous magnitudes
+    Aki,
+    /// Utsu, binned magnitudes
+    Utsu,
+    /// Tinti–Mulargia, binned magnitudes
+    Tinti,
+    /// Least squares on the cumulative distribution
+    Lsq,
+}
+
+/// Bar-event kinds on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum KindsArg {
+    /// Damage and rupture events
+    All,
+    /// Damage events only
+    Damage,
+    /// Rupture events only
+    Rupture,
+}
+
+fn load(wave: &Path) -> Result<WaveformSet> {
+    Ok(read_waveform_csv(wave)?)
+}
+
+fn features_json(f: &HitFeatures) -> Value {
+    json!({
+        "amplitude": f.amplitude,
+        "amplitude_db": f.amplitude_db,
+        "first_crossing_index": f.first_crossing_index,
+        "rise_time_s": f.rise_time_s,
+        "duration_s": f.duration_s,
+        "counts": f.counts,
+        "energy_eu": f.energy_eu(),
+        "signal_strength_nvs": f.signal_strength_nvs(),
+        "rms": f.rms,
+        "ra_s_per_v": f.ra,
+        "af_hz": f.af_hz,
+    })
+}
+
+fn print_json(v: &Value) -> Result<()> {
+    println!("{}", serde_json::to_string_pretty(v)?);
+    Ok(())
+}
+
+/// Runs one `ldem ae` subcommand.
+pub fn run(cmd: AeCommand) -> Result<()> {
+    match cmd {
+        AeCommand::Features {
+            wave,
+            threshold,
+            channel,
+            json,
+        } => {
+            let w = load(&wave)?;
+            let ch = w.channel(channel.as_deref())?;
+            let f = hit_features(&ch.samples, w.sample_rate_hz, threshold)
+                .with_context(|| format!("{}: channel `{}`", wave.display(), ch.name))?;
+            if json {
+                let mut v = features_json(&f);
+                v["channel"] = json!(ch.name);
+                v["sample_rate_hz"] = json!(w.sample_rate_hz);
+                v["threshold"] = json!(threshold);
+                print_json(&v)?;
+            } else {
+                println!(
+                    "{} channel {} ({} samples at {} Hz), threshold {}",
+                    wave.display(),
+                    ch.name,
+                    ch.samples.len(),
+                    w.sample_rate_hz,
+                    threshold
+                );
+                println!("amplitude            {} V", f.amplitude);
+                println!("amplitude_db         {:.3} dB_AE (re 1 uV)", f.amplitude_db);
+                println!("first_crossing_index {}", f.first_crossing_index);
+                println!("rise_time_s          {} s", f.rise_time_s);
+                println!("duration_s           {} s", f.duration_s);
+                println!("counts               {}", f.counts);
+                println!("energy_eu            {} eu (1e-14 V^2 s)", f.energy_eu());
+                println!("signal_strength_nvs  {} nVs", f.signal_strength_nvs());
+                println!("rms                  {} V", f.rms);
+                println!("ra_s_per_v           {} s/V", f.ra);
+                println!("af_hz                {} Hz", f.af_hz);
+                println!("(units assume the samples are volts; for m/s^2 read V as m/s^2)");
+            }
+        }
+        AeCommand::Pick {
+            wave,
+            method,
+            alpha,
+            window,
+            samples,
+            channel,
+            json,
+        } => {
+            let w = load(&wave)?;
+            let ch = w.channel(channel.as_deref())?;
+            let n = samples.map_or(ch.samples.len(), |s| s.min(ch.samples.len()));
+            if n == 0 {
+                bail!("--samples must be >= 1");
+            }
+            let m = match method {
+                PickMethodArg::Hinkley => PickerMethod::Hinkley,
+                PickMethodArg::Aic => PickerMethod::Aic,
+                PickMethodArg::EnergyRatio => PickerMethod::EnergyRatio,
+                PickMethodArg::ModifiedEnergyRatio => PickerMethod::ModifiedEnergyRatio,
+            };
+            let p = pickers::pick(&ch.samples[..n], m, alpha, window)?;
+            let time_s = w.time_s[p.index];
+            if json {
+                print_json(&json!({
+                    "index": p.index,
+                    "time_s": time_s,
+                    "method": m,
+                    "channel": ch.name,
+                    "samples": n,
+                }))?;
+            } else {
+                println!(
+                    "{method:?} on {} channel {} (first {n} samples): index {}, time {} s",
+                    wave.display(),
+                    ch.name,
+                    p.index,
+                    time_s
+                );
+            }
+        }
+        AeCommand::Hits {
+            wave,
+            threshold,
+            hdt,
+            hlt,
+            max_duration,
+            channel,
+            json,
+        } => {
+            let w = load(&wave)?;
+            let ch = w.channel(channel.as_deref())?;
+            let params = HitParams {
+                threshold,
+                hdt_s: hdt,
+                hlt_s: hlt,
+                max_duration_s: max_duration,
+            };
+            let hits = detect_hits(&ch.samples, w.sample_rate_hz, &params)?;
+            if json {
+                let list: Vec<Value> = hits
+                    .iter()
+                    .enumerate()
+                    .map(|(i, h)| {
+                        let mut v = features_json(&h.features);
+                        v["hit"] = json!(i + 1);
+                        v["start_index"] = json!(h.start_index);
+                        v["end_index"] = json!(h.end_index);
+                        v["time_s"] = json!(w.time_s[h.start_index]);
+                        v["ended_by"] = json!(h.ended_by);
+                        v
+                    })
+                    .collect();
+                print_json(&Value::Array(list))?;
+            } else {
+                println!("hit,start_index,time_s,amplitude,amplitude_db,rise_time_s,duration_s,counts,energy_eu,signal_strength_nvs,rms,ra_s_per_v,af_hz");
+                for (i, h) in hits.iter().enumerate() {
+                    let f = &h.features;
+                    println!(
+                        "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                        i + 1,
+                        h.start_index,
+                        fmt_f64(w.time_s[h.start_index]),
+                        fmt_f64(f.amplitude),
+                        fmt_f64(f.amplitude_db),
+                        fmt_f64(f.rise_time_s),
+                        fmt_f64(f.duration_s),
+                        f.counts,
+                        fmt_f64(f.energy_eu()),
+                        fmt_f64(f.signal_strength_nvs()),
+                        fmt_f64(f.rms),
+                        fmt_f64(f.ra),
+                        fmt_f64(f.af_hz)
+                    );
+                }
+            }
+        }
+        AeCommand::Bvalue {
+            file,
+            column,
+            method,
+            mc,
+            delta_m,
+            db,
+            json,
+        } => {
+            let raw = read_numeric_column(&file, &column)?;
+            let m: Vec<f64> = if db {
+                raw.iter().map(|v| bvalue::magnitude_from_db(*v)).collect()
+            } else {
+                raw
+            };
+            let dm = delta_m.unwrap_or(if db { 0.05 } else { 0.1 });
+            if !(dm.is_finite() && dm >= 0.0) {
+                bail!("--delta-m must be a number >= 0 (got {dm})");
+            }
+            let method = match method {
+                BMethodArg::Aki => BMethod::Aki,
+                BMethodArg::Utsu => BMethod::Utsu,
+                BMethodArg::Tinti => BMethod::TintiMulargia,
+                BMethodArg::Lsq => BMethod::LeastSquares,
+            };
+            let binned = if dm > 0.0 {
+                bvalue::bin_magnitudes(&m, dm)?
+            } else {
+                m.clone()
+            };
+            let (mc_used, mc_how) = match mc {
+                Some(v) => (v, "given"),
+                None => {
+                    if dm <= 0.0 {
+                        bail!("--mc is needed when --delta-m is 0 (the maximum curvature bins the magnitudes)");
+                    }
+                    (
+                        bvalue::mc_max_curvature(&binned, dm, 0.0)?,
+                        "maximum curvature",
+                    )
+                }
+            };
+            let v = match method {
+                // Aki's continuous estimator on the magnitudes as given; with an m_c from the
+                // maximum curvature, the cut is the lower edge of that bin.
+                BMethod::Aki => bvalue::b_aki(
+                    &m,
+                    if mc.is_some() {
+                        mc_used
+                    } else {
+                        mc_used - dm / 2.0
+                    },
+                )?,
+                other => bvalue::estimate_b(&binned, mc_used, dm, other)?,
+            };
+            if json {
+                print_json(&json!({
+                    "b": v.b,
+                    "sigma": v.sigma,
+                    "n": v.n,
+                    "mc": v.mc,
+                    "mc_method": mc_how,
+                    "delta_m": v.delta_m,
+                    "method": method.name(),
+                }))?;
+            } else {
+                println!("{} b-value of {} column {}: b = {:.4} ± {:.4} (n = {}, m_c = {} by {mc_how}, delta_m = {})",
+                    method.name(), file.display(), column, v.b, v.sigma, v.n, v.mc, v.delta_m);
+            }
+        }
+        AeCommand::Locate {
+            arrivals,
+            speed,
+            json,
+        } => {
+            let rows = read_arrivals_csv(&arrivals)?;
+            let three_d = rows.first().is_some_and(|r| r.z_m.is_some());
+            let times: Vec<f64> = rows.iter().map(|r| r.time_s).collect();
+            let (pos, origin, residual): (Vec<f64>, f64, f64) = if three_d {
+                let s: Vec<[f64; 3]> = rows
+                    .iter()
+                    .map(|r| [r.x_m, r.y_m, r.z_m.unwrap_or(0.0)])
+                    .collect();
+                let l = locate(&s, &times, speed)?;
+                (l.position.to_vec(), l.origin_time_s, l.residual_s)
+            } else {
+                let s: Vec<[f64; 2]> = rows.iter().map(|r| [r.x_m, r.y_m]).collect();
+                let l = locate(&s, &times, speed)?;
+                (l.position.to_vec(), l.origin_time_s, l.residual_s)
+            };
+            if json {
+                let mut v = json!({
+                    "x_m": pos[0],
+                    "y_m": pos[1],
+                    "origin_time_s": origin,
+                    "residual_s": residual,
+                });
+                if three_d {
+                    v["z_m"] = json!(pos[2]);
+                }
+                print_json(&v)?;
+            } else {
+                let coords = pos
+                    .iter()
+                    .map(|v| format!("{v:.6}"))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                println!("source at ({coords}) m, origin time {origin} s, RMS residual {residual:e} s ({} sensors, {})",
+                    rows.len(), if three_d { "3-D" } else { "2-D" });
+            }
+        }
+        AeCommand::Analyze {
+            run_dir,
+            threshold,
+            sensitivity,
+            hdt,
+            hlt,
+            max_duration,
+            ra_af_slope,
+            window,
+            step,
+            delta_m,
+            cluster_radius,
+            cluster_time,
+            kinds,
+            json,
+        } => {
+            let opts = AnalyzeOptions {
+                threshold,
+                sensitivity_v_per_ms2: sensitivity,
+                hdt_s: hdt,
+                hlt_s: hlt,
+                max_duration_s: max_duration,
+                ra_af_slope,
+                bvalue_window: window,
+                bvalue_step: step,
+                delta_m,
+                cluster_radius_m: cluster_radius,
+                cluster_time_s: cluster_time,
+                catalogue_kinds: match kinds {
+                    KindsArg::All => KindFilter::All,
+                    KindsArg::Damage => KindFilter::Damage,
+                    KindsArg::Rupture => KindFilter::Rupture,
+                },
+                ..AnalyzeOptions::default()
+            };
+            let s = analyze_run(&run_dir, &opts)?;
+            if json {
+                print_json(&serde_json::to_value(&s)?)?;
+            } else {
+                println!(
+                    "AE analysis of {} -> {}",
+                    run_dir.display(),
+                    s.output_dir.display()
+                );
+                if !s.missing_inputs.is_empty() {
+                    println!("missing inputs: {}", s.missing_inputs.join(", "));
+                }
+                println!(
+                    "features in {} (see ae_summary.json \"units\")",
+                    s.signal_unit
+                );
+                for x in &s.sensors {
+                    let b = x.bvalue.tinti_mulargia.map_or("-".to_string(), |v| {
+                        format!("{:.3} ± {:.3} (n = {})", v.b, v.sigma, v.n)
+                    });
+                    println!(
+                        "  {}: {} hits, threshold {:e} {} ({}), b (Tinti-Mulargia) {b}, tensile/shear {}/{}",
+                        x.name, x.hits, x.threshold, x.threshold_unit, x.threshold_source, x.ra_af.tensile, x.ra_af.shear
+                    );
+                }
+                if let Some(c) = &s.catalogue {
+                    let b = c.bvalue.tinti_mulargia.map_or("-".to_string(), |v| {
+                        format!("{:.3} ± {:.3} (n = {})", v.b, v.sigma, v.n)
+                    });
+                    println!(
+                        "  catalogue: {} bar events -> {} AE events, b (Tinti-Mulargia) {b}",
+                        c.bar_events, c.clustered_events
+                    );
+                }
+                println!("wrote {}", s.files.join(", "));
+            }
+        }
+    }
+    Ok(())
+}

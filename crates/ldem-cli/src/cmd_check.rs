@@ -1,0 +1,185 @@
+//! `ldem check`: validates a deck and prints the derived model (the paper's Table 2 and more),
+//! with a duration estimate from a few timed steps of the model itself.
+
+use crate::load_model;
+use anyhow::Result;
+use ldem::solver::{Solver, State};
+use ldem::Model;
+use serde_json::Value;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `ldem check`.
+#[derive(clap::Args)]
+pub struct CheckArgs {
+    /// The deck (TOML).
+    pub deck: PathBuf,
+    /// Override a deck value, e.g. --set material.young_modulus=30e9 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Worker threads of the timing (0 = all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+}
+
+/// Seconds per step measured over a few steps of the model (energies included as in a run).
+pub fn seconds_per_step(model: &Model, threads: usize) -> f64 {
+    let pool = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+        Ok(p) => p,
+        Err(_) => return f64::NAN,
+    };
+    pool.install(|| {
+        let mut solver = Solver::new(model);
+        let mut state = State::new(model);
+        let mut ev = Vec::new();
+        solver.step(&mut state, true, &mut ev);
+        let n = (2_000_000 / model.bars().max(1)).clamp(3, 50);
+        let t = Instant::now();
+        for _ in 0..n {
+            solver.step(&mut state, false, &mut ev);
+        }
+        t.elapsed().as_secs_f64() / n as f64
+    })
+}
+
+/// The derived model with the run's memory and duration estimates.
+pub fn check_json(model: &Model, threads: usize) -> Value {
+    let mut j = ldem::derived::model_json(model);
+    let sps = seconds_per_step(model, threads);
+    j["estimated_wall_seconds"] = (sps * model.steps as f64).into();
+    j["estimate_threads"] = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map(|p| p.current_num_threads())
+        .unwrap_or(1)
+        .into();
+    j
+}
+
+fn human_bytes(b: f64) -> String {
+    if b > 1e9 {
+        format!("{:.2} GB", b / 1e9)
+    } else {
+        format!("{:.1} MB", b / 1e6)
+    }
+}
+
+fn human_seconds(s: f64) -> String {
+    if s > 3600.0 {
+        format!("{:.1} h", s / 3600.0)
+    } else if s > 60.0 {
+        format!("{:.1} min", s / 60.0)
+    } else {
+        format!("{s:.1} s")
+    }
+}
+
+/// Runs `ldem check`.
+pub fn run(args: CheckArgs) -> Result<()> {
+    let model = load_model(&args.deck, &args.set)?;
+    let j = check_json(&model, args.threads);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&j)?);
+        return Ok(());
+    }
+    let f = |k: &str| j[k].as_f64().unwrap_or(f64::NAN);
+    let m = &j["material"];
+    let mf = |k: &str| m[k].as_f64().unwrap_or(f64::NAN);
+    println!("{}", model.deck.title);
+    println!("{}", "-".repeat(72));
+    let rows: Vec<(String, String)> = vec![
+        ("Total number of nodes".into(), format!("{}", j["nodes"])),
+        (
+            "Total number of bars (normal / diagonal)".into(),
+            format!("{} ({} / {})", j["bars"], j["bars_normal"], j["bars_diagonal"]),
+        ),
+        ("Modules".into(), format!("{}", j["modules"])),
+        ("Basic module length".into(), format!("{:.5e} m", f("module_length_m"))),
+        ("Total mass".into(), format!("{:.6e} kg", f("total_mass_kg"))),
+        (
+            "Integration time step".into(),
+            format!(
+                "{:.4e} s ({:.3} L/c_p)",
+                f("time_step_s"),
+                f("time_step_over_l_by_cp")
+            ),
+        ),
+        (
+            "Stability limit 2/w_max (Gershgorin bound)".into(),
+            format!(
+                "{:.4e} s ({:.4e} s)",
+                f("stable_time_step_s"),
+                f("gershgorin_time_step_s")
+            ),
+        ),
+        (
+            "Total time of integration / steps".into(),
+            format!("{:.4e} s / {}", f("duration_s"), j["steps"]),
+        ),
+        ("Damping factor D_f".into(), format!("{:.4e} 1/s", f("damping_per_s"))),
+        (
+            "Sensor sampling rate".into(),
+            format!("{:.4e} Hz", f("sampling_rate_hz")),
+        ),
+        ("Young's modulus / Poisson's ratio".into(), format!("{:.4e} Pa / {}", mf("young_modulus_pa"), m["poisson_ratio"])),
+        ("Specific mass".into(), format!("{} kg/m3", m["density_kg_m3"])),
+        ("Specific fracture energy G_f (mean)".into(), format!("{} N/m", m["fracture_energy_n_per_m"])),
+        ("delta / Phi".into(), format!("{:.6} / {:.6}", mf("delta"), mf("phi"))),
+        ("Equivalent length d_eq".into(), format!("{:.6e} m", mf("d_eq_m"))),
+        (
+            "Critical strain eps_p (mean) / E eps_p".into(),
+            format!("{:.6e} / {:.4e} Pa", mf("critical_strain_mean"), mf("tensile_strength_bar_pa")),
+        ),
+    ];
+    for (k, v) in rows {
+        println!("{k:<44} {v}");
+    }
+    println!("\n{:<20} {:>13} {:>13}", "bar type", "normal", "diagonal");
+    for (k, label) in [
+        ("length_m", "length (m)"),
+        ("area_m2", "area A (m2)"),
+        ("ea_n", "stiffness EA (N)"),
+        ("fracture_area_m2", "A_f (m2)"),
+        ("kr", "K_r"),
+        ("l_cr_m", "L_cr (m)"),
+        ("limit_strain_mean", "eps_r (mean)"),
+    ] {
+        println!(
+            "{label:<20} {:>13.6e} {:>13.6e}",
+            m["normal"][k].as_f64().unwrap_or(f64::NAN),
+            m["diagonal"][k].as_f64().unwrap_or(f64::NAN)
+        );
+    }
+    println!();
+    println!(
+        "{:<44} {}",
+        "Memory the run will need (estimate)",
+        human_bytes(f("memory_estimate_bytes"))
+    );
+    println!(
+        "{:<44} {} on {} threads (from timed steps)",
+        "Estimated duration of the run",
+        human_seconds(f("estimated_wall_seconds")),
+        j["estimate_threads"]
+    );
+    for b in j["boundaries"].as_array().into_iter().flatten() {
+        println!("boundary {:<16} {} nodes", b["name"].as_str().unwrap_or(""), b["nodes"]);
+    }
+    for b in j["loads"].as_array().into_iter().flatten() {
+        println!("load     {:<16} {} nodes", b["name"].as_str().unwrap_or(""), b["nodes"]);
+    }
+    for s in j["sensors"].as_array().into_iter().flatten() {
+        println!(
+            "sensor   {:<16} node {} at {} along {}",
+            s["name"].as_str().unwrap_or(""),
+            s["node"],
+            s["position_m"],
+            s["direction"]
+        );
+    }
+    println!("\nPaper's Table 2 for comparison (Brazilian disk): L_cr = 0.0721 m, K_r = 19.24; physics.md's formulas give 0.0710 m and 18.94.");
+    Ok(())
+}

@@ -1,0 +1,191 @@
+//! `ldem report RUN_DIR` and `ldem report --compare RUN_DIR… [--out DIR]`: (re)draws the figures
+//! of a finished or interrupted run into `RUN_DIR/plots/` and writes `RUN_DIR/report.html`, or
+//! overlays several runs in `DIR/plots/` and `DIR/report.html` (default `runs/compare`).
+//!
+//! What was drawn and every problem met (a missing or truncated file) are printed; the command
+//! fails when a run folder does not exist or when nothing at all could be drawn.
+
+use anyhow::{bail, Result};
+use clap::Args;
+use ldem_report::{ReportOptions, ReportOutcome};
+use std::path::{Path, PathBuf};
+
+/// Default output folder of `ldem report --compare`.
+pub const DEFAULT_COMPARE_DIR: &str = "runs/compare";
+
+#[derive(Args, Debug, Clone)]
+pub struct ReportArgs {
+    /// The run folder (several with --compare)
+    #[arg(required = true, value_name = "RUN_DIR")]
+    pub run_dirs: Vec<PathBuf>,
+
+    /// Overlay several runs in one set of figures and one report
+    #[arg(long)]
+    pub compare: bool,
+
+    /// Output folder of --compare [default: runs/compare]
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+
+    /// Boundary whose load is plotted [default: the one with the largest peak force]
+    #[arg(long, value_name = "NAME")]
+    pub channel: Option<String>,
+
+    /// Width of every figure, pixels
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(200..=8000))]
+    pub width: u32,
+
+    /// Height of every figure, pixels
+    #[arg(long, default_value_t = 700, value_parser = clap::value_parser!(u32).range(150..=8000))]
+    pub height: u32,
+
+    /// Write PNG only (no SVG next to each figure)
+    #[arg(long)]
+    pub no_svg: bool,
+}
+
+impl ReportArgs {
+    fn options(&self) -> ReportOptions {
+        ReportOptions {
+            width: self.width,
+            height: self.height,
+            channel: self.channel.clone(),
+            svg: !self.no_svg,
+            ..ReportOptions::default()
+        }
+    }
+}
+
+fn check_run_dir(d: &Path) -> Result<()> {
+    if !d.exists() {
+        bail!("run folder {} does not exist", d.display());
+    }
+    if !d.is_dir() {
+        bail!(
+            "{} is not a folder: give the run folder (the one with summary.json and history.csv)",
+            d.display()
+        );
+    }
+    Ok(())
+}
+
+fn print_outcome(out: &ReportOutcome) {
+    println!(
+        "drew {} figure{} in {:.1} s: {} (figures in {})",
+        out.figures.len(),
+        if out.figures.len() == 1 { "" } else { "s" },
+        out.seconds,
+        out.html.display(),
+        out.plots_dir.display()
+    );
+    let w = out.figures.iter().map(|f| f.name.len()).max().unwrap_or(0);
+    for f in &out.figures {
+        println!("  {:<w$}  {}", f.name, f.title, w = w);
+    }
+    if !out.problems.is_empty() {
+        println!("problems met ({}):", out.problems.len());
+        for p in &out.problems {
+            println!("  - {}", p);
+        }
+    }
+}
+
+/// Runs `ldem report`.
+pub fn run(args: ReportArgs) -> Result<()> {
+    for d in &args.run_dirs {
+        check_run_dir(d)?;
+    }
+    let opts = args.options();
+    let out = if args.compare {
+        let out_dir = args
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(DEFAULT_COMPARE_DIR));
+        ldem_report::compare(&args.run_dirs, &out_dir, &opts)?
+    } else {
+        if args.run_dirs.len() > 1 {
+            bail!(
+                "{} run folders given: `ldem report` draws one run; use `ldem report --compare RUN_DIR… [--out DIR]` to overlay several",
+                args.run_dirs.len()
+            );
+        }
+        if args.out.is_some() {
+            bail!("--out goes with --compare; `ldem report RUN_DIR` writes into RUN_DIR/plots and RUN_DIR/report.html");
+        }
+        ldem_report::report(&args.run_dirs[0], &opts)?
+    };
+    print_outcome(&out);
+    if out.figures.is_empty() {
+        bail!(
+            "nothing could be drawn from {}: {}",
+            args.run_dirs
+                .iter()
+                .map(|d| d.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+            out.problems.join("; ")
+        );
+    }
+    Ok(())
+}
+
+/// Draws the report of one run folder with the default options and prints what was drawn;
+/// for use right after `ldem run`. Fails only when the folder does not exist or the report
+/// cannot be written; an empty report is returned as it is.
+pub fn report(run_dir: &Path) -> Result<ReportOutcome> {
+    check_run_dir(run_dir)?;
+    let out = ldem_report::report(run_dir, &ReportOptions::default())?;
+    print_outcome(&out);
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: ReportArgs,
+    }
+
+    #[test]
+    fn parses_the_contract_forms() {
+        let c = Cli::parse_from(["ldem", "runs/a"]);
+        assert_eq!(c.args.run_dirs, vec![PathBuf::from("runs/a")]);
+        assert!(!c.args.compare && c.args.out.is_none());
+        let c = Cli::parse_from(["ldem", "--compare", "runs/a", "runs/b", "--out", "runs/cmp"]);
+        assert!(c.args.compare);
+        assert_eq!(c.args.run_dirs.len(), 2);
+        assert_eq!(c.args.out, Some(PathBuf::from("runs/cmp")));
+        assert!(Cli::try_parse_from(["ldem"]).is_err());
+    }
+
+    #[test]
+    fn a_missing_folder_fails_with_its_name() {
+        let c = Cli::parse_from(["ldem", "/nonexistent/run/folder"]);
+        let e = run(c.args).unwrap_err();
+        assert!(e.to_string().contains("/nonexistent/run/folder"), "{}", e);
+    }
+
+    #[test]
+    fn an_empty_folder_fails_because_nothing_is_drawn() {
+        let d = std::env::temp_dir().join(format!("ldem-cli-report-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        let c = Cli::parse_from(["ldem".to_string(), d.display().to_string()]);
+        let e = run(c.args).unwrap_err();
+        assert!(
+            e.to_string().contains("nothing could be drawn")
+                && e.to_string().contains("history.csv missing"),
+            "{}",
+            e
+        );
+        let c = Cli::parse_from([
+            "ldem".to_string(),
+            d.display().to_string(),
+            d.display().to_string(),
+        ]);
+        assert!(run(c.args).unwrap_err().to_string().contains("--compare"));
+    }
+}

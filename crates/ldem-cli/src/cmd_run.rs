@@ -1,0 +1,145 @@
+//! `ldem run`: builds the model, runs it with a progress bar (or plain lines when the output is
+//! not a terminal), stops cleanly on Ctrl-C, and draws the report of the run folder.
+
+use crate::load_model;
+use anyhow::{Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use ldem::run::{run, Progress, RunOptions};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Arguments of `ldem run`.
+#[derive(clap::Args)]
+pub struct RunArgs {
+    /// The deck (TOML).
+    pub deck: PathBuf,
+    /// The run folder (default runs/<deck name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Worker threads (0 = all cores). Results do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Override a deck value, e.g. --set material.young_modulus=30e9 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// No progress output.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Do not draw the figures and report.html after the run.
+    #[arg(long)]
+    pub no_report: bool,
+}
+
+/// The default run folder of a deck: `runs/<file stem>`.
+pub fn default_out(deck: &Path) -> PathBuf {
+    let stem = deck
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_else(|| "run".into());
+    PathBuf::from("runs").join(stem)
+}
+
+/// Runs `ldem run`; returns whether the run was interrupted.
+pub fn execute(args: RunArgs) -> Result<bool> {
+    let model = load_model(&args.deck, &args.set)?;
+    let out = args.out.clone().unwrap_or_else(|| default_out(&args.deck));
+    let interrupt = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupt.clone();
+        // A second Ctrl-C while the folder is being closed is ignored by the same handler.
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    }
+    let opts = RunOptions {
+        threads: args.threads,
+        interrupt: Some(interrupt.clone()),
+    };
+    let terminal = std::io::stderr().is_terminal();
+    let bar = (!args.quiet && terminal).then(|| {
+        let b = ProgressBar::new(model.steps);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{bar:30} {pos}/{len} steps  {msg}  [{elapsed_precise} < {eta_precise}]",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        b
+    });
+    if !args.quiet {
+        eprintln!(
+            "{}: {} nodes, {} bars, {} steps of {:.3e} s -> {}",
+            model.deck.title,
+            model.nodes(),
+            model.bars(),
+            model.steps,
+            model.time_step,
+            out.display()
+        );
+    }
+    let mut last_line = Instant::now();
+    let quiet = args.quiet;
+    let mut on_progress = |p: &Progress| {
+        let msg = format!(
+            "{:.0} steps/s  peak {:.4e} N  broken {}  damaged {}",
+            p.steps_per_second, p.peak_force, p.bars_broken, p.bars_damaged
+        );
+        if let Some(b) = &bar {
+            b.set_position(p.step);
+            b.set_message(msg);
+        } else if !quiet && last_line.elapsed().as_secs_f64() >= 10.0 {
+            last_line = Instant::now();
+            let left = (p.steps - p.step) as f64 / p.steps_per_second.max(1e-9);
+            eprintln!(
+                "step {}/{} ({:.1} %), t = {:.4e} s, {msg}, {:.0} s left",
+                p.step,
+                p.steps,
+                100.0 * p.step as f64 / p.steps as f64,
+                p.time,
+                left
+            );
+        }
+    };
+    let summary = run(&model, &out, &opts, &mut on_progress)
+        .with_context(|| format!("run of {}", args.deck.display()))?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    if !args.quiet {
+        eprintln!(
+            "{} after {} steps ({:.4e} s simulated) in {:.1} s: {:.3e} bar updates/s on {} threads",
+            match summary.stopped_by.as_str() {
+                "failure" => "failure",
+                "interrupt" => "interrupted",
+                _ => "done",
+            },
+            summary.steps,
+            summary.simulated_time_s,
+            summary.wall_seconds,
+            summary.bar_updates_per_second,
+            summary.threads
+        );
+        for (name, c) in &summary.channels {
+            eprintln!(
+                "  {name}: peak force {:.4e} N at {:.4e} s, displacement {:.4e} m",
+                c.peak_force_n, c.peak_time_s, c.displacement_at_peak_m
+            );
+        }
+        eprintln!(
+            "  bars damaged {}, broken {}; energy balance error {:.2} %",
+            summary.bars_damaged,
+            summary.bars_broken,
+            100.0 * summary.energy.balance_error
+        );
+    }
+    if !args.no_report {
+        if let Err(e) = crate::cmd_report::report(&out) {
+            eprintln!("warning: the report could not be drawn: {e:#}");
+        }
+    }
+    if !args.quiet {
+        eprintln!("run folder: {}", out.display());
+    }
+    Ok(!summary.completed)
+}

@@ -1,0 +1,161 @@
+//! The `ldem` command line end to end (issue 3): a tiny deck runs and writes its run folder,
+//! `ldem check --json` works on every preset, each preset runs a few hundred steps, `--set`
+//! reaches model.json, and bad input gives one clear message and a non-zero exit, never a panic.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn ldem(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ldem"))
+        .args(args)
+        .output()
+        .expect("ldem runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ldem-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const TINY: &str = r#"
+title = "tiny"
+[lattice]
+module_length = 0.01
+modules = [3, 3, 6]
+[material]
+young_modulus = 30e9
+poisson_ratio = 0.25
+density = 2400.0
+fracture_energy = 30.0
+critical_strain = 1e-4
+[solver]
+damping = 1e4
+duration = 5e-4
+[[boundary]]
+name = "bottom"
+nodes = { face = "z-" }
+uz = "fixed"
+[[boundary]]
+name = "top"
+nodes = { face = "z+" }
+uz = { velocity = 0.05 }
+[[sensor]]
+name = "S1"
+at = [0.0, 0.015, 0.03]
+[output]
+history_every = 20
+snapshots = 2
+"#;
+
+fn write_deck(dir: &Path, text: &str) -> PathBuf {
+    let p = dir.join("deck.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Fails with a non-zero exit and a message on stderr containing every `needle`, and no panic.
+fn assert_refused(out: &Output, needles: &[&str]) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "accepted; stderr: {err}");
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "message lacks `{n}`: {err}");
+    }
+    assert!(!err.contains("panicked") && !err.contains("internal error"), "{err}");
+}
+
+#[test]
+fn tiny_deck_runs_and_writes_its_run_folder() {
+    let dir = tmp("tiny");
+    let deck = write_deck(&dir, TINY);
+    let out = dir.join("run");
+    let r = ldem(&["run", deck.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--threads", "2"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    for f in ["deck.toml", "model.json", "summary.json", "history.csv", "events.csv", "sensors.csv", "snapshots.pvd", "report.html"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["completed"], true);
+    assert_eq!(s["threads"], 2);
+    assert!(out.join("plots").read_dir().unwrap().count() > 0);
+}
+
+#[test]
+fn set_changes_what_model_json_reports() {
+    let dir = tmp("set");
+    let deck = write_deck(&dir, TINY);
+    let out = dir.join("run");
+    let r = ldem(&[
+        "run", deck.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--no-report",
+        "--set", "material.young_modulus=20e9", "--set", "lattice.modules=[3, 3, 4]",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("model.json")).unwrap()).unwrap();
+    assert_eq!(m["material"]["young_modulus_pa"].as_f64(), Some(20e9));
+    assert_eq!(m["modules"], 36);
+    let d = std::fs::read_to_string(out.join("deck.toml")).unwrap();
+    assert!(d.contains("20000000000"), "deck.toml as run holds the override: {d}");
+}
+
+#[test]
+fn presets_check_and_run_a_few_hundred_steps() {
+    let list = ldem(&["preset", "list"]);
+    let names: Vec<String> = String::from_utf8_lossy(&list.stdout)
+        .lines()
+        .map(|l| l.split_whitespace().next().unwrap().to_string())
+        .collect();
+    for n in ["demo", "notched-beam", "shear-plate", "shear-plate-1mpa", "shear-plate-3mpa", "brazilian-disk"] {
+        assert!(names.iter().any(|x| x == n), "preset {n} missing");
+    }
+    let dir = tmp("presets");
+    for n in &names {
+        let text = ldem(&["preset", n]).stdout;
+        let deck = dir.join(format!("{n}.toml"));
+        std::fs::write(&deck, &text).unwrap();
+        let c = ldem(&["check", deck.to_str().unwrap(), "--json"]);
+        assert!(c.status.success(), "{n}: {}", String::from_utf8_lossy(&c.stderr));
+        let j: serde_json::Value = serde_json::from_slice(&c.stdout).unwrap();
+        for k in ["nodes", "bars", "bars_normal", "bars_diagonal", "modules", "total_mass_kg", "time_step_s", "stable_time_step_s", "steps", "material"] {
+            assert!(j.get(k).is_some(), "{n}: {k}");
+        }
+        assert!(j["time_step_s"].as_f64() <= j["stable_time_step_s"].as_f64());
+        // a few hundred steps of the paper-sized preset: duration = 300 time steps
+        let dt = j["time_step_s"].as_f64().unwrap();
+        let out = dir.join(format!("run-{n}"));
+        let r = ldem(&[
+            "run", deck.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--no-report",
+            "--set", &format!("solver.duration={:e}", 300.0 * dt), "--set", "output.snapshots=0",
+        ]);
+        assert!(r.status.success(), "{n}: {}", String::from_utf8_lossy(&r.stderr));
+        let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(s["steps"], 300, "{n}");
+        assert!(s["energy"]["balance_error"].as_f64().unwrap() < 0.05, "{n}: {}", s["energy"]);
+        let _ = std::fs::remove_dir_all(&out);
+    }
+}
+
+#[test]
+fn bad_input_gives_one_clear_message() {
+    let dir = tmp("bad");
+    let check = |text: &str, needles: &[&str]| {
+        let deck = write_deck(&dir, text);
+        assert_refused(&ldem(&["check", deck.to_str().unwrap()]), needles);
+    };
+    check(&TINY.replace("poisson_ratio", "poisson_ration"), &["poisson_ration", "did you mean `poisson_ratio`"]);
+    check(&TINY.replace("young_modulus = 30e9", "young_modulus = -30e9"), &["material.young_modulus", "positive"]);
+    check(&TINY.replace("poisson_ratio = 0.25", "poisson_ratio = 0.6"), &["material.poisson_ratio", "0.5"]);
+    // K_r < 1: a module far longer than L_cr
+    check(&TINY.replace("module_length = 0.01", "module_length = 5.0"), &["K_r", "L_cr", "module length"]);
+    check(&TINY.replace("duration = 5e-4", "duration = 5e-4\ntime_step = 1e-3"), &["solver.time_step", "stability limit"]);
+    check(&TINY.replace("nodes = { face = \"z+\" }", "nodes = { box = [[5.0, 5.0, 5.0], [6.0, 6.0, 6.0]] }"), &["boundary[1] (top).nodes", "no node"]);
+    check(&TINY.replace("[[boundary]]\nname = \"bottom\"", "[[boundary]]\nname = \"bottom\"\nunknown_thing = 1"), &["unknown_thing"]);
+    let missing = ldem(&["run", dir.join("nope.toml").to_str().unwrap()]);
+    assert_refused(&missing, &["nope.toml", "cannot read"]);
+    let deck = write_deck(&dir, TINY);
+    assert_refused(&ldem(&["check", deck.to_str().unwrap(), "--set", "material.young_modulus"]), &["--set", "KEY=VALUE"]);
+    assert_refused(&ldem(&["check", deck.to_str().unwrap(), "--set", "boundary.9.uz=\"fixed\""]), &["boundary", "out of range"]);
+    assert_refused(&ldem(&["preset", "nope"]), &["no preset", "demo"]);
+    assert_refused(&ldem(&["bench", "--modules", "3x3"]), &["--modules"]);
+}
