@@ -1,0 +1,458 @@
+//! Reading one run folder: every input file is optional, and each one that is missing, empty or
+//! cut short adds a problem instead of stopping the report.
+
+use crate::table::{read_csv, Table};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+/// The bar events of `events.csv`, as columns.
+#[derive(Debug, Clone, Default)]
+pub struct Events {
+    pub time: Vec<f64>,
+    pub t_norm: Vec<f64>,
+    pub rupture: Vec<bool>,
+    pub diagonal: Vec<bool>,
+    pub pos: Vec<[f64; 3]>,
+    pub eps: Vec<f64>,
+    pub energy: Vec<f64>,
+}
+
+impl Events {
+    pub fn len(&self) -> usize {
+        self.time.len()
+    }
+}
+
+/// The load–displacement curve of the loaded boundary, signs chosen so both are positive.
+#[derive(Debug, Clone)]
+pub struct LoadCurve {
+    pub channel: String,
+    /// "x", "y" or "z"
+    pub component: char,
+    pub time: Vec<f64>,
+    pub disp: Vec<f64>,
+    pub force: Vec<f64>,
+}
+
+impl LoadCurve {
+    /// Index of the peak force.
+    pub fn peak(&self) -> Option<usize> {
+        let mut best: Option<usize> = None;
+        for (i, f) in self.force.iter().enumerate() {
+            if f.is_finite() && best.is_none_or(|b| *f > self.force[b]) {
+                best = Some(i);
+            }
+        }
+        best
+    }
+}
+
+/// Files of the AE analysis (`RUN_DIR/ae/`), when present.
+#[derive(Debug, Clone, Default)]
+pub struct AeData {
+    pub hits: Option<Table>,
+    pub bvalue: Option<Table>,
+    pub cumulative: Option<Table>,
+    pub summary: Option<Value>,
+}
+
+/// Everything read from one run folder.
+#[derive(Debug, Clone)]
+pub struct Run {
+    pub dir: PathBuf,
+    pub label: String,
+    pub summary: Option<Value>,
+    pub model: Option<Value>,
+    pub history: Option<Table>,
+    pub events: Option<Events>,
+    pub sensors: Option<Table>,
+    /// `(time, path)` of each snapshot file that exists
+    pub snapshots: Vec<(f64, PathBuf)>,
+    pub ae: Option<AeData>,
+    pub load: Option<LoadCurve>,
+    /// the time that `t_norm` divides by
+    pub t_ref: Option<f64>,
+    pub problems: Vec<String>,
+}
+
+fn read_json(dir: &Path, name: &str, problems: &mut Vec<String>) -> Option<Value> {
+    let path = dir.join(name);
+    match std::fs::read_to_string(&path) {
+        Ok(s) => match serde_json::from_str::<Value>(&s) {
+            Ok(v) => Some(v),
+            Err(e) => {
+                problems.push(format!(
+                    "{} unreadable ({}): its values are not shown",
+                    name, e
+                ));
+                None
+            }
+        },
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            problems.push(format!("{} missing", name));
+            None
+        }
+        Err(e) => {
+            problems.push(format!("{} unreadable: {}", name, e));
+            None
+        }
+    }
+}
+
+/// The `title = "..."` of a deck, read without a TOML library: the first top-level `title` key.
+pub fn deck_title(text: &str) -> Option<String> {
+    for line in text.lines() {
+        let l = line.trim();
+        if l.starts_with('[') {
+            return None; // past the top-level keys
+        }
+        let Some(rest) = l.strip_prefix("title") else {
+            continue;
+        };
+        let rest = rest.trim_start();
+        let Some(rest) = rest.strip_prefix('=') else {
+            continue;
+        };
+        let rest = rest.trim();
+        let (q, body) = match rest.chars().next()? {
+            '"' => ('"', &rest[1..]),
+            '\'' => ('\'', &rest[1..]),
+            _ => return None,
+        };
+        let mut out = String::new();
+        let mut chars = body.chars();
+        while let Some(c) = chars.next() {
+            if c == q {
+                return Some(out);
+            }
+            if c == '\\' && q == '"' {
+                match chars.next() {
+                    Some('n') => out.push('\n'),
+                    Some('t') => out.push('\t'),
+                    Some(o) => out.push(o),
+                    None => break,
+                }
+            } else {
+                out.push(c);
+            }
+        }
+        return None;
+    }
+    None
+}
+
+fn events_from(t: &Table) -> Events {
+    let n = t.rows;
+    let col = |name: &str| {
+        t.col(name)
+            .map(|c| c.to_vec())
+            .unwrap_or_else(|| vec![f64::NAN; n])
+    };
+    let time = col("time_s");
+    let t_norm = col("t_norm");
+    let x = col("x_m");
+    let y = col("y_m");
+    let z = col("z_m");
+    let eps = col("critical_strain");
+    let energy = col("energy_j");
+    let rupture = match t.text("kind") {
+        Some(k) => k
+            .iter()
+            .map(|s| s.eq_ignore_ascii_case("rupture"))
+            .collect(),
+        None => vec![false; n],
+    };
+    let diagonal = match t.text("type") {
+        Some(k) => k
+            .iter()
+            .map(|s| s.eq_ignore_ascii_case("diagonal"))
+            .collect(),
+        None => vec![false; n],
+    };
+    let pos = (0..n).map(|i| [x[i], y[i], z[i]]).collect();
+    Events {
+        time,
+        t_norm,
+        rupture,
+        diagonal,
+        pos,
+        eps,
+        energy,
+    }
+}
+
+/// Boundary names of a history table: NAME for which `NAME_fx` exists.
+pub fn boundaries(h: &Table) -> Vec<String> {
+    h.names
+        .iter()
+        .filter_map(|n| n.strip_suffix("_fx").map(|s| s.to_string()))
+        .collect()
+}
+
+fn load_curve(
+    run: &Run,
+    channel_opt: Option<&str>,
+    problems: &mut Vec<String>,
+) -> Option<LoadCurve> {
+    let h = run.history.as_ref()?;
+    let names = boundaries(h);
+    if names.is_empty() {
+        problems.push("history.csv has no boundary force columns (NAME_fx): no load curve".into());
+        return None;
+    }
+    let max_abs = |name: &str| -> f64 {
+        ["fx", "fy", "fz"]
+            .iter()
+            .filter_map(|c| h.col(&format!("{}_{}", name, c)))
+            .flat_map(|c| c.iter())
+            .filter(|v| v.is_finite())
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+    };
+    let mut chosen: Option<String> = None;
+    if let Some(c) = channel_opt {
+        if names.iter().any(|n| n == c) {
+            chosen = Some(c.to_string());
+        } else {
+            problems.push(format!(
+                "channel {:?} is not a boundary of history.csv (it has {}): used the most loaded one",
+                c,
+                names.join(", ")
+            ));
+        }
+    }
+    if chosen.is_none() {
+        if let Some(ch) = run
+            .summary
+            .as_ref()
+            .and_then(|s| s.get("channels"))
+            .and_then(|c| c.as_object())
+        {
+            let mut best: Option<(String, f64)> = None;
+            for (name, v) in ch {
+                let p = v
+                    .get("peak_force_n")
+                    .and_then(|p| p.as_f64())
+                    .unwrap_or(f64::NAN);
+                if names.contains(name)
+                    && p.is_finite()
+                    && best.as_ref().is_none_or(|b| p.abs() > b.1)
+                {
+                    best = Some((name.clone(), p.abs()));
+                }
+            }
+            chosen = best.map(|b| b.0);
+        }
+    }
+    let channel = chosen.unwrap_or_else(|| {
+        names
+            .iter()
+            .max_by(|a, b| max_abs(a).total_cmp(&max_abs(b)))
+            .cloned()
+            .unwrap_or_default()
+    });
+    // the component with the largest force magnitude
+    let mut comp = 'y';
+    let mut best = -1.0;
+    for c in ['x', 'y', 'z'] {
+        if let Some(col) = h.col(&format!("{}_f{}", channel, c)) {
+            let m = col
+                .iter()
+                .filter(|v| v.is_finite())
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+            if m > best {
+                best = m;
+                comp = c;
+            }
+        }
+    }
+    let f = h.col(&format!("{}_f{}", channel, comp))?;
+    let time = h
+        .col("time_s")
+        .map(|c| c.to_vec())
+        .unwrap_or_else(|| (0..h.rows).map(|i| i as f64).collect());
+    let sign_of_extreme = |v: &[f64]| -> f64 {
+        let mut best = 0.0f64;
+        for x in v.iter().filter(|x| x.is_finite()) {
+            if x.abs() > best.abs() {
+                best = *x;
+            }
+        }
+        if best < 0.0 {
+            -1.0
+        } else {
+            1.0
+        }
+    };
+    let sf = sign_of_extreme(f);
+    let force: Vec<f64> = f.iter().map(|v| v * sf).collect();
+    let disp = match h.col(&format!("{}_u{}", channel, comp)) {
+        Some(u) => {
+            let su = sign_of_extreme(u);
+            u.iter().map(|v| v * su).collect()
+        }
+        None => {
+            problems.push(format!(
+                "history.csv has no {}_u{}: load plotted against time",
+                channel, comp
+            ));
+            time.clone()
+        }
+    };
+    Some(LoadCurve {
+        channel,
+        component: comp,
+        time,
+        disp,
+        force,
+    })
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    v.retain(|x| x.is_finite());
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(|a, b| a.total_cmp(b));
+    Some(v[v.len() / 2])
+}
+
+/// Reads a run folder. Never fails: what cannot be read becomes a problem.
+pub fn load_run(dir: &Path, channel: Option<&str>) -> Run {
+    let mut problems = Vec::new();
+    let summary = read_json(dir, "summary.json", &mut problems);
+    let model = read_json(dir, "model.json", &mut problems);
+    let folder_name = dir
+        .canonicalize()
+        .ok()
+        .and_then(|p| p.file_name().map(|s| s.to_string_lossy().into_owned()))
+        .unwrap_or_else(|| dir.display().to_string());
+    let label = match std::fs::read_to_string(dir.join("deck.toml")) {
+        Ok(t) => deck_title(&t)
+            .filter(|s| !s.trim().is_empty())
+            .unwrap_or(folder_name),
+        Err(_) => {
+            problems.push("deck.toml missing: the run is named after its folder".into());
+            folder_name
+        }
+    };
+
+    let mut h = read_csv(dir, "history.csv", &[], &["time_s"]);
+    problems.append(&mut h.problems);
+    let mut e = read_csv(dir, "events.csv", &["kind", "type"], &["time_s"]);
+    problems.append(&mut e.problems);
+    let events = e.table.as_ref().map(events_from);
+    let mut s = read_csv(dir, "sensors.csv", &[], &["time_s"]);
+    problems.append(&mut s.problems);
+
+    let mut snapshots = Vec::new();
+    let pvd = dir.join("snapshots.pvd");
+    if pvd.exists() {
+        match ldem_vtk::read_pvd(&pvd) {
+            Ok(list) => {
+                let mut missing = 0;
+                for (t, f) in list {
+                    let p = dir.join(&f);
+                    if p.exists() {
+                        snapshots.push((t, p));
+                    } else {
+                        missing += 1;
+                    }
+                }
+                if missing > 0 {
+                    problems.push(format!(
+                        "snapshots.pvd names {} snapshot files that are missing",
+                        missing
+                    ));
+                }
+            }
+            Err(err) => problems.push(format!("{}", err)),
+        }
+    } else {
+        problems.push("snapshots.pvd missing".into());
+    }
+
+    let ae_dir = dir.join("ae");
+    let ae = if ae_dir.is_dir() {
+        let mut hits = read_csv(&ae_dir, "hits.csv", &["sensor", "class"], &[]);
+        let mut bv = read_csv(
+            &ae_dir,
+            "bvalue_time.csv",
+            &["source"],
+            &["window_end_time_s", "b"],
+        );
+        let mut cu = read_csv(
+            &ae_dir,
+            "cumulative.csv",
+            &["source"],
+            &["time_s", "cumulative_hits"],
+        );
+        for l in [&mut hits, &mut bv, &mut cu] {
+            problems.extend(l.problems.drain(..).map(|p| format!("ae/{}", p)));
+        }
+        let mut p2 = Vec::new();
+        let summary = read_json(&ae_dir, "ae_summary.json", &mut p2);
+        problems.extend(p2.into_iter().map(|p| format!("ae/{}", p)));
+        Some(AeData {
+            hits: hits.table,
+            bvalue: bv.table,
+            cumulative: cu.table,
+            summary,
+        })
+    } else {
+        None
+    };
+
+    let mut run = Run {
+        dir: dir.to_path_buf(),
+        label,
+        summary,
+        model,
+        history: h.table,
+        events,
+        sensors: s.table,
+        snapshots,
+        ae,
+        load: None,
+        t_ref: None,
+        problems: Vec::new(),
+    };
+    run.load = load_curve(&run, channel, &mut problems);
+    run.t_ref = run
+        .events
+        .as_ref()
+        .and_then(|e| {
+            median(
+                e.time
+                    .iter()
+                    .zip(&e.t_norm)
+                    .filter(|(_, tn)| **tn > 1e-9)
+                    .map(|(t, tn)| t / tn)
+                    .take(10_000)
+                    .collect(),
+            )
+        })
+        .or_else(|| {
+            run.summary
+                .as_ref()
+                .and_then(|s| s.get("simulated_time_s"))
+                .and_then(|v| v.as_f64())
+        });
+    run.problems = problems;
+    run
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn deck_titles() {
+        assert_eq!(
+            deck_title("title = \"Brazilian \\\"0\\\"\"\n[lattice]\n"),
+            Some("Brazilian \"0\"".into())
+        );
+        assert_eq!(deck_title("# c\ntitle='a b'  # x\n"), Some("a b".into()));
+        assert_eq!(deck_title("[lattice]\ntitle = \"no\"\n"), None);
+        assert_eq!(deck_title("titles = 3\n"), None);
+    }
+}
