@@ -637,12 +637,12 @@ where
             filled,
         } => {
             let tagged: Vec<(f64, f64, ())> = pts.iter().map(|p| (p.0, p.1, ())).collect();
-            // up to 50 000 points: one per occupied pixel (every event that shows is kept);
+            // up to 20 000 points: one per occupied pixel (every event that shows is kept);
             // beyond: one per marker-sized cell
-            let cell = if pts.len() <= 50_000 {
+            let cell = if pts.len() <= 20_000 {
                 1.0
             } else {
-                (*size as f64 + 1.0).max(2.0)
+                (*size as f64 + 1.0).max(3.0)
             };
             let kept = bin_points(&tagged, xr, yr, dims, cell);
             let st = if *filled {

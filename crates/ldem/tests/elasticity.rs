@@ -299,3 +299,48 @@ fn total_mass() {
     assert!(modules < 200.0);
     assert!((total / (2400.0 * modules * l.powi(3)) - 1.0).abs() < 1e-12);
 }
+
+/// The stability bound is tight: with random initial velocities (every mode excited) an
+/// undamped block stays bounded for 20 000 steps at the reported bound, and blows up at 1.15×
+/// the bound (the bound carries a 5 % margin on ω², 2.5 % on the step, so 15 % is past the
+/// true limit; if the estimate were far too low the first run would still pass but the second
+/// would not blow up).
+#[test]
+fn stability_bound_is_tight() {
+    let l = 0.01;
+    let base = block_deck([5, 4, 3], l, "") + "[solver]\nduration = 1.0\n";
+    let bound = model(&base).stable_time_step;
+    let energy_growth = |dt: f64| {
+        let mut m = model(&base);
+        m.time_step = dt; // bypass the refusal to probe beyond the bound
+        let mut solver = Solver::new(&m);
+        let mut state = State::new(&m);
+        let mut r = 12345u64;
+        for v in state.v.iter_mut() {
+            for c in v.iter_mut() {
+                r = r.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                *c = ((r >> 33) as f64 / (1u64 << 31) as f64 - 0.5) * 1e-3;
+            }
+        }
+        let mut ev = Vec::new();
+        solver.step(&mut state, true, &mut ev);
+        let e0 = solver.measures.energies.kinetic + solver.measures.energies.elastic;
+        let mut worst: f64 = 1.0;
+        for s in 0..20_000 {
+            solver.step(&mut state, s % 100 == 0, &mut ev);
+            if s % 100 == 0 {
+                let e = solver.measures.energies.kinetic + solver.measures.energies.elastic;
+                worst = worst.max((e / e0).abs());
+                if !e.is_finite() || worst > 1e6 {
+                    break;
+                }
+            }
+        }
+        worst
+    };
+    let at_bound = energy_growth(bound);
+    let above = energy_growth(1.15 * bound);
+    println!("energy growth at the bound {at_bound:.3e}, at 1.15x {above:.3e}");
+    assert!(at_bound < 10.0, "unstable at the reported bound: {at_bound}");
+    assert!(above > 1e3, "still stable 15 % above the bound: {above}");
+}
