@@ -134,6 +134,16 @@ pub fn execute(args: RunArgs) -> Result<bool> {
         );
     }
     if !args.no_report {
+        // The AE analysis of the run's sensors and bar events (RUN_DIR/ae/), whose figures the
+        // report shows; `ldem ae analyze RUN_DIR` redoes it with other options.
+        match ldem_ae::analyze::analyze_run(&out, &ldem_ae::analyze::AnalyzeOptions::default()) {
+            Ok(_) => {
+                if !args.quiet {
+                    eprintln!("AE analysis written to {}", out.join("ae").display());
+                }
+            }
+            Err(e) => eprintln!("warning: the AE analysis could not be done: {e}"),
+        }
         if let Err(e) = crate::cmd_report::report(&out) {
             eprintln!("warning: the report could not be drawn: {e:#}");
         }

@@ -220,6 +220,25 @@ fn load_curve(
             ));
         }
     }
+    // Boundaries with a prescribed motion (model.json: a non-zero motion_direction) are the
+    // loaded ones; a fixed support reacts with the same force but does not move.
+    let moving: Vec<String> = run
+        .model
+        .as_ref()
+        .and_then(|m| m.get("boundaries"))
+        .and_then(|b| b.as_array())
+        .map(|list| {
+            list.iter()
+                .filter(|b| {
+                    b.get("motion_direction")
+                        .and_then(|d| d.as_array())
+                        .is_some_and(|d| d.iter().any(|x| x.as_f64().is_some_and(|v| v != 0.0)))
+                })
+                .filter_map(|b| b.get("name").and_then(|n| n.as_str()).map(String::from))
+                .filter(|n| names.contains(n))
+                .collect()
+        })
+        .unwrap_or_default();
     if chosen.is_none() {
         if let Some(ch) = run
             .summary
@@ -234,6 +253,7 @@ fn load_curve(
                     .and_then(|p| p.as_f64())
                     .unwrap_or(f64::NAN);
                 if names.contains(name)
+                    && (moving.is_empty() || moving.contains(name))
                     && p.is_finite()
                     && best.as_ref().is_none_or(|b| p.abs() > b.1)
                 {
