@@ -503,7 +503,7 @@ impl Deck {
         };
         let l = &self.lattice;
         pos("lattice.module_length", l.module_length)?;
-        if l.modules.iter().any(|&n| n == 0) {
+        if l.modules.contains(&0) {
             return Err(ModelError::invalid(
                 "lattice.modules",
                 format!("every count must be at least 1, got {:?}", l.modules),
@@ -678,7 +678,7 @@ impl Deck {
                 }
                 _ => {
                     return Err(ModelError::invalid(
-                        format!("{key}"),
+                        key.clone(),
                         "give exactly one of force = [fx, fy, fz] (N) or pressure (Pa)",
                     ))
                 }

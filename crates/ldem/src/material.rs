@@ -235,9 +235,7 @@ mod tests {
         for &eps in &path {
             emax = emax.max(eps);
             let f = bilinear_force(eps, emax, ea, ep, er);
-            let expected = if eps <= 0.0 {
-                ea * eps
-            } else if emax <= ep {
+            let expected = if eps <= 0.0 || emax <= ep {
                 ea * eps
             } else if emax >= er {
                 0.0

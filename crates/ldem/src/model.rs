@@ -14,6 +14,10 @@ use crate::nodeset;
 use crate::random::{perturb, rng, symmetric_uniform, Stream, WeibullField};
 use std::sync::Arc;
 
+/// One prescribed component of a boundary: the component, its time function (None = fixed)
+/// and the scale of the function at a node's initial position.
+type ComponentSpec = (usize, Option<usize>, Box<dyn Fn([f64; 3]) -> f64>);
+
 /// A function of time that scales a prescribed displacement.
 #[derive(Clone, Debug)]
 pub enum TimeFunction {
@@ -266,7 +270,7 @@ impl Model {
             let key = format!("boundary[{bi}] ({})", bd.name);
             let nodes = nodeset::select(&lattice, &bd.nodes, &format!("{key}.nodes"))?;
             // (component, motion) pairs
-            let mut specs: Vec<(usize, Option<usize>, Box<dyn Fn([f64; 3]) -> f64>)> = Vec::new();
+            let mut specs: Vec<ComponentSpec> = Vec::new();
             for (c, mo) in [(0usize, &bd.ux), (1, &bd.uy), (2, &bd.uz)] {
                 let Some(mo) = mo else { continue };
                 let f = match mo {

@@ -107,9 +107,8 @@ impl WeibullField {
         let (k, lambda) = weibull_parameters(mean, cv);
         let dist = Weibull::new(lambda, k).expect("valid Weibull parameters");
         if correlation_length > 0.0 {
-            for i in 0..3 {
-                f.dims[i] =
-                    ((bounds[1][i] - bounds[0][i]) / correlation_length).ceil() as usize + 2;
+            for (i, d) in f.dims.iter_mut().enumerate() {
+                *d = ((bounds[1][i] - bounds[0][i]) / correlation_length).ceil() as usize + 2;
             }
             let n = f.dims[0] * f.dims[1] * f.dims[2];
             f.values = (0..n).map(|_| dist.sample(&mut rng)).collect();
