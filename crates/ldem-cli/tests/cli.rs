@@ -159,3 +159,35 @@ fn bad_input_gives_one_clear_message() {
     assert_refused(&ldem(&["preset", "nope"]), &["no preset", "demo"]);
     assert_refused(&ldem(&["bench", "--modules", "3x3"]), &["--modules"]);
 }
+
+/// Ctrl-C (SIGINT) ends a run cleanly: exit code 130, every file written and closed, and
+/// `completed: false` in summary.json; the report of the cut-short run is still drawn.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_ends_the_run_cleanly() {
+    let dir = tmp("sigint");
+    // long enough to be still running when the signal comes (about 10 s of steps)
+    let deck = write_deck(&dir, &TINY.replace("duration = 5e-4", "duration = 2.0").replace("modules = [3, 3, 6]", "modules = [10, 10, 20]"));
+    let out = dir.join("run");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ldem"))
+        .args(["run", deck.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"])
+        .spawn()
+        .unwrap();
+    // wait until the run has started writing, then interrupt
+    let start = std::time::Instant::now();
+    while !out.join("history.csv").exists() && start.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let killed = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130));
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["completed"], false);
+    assert_eq!(s["stopped_by"], "interrupt");
+    assert!(s["steps"].as_u64().unwrap() > 0);
+    let hist = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    assert!(hist.ends_with('\n') && hist.lines().count() > 1, "history closed on a full line");
+    assert!(out.join("report.html").exists());
+}
