@@ -180,6 +180,5 @@ pub fn run(args: CheckArgs) -> Result<()> {
             s["direction"]
         );
     }
-    println!("\nPaper's Table 2 for comparison (Brazilian disk): L_cr = 0.0721 m, K_r = 19.24; physics.md's formulas give 0.0710 m and 18.94.");
     Ok(())
 }

@@ -144,7 +144,14 @@ pub fn execute(args: RunArgs) -> Result<bool> {
             }
             Err(e) => eprintln!("warning: the AE analysis could not be done: {e}"),
         }
-        if let Err(e) = crate::cmd_report::report(&out) {
+        let drawn = if args.quiet {
+            ldem_report::report(&out, &ldem_report::ReportOptions::default())
+                .map(|_| ())
+                .map_err(anyhow::Error::from)
+        } else {
+            crate::cmd_report::report(&out).map(|_| ())
+        };
+        if let Err(e) = drawn {
             eprintln!("warning: the report could not be drawn: {e:#}");
         }
     }

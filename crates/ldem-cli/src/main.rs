@@ -73,6 +73,12 @@ fn preset(name: &str) -> Result<()> {
 
 fn main() {
     std::panic::set_hook(Box::new(|info| {
+        // Output piped into a reader that stopped early (`ldem check deck | head`) is not an
+        // error of ldem: end quietly, as a program killed by SIGPIPE would.
+        let text = info.to_string();
+        if text.contains("Broken pipe") || text.contains("failed printing to stdout") {
+            std::process::exit(141);
+        }
         eprintln!(
             "ldem: internal error ({info}). This is a bug: please report it with the deck and command."
         );

@@ -465,11 +465,18 @@ impl Deck {
         Self::from_table(table)
     }
 
-    /// Interprets a TOML table as a deck (unknown keys refused) and range-checks it.
+    /// Interprets a TOML table as a deck (unknown keys refused) and range-checks it. The table
+    /// is written out and parsed again so that a message shows the line (with overrides
+    /// applied) where the problem is.
     pub fn from_table(table: toml::Table) -> Result<Deck, ModelError> {
-        let deck: Deck = toml::Value::Table(table)
-            .try_into()
-            .map_err(|e: toml::de::Error| ModelError::Parse(with_suggestion(e.message())))?;
+        let text = toml::to_string(&table)
+            .map_err(|e| ModelError::Parse(format!("deck with overrides: {e}")))?;
+        let deck: Deck = toml::from_str(&text).map_err(|e| {
+            ModelError::Parse(format!(
+                "{} (in the deck with the --set overrides applied)",
+                with_suggestion(&e.to_string())
+            ))
+        })?;
         deck.validate()?;
         Ok(deck)
     }
@@ -738,6 +745,7 @@ impl Deck {
 /// Appends "did you mean `…`?" to serde's "unknown field `x`, expected one of `a`, `b`" message,
 /// with the valid key nearest to the unknown one (edit distance).
 pub fn with_suggestion(message: &str) -> String {
+    let message = &explain_variants(message);
     let Some(rest) = message.split("unknown field `").nth(1) else {
         return message.trim_end().to_string();
     };
@@ -756,6 +764,21 @@ pub fn with_suggestion(message: &str) -> String {
         Some(b) => format!("{}\nunknown key `{unknown}`: did you mean `{b}`?", message.trim_end()),
         None => message.trim_end().to_string(),
     }
+}
+
+/// Replaces serde's "data did not match any variant of untagged enum X" with the forms valid
+/// for that value.
+fn explain_variants(message: &str) -> String {
+    let forms = [
+        ("MotionDeck", "a motion must be \"fixed\", { velocity = V } (m/s) or { table = [[t, u], ...] } (s, m)"),
+        ("TimeStepDeck", "solver.time_step must be a number of seconds or \"auto\""),
+        ("DirectionDeck", "a sensor direction must be \"normal\" or a vector [x, y, z]"),
+    ];
+    let mut m = message.to_string();
+    for (name, text) in forms {
+        m = m.replace(&format!("data did not match any variant of untagged enum {name}"), text);
+    }
+    m
 }
 
 /// Levenshtein distance between two strings.
@@ -894,6 +917,15 @@ mod tests {
         let e = Deck::parse(text, &[]).unwrap_err().to_string();
         assert!(e.contains("did you mean `young_modulus`"), "{e}");
         assert!(e.contains("line 5"), "{e}");
+    }
+
+    #[test]
+    fn bad_motion_names_the_valid_forms_and_the_line() {
+        let text = "[lattice]\nmodule_length = 0.01\nmodules = [1, 1, 1]\n[material]\nyoung_modulus = 1e9\npoisson_ratio = 0.25\ndensity = 1.0\nfracture_energy = 1.0\nd_eq = 1.0\n[solver]\nduration = 1.0\n[[boundary]]\nname = \"b\"\nnodes = { face = \"x-\" }\nux = { velocty = 1.0 }\n";
+        let e = Deck::parse(text, &[]).unwrap_err().to_string();
+        assert!(e.contains("{ velocity = V }") && e.contains("line 15"), "{e}");
+        let e = Deck::parse(text, &["solver.duration=2.0".into()]).unwrap_err().to_string();
+        assert!(e.contains("{ velocity = V }") && e.contains("boundary.ux"), "{e}");
     }
 
     #[test]

@@ -40,8 +40,10 @@ pub fn model_json(model: &Model) -> Value {
         "time_step_s": model.time_step,
         "stable_time_step_s": model.stable_time_step,
         "gershgorin_time_step_s": model.gershgorin_time_step,
+        // Δt in units of L/c_p with c_p = sqrt(E/ρ), the scale of physics.md §3
         "time_step_over_l_by_cp": model.time_step * c_p / l,
-        "p_wave_speed_m_per_s": (1.2 * deck.material.young_modulus / deck.material.density).sqrt(),
+        // uniaxial-strain wave speed sqrt(C11/ρ), C11 = 2ΦE + 8δΦE/9 (physics.md §2)
+        "p_wave_speed_m_per_s": ((2.0 * m.phi + 8.0 * m.delta * m.phi / 9.0) * deck.material.young_modulus / deck.material.density).sqrt(),
         "steps": model.steps,
         "duration_s": deck.solver.duration,
         "damping_per_s": model.damping,

@@ -88,13 +88,17 @@ pub fn history_header(model: &Model) -> Vec<String> {
     h
 }
 
-/// Mean displacement of a node set, m.
+/// Mean displacement of a node set at the time `t_n` of the step just done, m. The state holds
+/// `x_{n+1} = x_n + Δt·v_{n+½}` after a step (prescribed and constrained components too), so
+/// `x_n` is recovered exactly and the displacement goes with the forces measured at `t_n`.
 pub fn mean_displacement(model: &Model, state: &State, nodes: &[u32]) -> [f64; 3] {
+    let dt = model.time_step;
     let mut s = [0.0; 3];
     for &n in nodes {
-        let d = state.displacement(model, n as usize);
+        let n = n as usize;
+        let (x, v, x0) = (state.x[n], state.v[n], model.x0[n]);
         for c in 0..3 {
-            s[c] += d[c];
+            s[c] += x[c] - dt * v[c] - x0[c];
         }
     }
     let k = nodes.len().max(1) as f64;

@@ -160,6 +160,20 @@ fn run_in_pool(
     progress: &mut (dyn FnMut(&Progress) + Send),
 ) -> Result<Summary, RunError> {
     std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
+    // A folder reused for a new run loses what an earlier run derived from its files, so that
+    // no stale snapshot, figure or AE analysis stands beside the new results.
+    for stale in ["snapshots", "plots", "ae"] {
+        let p = out.join(stale);
+        if p.is_dir() {
+            std::fs::remove_dir_all(&p).map_err(|e| io_error(&p, e))?;
+        }
+    }
+    for stale in ["report.html", "snapshots.pvd"] {
+        let p = out.join(stale);
+        if p.is_file() {
+            std::fs::remove_file(&p).map_err(|e| io_error(&p, e))?;
+        }
+    }
     let deck = &model.deck;
     let write = |name: &str, text: String| {
         let p = out.join(name);
@@ -270,7 +284,7 @@ fn run_in_pool(
             sensor_row[1..].copy_from_slice(&m.sensor_acceleration);
             sensors.numbers(&sensor_row)?;
         }
-        // peaks; state holds x_{n+1} here, so the displacement at the peak is taken at t_{n+1}
+        // peaks, at t_n (mean_displacement steps back from the x_{n+1} the state holds)
         let forces = m.boundary_force.iter().chain(&m.load_force);
         for (c, f) in forces.enumerate() {
             let r = resistance(*f, directions[c]);

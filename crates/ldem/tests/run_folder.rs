@@ -123,6 +123,10 @@ fn run_folder_has_every_file_of_the_contract() {
     // a row every 50 steps and one at the last step
     let expected = (0..model.steps).filter(|s| s % 50 == 0 || s + 1 == model.steps).count();
     assert_eq!(rows, expected);
+    // displacements go with the forces at the row's time: the first row is the state at rest
+    let first: Vec<f64> = hist.lines().nth(1).unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    let top_uz = header.iter().position(|h| *h == "top_uz").unwrap();
+    assert_eq!((first[0], first[top_uz]), (0.0, 0.0));
     for l in hist.lines().skip(1) {
         assert_eq!(l.split(',').count(), header.len());
         assert!(l.split(',').all(|v| v.parse::<f64>().is_ok()), "{l}");
