@@ -19,35 +19,8 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
-const TINY: &str = r#"
-title = "tiny"
-[lattice]
-module_length = 0.01
-modules = [3, 3, 6]
-[material]
-young_modulus = 30e9
-poisson_ratio = 0.25
-density = 2400.0
-fracture_energy = 30.0
-critical_strain = 1e-4
-[solver]
-damping = 1e4
-duration = 5e-4
-[[boundary]]
-name = "bottom"
-nodes = { face = "z-" }
-uz = "fixed"
-[[boundary]]
-name = "top"
-nodes = { face = "z+" }
-uz = { velocity = 0.05 }
-[[sensor]]
-name = "S1"
-at = [0.0, 0.015, 0.03]
-[output]
-history_every = 20
-snapshots = 2
-"#;
+/// The tiny prism pulled apart that the library's run-folder tests use too.
+const TINY: &str = include_str!("../../ldem/tests/decks/tiny_tension.toml");
 
 fn write_deck(dir: &Path, text: &str) -> PathBuf {
     let p = dir.join("deck.toml");
@@ -148,7 +121,7 @@ fn bad_input_gives_one_clear_message() {
     check(&TINY.replace("poisson_ratio = 0.25", "poisson_ratio = 0.6"), &["material.poisson_ratio", "0.5"]);
     // K_r < 1: a module far longer than L_cr
     check(&TINY.replace("module_length = 0.01", "module_length = 5.0"), &["K_r", "L_cr", "module length"]);
-    check(&TINY.replace("duration = 5e-4", "duration = 5e-4\ntime_step = 1e-3"), &["solver.time_step", "stability limit"]);
+    check(&TINY.replace("duration = 1.5e-3", "duration = 1.5e-3\ntime_step = 1e-3"), &["solver.time_step", "stability limit"]);
     check(&TINY.replace("nodes = { face = \"z+\" }", "nodes = { box = [[5.0, 5.0, 5.0], [6.0, 6.0, 6.0]] }"), &["boundary[1] (top).nodes", "no node"]);
     check(&TINY.replace("[[boundary]]\nname = \"bottom\"", "[[boundary]]\nname = \"bottom\"\nunknown_thing = 1"), &["unknown_thing"]);
     let missing = ldem(&["run", dir.join("nope.toml").to_str().unwrap()]);
@@ -167,7 +140,7 @@ fn bad_input_gives_one_clear_message() {
 fn ctrl_c_ends_the_run_cleanly() {
     let dir = tmp("sigint");
     // long enough to be still running when the signal comes (about 10 s of steps)
-    let deck = write_deck(&dir, &TINY.replace("duration = 5e-4", "duration = 2.0").replace("modules = [3, 3, 6]", "modules = [10, 10, 20]"));
+    let deck = write_deck(&dir, &TINY.replace("duration = 1.5e-3", "duration = 2.0").replace("modules = [3, 3, 8]", "modules = [10, 10, 20]"));
     let out = dir.join("run");
     let mut child = Command::new(env!("CARGO_BIN_EXE_ldem"))
         .args(["run", deck.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"])

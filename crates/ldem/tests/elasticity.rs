@@ -7,21 +7,7 @@ use ldem::solver::{Solver, State};
 use ldem::{Deck, Model, ModelError};
 
 fn block_deck(n: [usize; 3], l: f64, extra: &str) -> String {
-    format!(
-        r#"
-[lattice]
-module_length = {l}
-modules = [{}, {}, {}]
-[material]
-young_modulus = 30e9
-poisson_ratio = 0.25
-density = 2400.0
-fracture_energy = 90.0
-critical_strain = 1e-4
-{extra}
-"#,
-        n[0], n[1], n[2]
-    )
+    block(n, l) + extra
 }
 
 /// Test 1: the elastic tensor `C_ijkl = (1/L³) Σ E·A·L_b·n_i n_j n_k n_l` over one module's
@@ -103,17 +89,12 @@ fn uniaxial_compression_gives_e_and_nu() {
 damping = 4e4
 duration = 12e-3
 time_step = "auto"
-[[boundary]]
-name = "bottom"
-nodes = {{ face = "z-" }}
-uz = "fixed"
-[[boundary]]
-name = "top"
-nodes = {{ face = "z+" }}
-uz = {{ table = [[0.0, 0.0], [5e-3, {}], [1.0, {}]] }}
-"#,
-            strain * h,
-            strain * h
+{}"#,
+            pulled_along_z(&format!(
+                "{{ table = [[0.0, 0.0], [5e-3, {}], [1.0, {}]] }}",
+                strain * h,
+                strain * h
+            ))
         );
     let m = model(&text);
     let mut solver = Solver::new(&m);

@@ -4,21 +4,10 @@ mod common;
 use common::*;
 use ldem::solver::{EventKind, Solver, State};
 
-const PRISM: &str = r#"
-title = "direct tension"
-[lattice]
-module_length = 0.01
-modules = [4, 4, 12]
-[material]
-young_modulus = 30e9
-poisson_ratio = 0.25
-density = 2400.0
-fracture_energy = 90.0
-fracture_energy_cv = 0.0
-critical_strain = 1e-4
-[solver]
-duration = 1e-6
-"#;
+/// A 4×4×12 prism of the tests' concrete, G_f deterministic.
+fn prism() -> String {
+    block([4, 4, 12], 0.01) + "fracture_energy_cv = 0.0\n[solver]\nduration = 1e-6\n"
+}
 
 /// Test 6a (Eqs. 5–8): the fracture energies `½·E·A·ε_p·ε_r·ℓ0` of the bars crossing a plane
 /// between a layer of corner nodes and a layer of centre nodes sum to `G_f` times the
@@ -26,7 +15,7 @@ duration = 1e-6
 /// half-layer next to the end face, where no centre–centre bar crosses, to 19/22 of it.
 #[test]
 fn fracture_energy_of_a_plane_is_gf_times_area() {
-    let m = model(PRISM);
+    let m = model(&prism());
     let l = 0.01;
     let area = (4.0 * l) * (4.0 * l);
     let gf = 90.0;
@@ -68,7 +57,7 @@ fn fracture_energy_of_a_plane_is_gf_times_area() {
 fn direct_tension_to_separation() {
     let l = 0.01;
     let band = 0.9;
-    let text = PRISM.replace("duration = 1e-6", "duration = 3e-3\ndamping = 2e4\ntime_step = \"auto\"")
+    let text = prism().replace("duration = 1e-6", "duration = 3e-3\ndamping = 2e4\ntime_step = \"auto\"")
         + &format!(
             r#"
 [[material.region]]
@@ -80,15 +69,8 @@ critical_strain_factor = 3.0
 [[material.region]]
 box = [[-1.0, -1.0, 0.055], [1.0, 1.0, 0.065]]
 critical_strain_factor = {band}
-[[boundary]]
-name = "bottom"
-nodes = {{ face = "z-" }}
-uz = "fixed"
-[[boundary]]
-name = "top"
-nodes = {{ face = "z+" }}
-uz = {{ velocity = 0.02 }}
-"#
+{}"#,
+            pulled_along_z("{ velocity = 0.02 }")
         );
     let m = model(&text);
     let mut solver = Solver::new(&m);
@@ -151,20 +133,11 @@ uz = {{ velocity = 0.02 }}
 /// bar and node chunks, so the threads really split the work).
 #[test]
 fn identical_with_one_and_two_threads() {
-    let text = PRISM
+    let text = prism()
         .replace("modules = [4, 4, 12]", "modules = [6, 6, 16]")
         .replace("fracture_energy_cv = 0.0", "fracture_energy_cv = 0.6\ncorrelation_length = 0.02\nmesh_perturbation_cv = 0.05")
         .replace("duration = 1e-6", "duration = 1e-3\ndamping = 2e4\nseed = 42")
-        + r#"
-[[boundary]]
-name = "bottom"
-nodes = { face = "z-" }
-uz = "fixed"
-[[boundary]]
-name = "top"
-nodes = { face = "z+" }
-uz = { velocity = 0.05 }
-"#;
+        + &pulled_along_z("{ velocity = 0.05 }");
     let m = model(&text);
     assert!(m.bars() > 2 * ldem::solver::BAR_CHUNK);
     let run = |threads: usize| {

@@ -5,14 +5,6 @@ mod common;
 use common::*;
 use ldem::solver::{Solver, State};
 
-const MATERIAL: &str = r#"
-[material]
-young_modulus = 30e9
-poisson_ratio = 0.25
-density = 2400.0
-fracture_energy = 90.0
-critical_strain = 1e-4
-"#;
 
 /// A pressure of 2 MPa on the z+ face of a 6×6×12 prism, ramped over 3 ms and held, with the
 /// z− face sliding (u_z fixed): in the interior the strain is −p/E within 2 % (the lattice's
@@ -24,10 +16,7 @@ fn face_pressure_compresses_by_p_over_e() {
     let p = 2e6;
     let text = format!(
         r#"
-[lattice]
-module_length = {l}
-modules = [6, 6, 12]
-{MATERIAL}
+{}
 [solver]
 damping = 4e4
 duration = 8e-3
@@ -40,7 +29,8 @@ name = "pressure"
 nodes = {{ face = "z+" }}
 pressure = {p}
 ramp = [[0.0, 0.0], [3e-3, 1.0], [1.0, 1.0]]
-"#
+"#,
+        block([6, 6, 12], l)
     );
     let m = model(&text);
     // the tributary areas add up to the face
@@ -78,9 +68,7 @@ fn affine_edge_motion_gives_pure_shear() {
     };
     let gx = "[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]]";
     let gy = "[[0.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]";
-    let text = format!(
-        "[lattice]\nmodule_length = {l}\nmodules = [10, 10, 2]\n{MATERIAL}\n[solver]\ndamping = 4e4\nduration = 7e-3\n"
-    ) + &edge("xm", "[[0.0, 0.0, 0.0], [0.0, 0.1, 0.02]]", "y", gx)
+    let text = block([10, 10, 2], l) + "[solver]\ndamping = 4e4\nduration = 7e-3\n" + &edge("xm", "[[0.0, 0.0, 0.0], [0.0, 0.1, 0.02]]", "y", gx)
         + &edge("xp", "[[0.1, 0.0, 0.0], [0.1, 0.1, 0.02]]", "y", gx)
         + &edge("ym", "[[0.0, 0.0, 0.0], [0.1, 0.0, 0.02]]", "x", gy)
         + &edge("yp", "[[0.0, 0.1, 0.0], [0.1, 0.1, 0.02]]", "x", gy);

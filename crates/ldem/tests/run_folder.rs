@@ -8,37 +8,7 @@ use ldem::{Deck, Model};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-const TINY: &str = r#"
-title = "tiny tension"
-[lattice]
-module_length = 0.01
-modules = [3, 3, 8]
-[material]
-young_modulus = 30e9
-poisson_ratio = 0.25
-density = 2400.0
-fracture_energy = 30.0
-fracture_energy_cv = 0.5
-critical_strain = 1e-4
-mesh_perturbation_cv = 0.02
-[solver]
-damping = 1e4
-duration = 1.5e-3
-[[boundary]]
-name = "bottom"
-nodes = { face = "z-" }
-uz = "fixed"
-[[boundary]]
-name = "top"
-nodes = { face = "z+" }
-uz = { velocity = 0.05 }
-[[sensor]]
-name = "S1"
-at = [0.0, 0.015, 0.04]
-[output]
-history_every = 50
-snapshots = 4
-"#;
+const TINY: &str = include_str!("decks/tiny_tension.toml");
 
 fn tmp(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("ldem-test-{name}-{}", std::process::id()));

@@ -4,6 +4,33 @@
 use ldem::solver::{BarEvent, Solver, State};
 use ldem::{Deck, Model};
 
+/// The material of most tests: a concrete with E = 30 GPa, ν = 0.25, ρ = 2400 kg/m³,
+/// G_f = 90 N/m, ε_p = 1e-4 (d_eq = 0.3 m).
+pub const CONCRETE: &str = "
+[material]
+young_modulus = 30e9
+poisson_ratio = 0.25
+density = 2400.0
+fracture_energy = 90.0
+critical_strain = 1e-4
+";
+
+/// A block of `n` modules of length `l` of [`CONCRETE`]; more material keys may follow.
+pub fn block(n: [usize; 3], l: f64) -> String {
+    format!(
+        "[lattice]\nmodule_length = {l}\nmodules = [{}, {}, {}]\n{CONCRETE}",
+        n[0], n[1], n[2]
+    )
+}
+
+/// The z− face sliding on a support (u_z fixed) and the z+ face moved along z by `motion`
+/// (a motion value of the deck, e.g. `{ velocity = 0.02 }`).
+pub fn pulled_along_z(motion: &str) -> String {
+    format!(
+        "[[boundary]]\nname = \"bottom\"\nnodes = {{ face = \"z-\" }}\nuz = \"fixed\"\n[[boundary]]\nname = \"top\"\nnodes = {{ face = \"z+\" }}\nuz = {motion}\n"
+    )
+}
+
 /// Builds the model of a deck given as TOML text.
 pub fn model(toml: &str) -> Model {
     let deck = Deck::parse(toml, &[]).expect("test deck parses");
