@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use clap::{Subcommand, ValueEnum};
+use clap::{Args, Subcommand, ValueEnum};
 use serde_json::{json, Value};
 
 use ldem_ae::analyze::{analyze_run, fmt_f64, AnalyzeOptions};
@@ -64,15 +64,8 @@ pub enum AeCommand {
         /// Threshold, in the signal's unit
         #[arg(long)]
         threshold: f64,
-        /// Hit definition time, s
-        #[arg(long, default_value_t = 200e-6)]
-        hdt: f64,
-        /// Hit lockout time, s
-        #[arg(long, default_value_t = 300e-6)]
-        hlt: f64,
-        /// Maximum hit duration, s
-        #[arg(long = "max-duration", default_value_t = 10e-3)]
-        max_duration: f64,
+        #[command(flatten)]
+        timing: HitTiming,
         /// Channel (column) to use; default: the first
         #[arg(long)]
         channel: Option<String>,
@@ -124,15 +117,8 @@ pub enum AeCommand {
         /// Sensor sensitivity, V per m/s²: features in V, dB_AE, eu, nVs
         #[arg(long)]
         sensitivity: Option<f64>,
-        /// Hit definition time, s
-        #[arg(long, default_value_t = 200e-6)]
-        hdt: f64,
-        /// Hit lockout time, s
-        #[arg(long, default_value_t = 300e-6)]
-        hlt: f64,
-        /// Maximum hit duration, s
-        #[arg(long = "max-duration", default_value_t = 10e-3)]
-        max_duration: f64,
+        #[command(flatten)]
+        timing: HitTiming,
         /// Slope of the RA–AF dividing line, Hz per (s per feature unit)
         #[arg(long = "ra-af-slope", default_value_t = 1e6)]
         ra_af_slope: f64,
@@ -158,6 +144,20 @@ pub enum AeCommand {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// When a hit starts and ends (the options of `hits` and `analyze`).
+#[derive(Debug, Clone, Copy, Args)]
+pub struct HitTiming {
+    /// Hit definition time, s
+    #[arg(long, default_value_t = 200e-6)]
+    hdt: f64,
+    /// Hit lockout time, s
+    #[arg(long, default_value_t = 300e-6)]
+    hlt: f64,
+    /// Maximum hit duration, s
+    #[arg(long = "max-duration", default_value_t = 10e-3)]
+    max_duration: f64,
 }
 
 /// Pickers on the command line.
@@ -308,9 +308,7 @@ pub fn run(cmd: AeCommand) -> Result<()> {
         AeCommand::Hits {
             wave,
             threshold,
-            hdt,
-            hlt,
-            max_duration,
+            timing,
             channel,
             json,
         } => {
@@ -318,9 +316,9 @@ pub fn run(cmd: AeCommand) -> Result<()> {
             let ch = w.channel(channel.as_deref())?;
             let params = HitParams {
                 threshold,
-                hdt_s: hdt,
-                hlt_s: hlt,
-                max_duration_s: max_duration,
+                hdt_s: timing.hdt,
+                hlt_s: timing.hlt,
+                max_duration_s: timing.max_duration,
             };
             let hits = detect_hits(&ch.samples, w.sample_rate_hz, &params)?;
             if json {
@@ -476,9 +474,7 @@ pub fn run(cmd: AeCommand) -> Result<()> {
             run_dir,
             threshold,
             sensitivity,
-            hdt,
-            hlt,
-            max_duration,
+            timing,
             ra_af_slope,
             window,
             step,
@@ -491,9 +487,9 @@ pub fn run(cmd: AeCommand) -> Result<()> {
             let opts = AnalyzeOptions {
                 threshold,
                 sensitivity_v_per_ms2: sensitivity,
-                hdt_s: hdt,
-                hlt_s: hlt,
-                max_duration_s: max_duration,
+                hdt_s: timing.hdt,
+                hlt_s: timing.hlt,
+                max_duration_s: timing.max_duration,
                 ra_af_slope,
                 bvalue_window: window,
                 bvalue_step: step,

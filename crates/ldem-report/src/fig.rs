@@ -8,6 +8,7 @@
 //! layer of very many segments (the intact bars of a large lattice) is rasterised into pixel runs.
 
 use crate::plot::*;
+use plotters::chart::SeriesAnno;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -80,24 +81,11 @@ impl Layer {
     }
 
     pub fn time_line(label: impl Into<String>, pts: Vec<(f64, f64)>, color: RGBColor) -> Self {
-        match Self::line(label, pts, color) {
-            Layer::Line {
-                label,
-                pts,
-                color,
-                width,
-                dashed,
-                ..
-            } => Layer::Line {
-                label,
-                pts,
-                color,
-                width,
-                dashed,
-                sorted_x: true,
-            },
-            _ => unreachable!(),
+        let mut l = Self::line(label, pts, color);
+        if let Layer::Line { sorted_x, .. } = &mut l {
+            *sorted_x = true;
         }
+        l
     }
 
     pub fn dashed(mut self) -> Self {
@@ -130,15 +118,16 @@ impl Layer {
         }
     }
 
-    fn has_label(&self) -> bool {
+    /// The layer's entry in the legend, if it has one.
+    fn label(&self) -> Option<&str> {
         match self {
             Layer::Line { label, .. }
             | Layer::Points { label, .. }
             | Layer::Segments { label, .. }
             | Layer::Raster { label, .. }
             | Layer::Marker { label, .. }
-            | Layer::ErrorBars { label, .. } => label.is_some(),
-            Layer::ColorPoints { .. } => false,
+            | Layer::ErrorBars { label, .. } => label.as_deref(),
+            Layer::ColorPoints { .. } => None,
         }
     }
 }
@@ -202,42 +191,44 @@ pub struct Fig {
 }
 
 impl Fig {
-    pub fn single(title: impl Into<String>, panel: Panel) -> Self {
+    /// Panels in rows of `cols` (1: stacked), without a colour bar.
+    pub fn grid(title: impl Into<String>, panels: Vec<Panel>, cols: usize) -> Self {
         Fig {
             title: title.into(),
-            panels: vec![panel],
-            cols: 1,
+            panels,
+            cols,
             row_weights: None,
             colorbar: None,
         }
     }
+
+    pub fn single(title: impl Into<String>, panel: Panel) -> Self {
+        Self::grid(title, vec![panel], 1)
+    }
+}
+
+/// What the layers of a panel are drawn on: the ranges of its axes and the size in pixels of
+/// its plotting area.
+#[derive(Debug, Clone)]
+struct Frame {
+    xr: Range<f64>,
+    yr: Range<f64>,
+    dims: (u32, u32),
 }
 
 /// The corner of the panel with the fewest data points under a legend-sized box.
-fn legend_pos(
-    p: &Panel,
-    pxr: &Range<f64>,
-    pyr: &Range<f64>,
-    dims: (u32, u32),
-) -> SeriesLabelPosition {
+fn legend_pos(p: &Panel, f: &Frame) -> SeriesLabelPosition {
     if let Some(l) = &p.legend {
         return l.clone();
     }
+    let (pxr, pyr, dims) = (&f.xr, &f.yr, f.dims);
     let mut counts = [0usize; 4]; // UL, UR, LL, LR
                                   // the legend box: one 18-px row per entry, as wide as the longest label
-    let labels: Vec<&String> = p
+    let labels: Vec<&str> = p
         .layers
         .iter()
         .chain(p.secondary.iter().flat_map(|s| s.layers.iter()))
-        .filter_map(|l| match l {
-            Layer::Line { label, .. }
-            | Layer::Points { label, .. }
-            | Layer::Segments { label, .. }
-            | Layer::Raster { label, .. }
-            | Layer::Marker { label, .. }
-            | Layer::ErrorBars { label, .. } => label.as_ref(),
-            Layer::ColorPoints { .. } => None,
-        })
+        .filter_map(Layer::label)
         .collect();
     let longest = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0) as f64;
     let bw = ((longest * 7.6 + 60.0) / dims.0.max(1) as f64).clamp(0.1, 0.9);
@@ -467,22 +458,27 @@ where
     };
     let chart: Chart<DB> = b.build_cartesian_2d(xr.clone(), yr.clone())?;
     let dims = chart.plotting_area().dim_in_pixel();
-    let mut labelled = p.layers.iter().any(|l| l.has_label());
+    let frame = Frame { xr, yr, dims };
+    let mut labelled = p.layers.iter().any(|l| l.label().is_some());
     match &p.secondary {
         None => {
             let mut chart = chart;
-            configure_mesh(&mut chart, p, &xr, &yr, nx, ny)?;
+            configure_mesh(&mut chart, p, &frame, nx, ny)?;
             for l in &p.layers {
-                draw_layer(&mut chart, l, &xr, &yr, dims)?;
+                draw_layer(&mut chart, l, &frame)?;
             }
             if labelled {
-                legend_box(&mut chart, p, &xr, &yr, dims)?;
+                legend_box(&mut chart, p, &frame)?;
             }
         }
         Some(sec) => {
+            let sec_frame = Frame {
+                yr: sec.yr.clone(),
+                ..frame.clone()
+            };
             // the secondary axis takes the right label area before the primary mesh is drawn
-            let mut dual = chart.set_secondary_coord(xr.clone(), sec.yr.clone());
-            configure_mesh(&mut dual, p, &xr, &yr, nx, ny)?;
+            let mut dual = chart.set_secondary_coord(frame.xr.clone(), sec.yr.clone());
+            configure_mesh(&mut dual, p, &frame, nx, ny)?;
             let yf2 = tick_fmt(&sec.yr, ny);
             dual.configure_secondary_axes()
                 .y_desc(&sec.y_label)
@@ -492,35 +488,18 @@ where
                 .axis_desc_style((FONT, 16))
                 .draw()?;
             for l in &p.layers {
-                draw_layer(&mut dual, l, &xr, &yr, dims)?;
+                draw_layer(&mut dual, l, &frame)?;
             }
             for l in &sec.layers {
-                labelled |= l.has_label();
-                if let Layer::Line {
-                    label,
-                    pts,
-                    color,
-                    width,
-                    dashed,
-                    sorted_x,
-                } = l
-                {
-                    let pts = thin_line(pts, *sorted_x, &xr, &sec.yr, dims);
-                    let st = style(*color, *width);
-                    let anno = if *dashed {
-                        dual.draw_secondary_series(DashedLineSeries::new(pts, 7, 5, st))?
-                    } else {
-                        dual.draw_secondary_series(LineSeries::new(pts, st))?
-                    };
-                    if let Some(lb) = label {
-                        let c = *color;
-                        let d = *dashed;
-                        anno.label(lb.as_str()).legend(legend_line!(c, d));
-                    }
+                labelled |= l.label().is_some();
+                // the secondary axis draws lines only
+                if let Layer::Line { .. } = l {
+                    let anno = dual.draw_secondary_series(line_elements(l, &sec_frame))?;
+                    legend_entry(anno, l);
                 }
             }
             if labelled {
-                legend_box(&mut dual, p, &xr, &yr, dims)?;
+                legend_box(&mut dual, p, &frame)?;
             }
         }
     }
@@ -530,16 +509,15 @@ where
 fn configure_mesh<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     p: &Panel,
-    xr: &Range<f64>,
-    yr: &Range<f64>,
+    f: &Frame,
     nx: usize,
     ny: usize,
 ) -> FigResult
 where
     DB::ErrorType: 'static,
 {
-    let xf = tick_fmt(xr, nx);
-    let yf = tick_fmt(yr, ny);
+    let xf = tick_fmt(&f.xr, nx);
+    let yf = tick_fmt(&f.yr, ny);
     let mut m = chart.configure_mesh();
     m.x_desc(&p.x_label)
         .y_desc(&p.y_label)
@@ -563,16 +541,14 @@ where
 fn legend_box<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     p: &Panel,
-    xr: &Range<f64>,
-    yr: &Range<f64>,
-    dims: (u32, u32),
+    f: &Frame,
 ) -> FigResult
 where
     DB::ErrorType: 'static,
 {
     chart
         .configure_series_labels()
-        .position(legend_pos(p, xr, yr, dims))
+        .position(legend_pos(p, f))
         .background_style(WHITE.mix(0.88))
         .border_style(RGBColor(160, 160, 160))
         .label_font((FONT, 14))
@@ -581,60 +557,99 @@ where
     Ok(())
 }
 
-fn thin_line(
-    pts: &[(f64, f64)],
-    sorted_x: bool,
-    xr: &Range<f64>,
-    yr: &Range<f64>,
-    dims: (u32, u32),
-) -> Vec<(f64, f64)> {
+fn thin_line(pts: &[(f64, f64)], sorted_x: bool, f: &Frame) -> Vec<(f64, f64)> {
     if sorted_x {
         let xs: Vec<f64> = pts.iter().map(|p| p.0).collect();
         let ys: Vec<f64> = pts.iter().map(|p| p.1).collect();
-        thin_m4(&xs, &ys, xr.start, xr.end, dims.0 as usize)
+        thin_m4(&xs, &ys, f.xr.start, f.xr.end, f.dims.0 as usize)
     } else {
-        thin_polyline(pts, xr, yr, dims)
+        thin_polyline(pts, &f.xr, &f.yr, f.dims)
     }
+}
+
+/// A line layer drawn solid or dashed, thinned to what the panel's pixels show (nothing for
+/// the other layers): one drawing for the primary and the secondary axis.
+fn line_elements<DB: DrawingBackend>(
+    layer: &Layer,
+    f: &Frame,
+) -> Vec<DynElement<'static, DB, (f64, f64)>> {
+    let Layer::Line {
+        pts,
+        color,
+        width,
+        dashed,
+        sorted_x,
+        ..
+    } = layer
+    else {
+        return Vec::new();
+    };
+    let pts = thin_line(pts, *sorted_x, f);
+    let st = style(*color, *width);
+    if *dashed {
+        DashedLineSeries::new(pts, 7, 5, st)
+            .into_iter()
+            .map(IntoDynElement::into_dyn)
+            .collect()
+    } else {
+        LineSeries::new(pts, st).collect()
+    }
+}
+
+/// A filled or hollow point.
+fn point_style(color: RGBColor, filled: bool) -> ShapeStyle {
+    if filled {
+        color.filled()
+    } else {
+        style(color, 1)
+    }
+}
+
+/// The legend glyph of points: one circle.
+fn dot_glyph(size: u32, st: ShapeStyle) -> impl Fn((i32, i32)) -> Circle<(i32, i32), u32> {
+    move |(x, y)| Circle::new((x + 10, y), size, st)
+}
+
+/// Labels the series `anno` that drew `layer`, with a glyph that looks like the layer.
+fn legend_entry<'a, DB: DrawingBackend + 'a>(anno: &mut SeriesAnno<'a, DB>, layer: &Layer) {
+    let Some(lb) = layer.label() else {
+        return;
+    };
+    let anno = anno.label(lb);
+    match *layer {
+        Layer::Line { color, dashed, .. } => anno.legend(legend_line!(color, dashed)),
+        Layer::Segments { color, .. } | Layer::Raster { color, .. } => {
+            anno.legend(legend_line!(color, false))
+        }
+        Layer::Points {
+            color,
+            size,
+            filled,
+            ..
+        } => anno.legend(dot_glyph(size.max(3), point_style(color, filled))),
+        Layer::Marker { color, size, .. } => anno.legend(dot_glyph(size, color.filled())),
+        Layer::ErrorBars { color, .. } => anno.legend(dot_glyph(3, color.filled())),
+        Layer::ColorPoints { .. } => anno,
+    };
 }
 
 fn draw_layer<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     layer: &Layer,
-    xr: &Range<f64>,
-    yr: &Range<f64>,
-    dims: (u32, u32),
+    f: &Frame,
 ) -> FigResult
 where
     DB::ErrorType: 'static,
 {
-    match layer {
-        Layer::Line {
-            label,
-            pts,
-            color,
-            width,
-            dashed,
-            sorted_x,
-        } => {
-            let pts = thin_line(pts, *sorted_x, xr, yr, dims);
-            let st = style(*color, *width);
-            let anno = if *dashed {
-                chart.draw_series(DashedLineSeries::new(pts, 7, 5, st))?
-            } else {
-                chart.draw_series(LineSeries::new(pts, st))?
-            };
-            if let Some(lb) = label {
-                let c = *color;
-                let d = *dashed;
-                anno.label(lb.as_str()).legend(legend_line!(c, d));
-            }
-        }
+    let (xr, yr, dims) = (&f.xr, &f.yr, f.dims);
+    let anno = match layer {
+        Layer::Line { .. } => chart.draw_series(line_elements(layer, f))?,
         Layer::Points {
-            label,
             pts,
             color,
             size,
             filled,
+            ..
         } => {
             let tagged: Vec<(f64, f64, ())> = pts.iter().map(|p| (p.0, p.1, ())).collect();
             // up to 20 000 points: one per occupied pixel (every event that shows is kept);
@@ -645,17 +660,9 @@ where
                 (*size as f64 + 1.0).max(3.0)
             };
             let kept = bin_points(&tagged, xr, yr, dims, cell);
-            let st = if *filled {
-                color.filled()
-            } else {
-                style(*color, 1)
-            };
+            let st = point_style(*color, *filled);
             let s = *size;
-            let anno = chart.draw_series(kept.iter().map(|p| Circle::new((p.0, p.1), s, st)))?;
-            if let Some(lb) = label {
-                anno.label(lb.as_str())
-                    .legend(move |(x, y)| Circle::new((x + 10, y), s.max(3), st));
-            }
+            chart.draw_series(kept.iter().map(|p| Circle::new((p.0, p.1), s, st)))?
         }
         Layer::ColorPoints { pts, size } => {
             let kept = bin_points(pts, xr, yr, dims, (*size as f64 + 1.0).max(2.0));
@@ -663,52 +670,30 @@ where
             chart.draw_series(
                 kept.iter()
                     .map(|p| Circle::new((p.0, p.1), s, viridis(p.2).filled())),
-            )?;
+            )?
         }
         Layer::Segments {
-            label,
-            segs,
-            color,
-            width,
+            segs, color, width, ..
         } => {
             let kept = dedupe_segments(chart, segs);
             let st = style(*color, *width);
-            let anno =
-                chart.draw_series(kept.iter().map(|s| PathElement::new(vec![s[0], s[1]], st)))?;
-            if let Some(lb) = label {
-                let c = *color;
-                anno.label(lb.as_str()).legend(legend_line!(c, false));
-            }
+            chart.draw_series(kept.iter().map(|s| PathElement::new(vec![s[0], s[1]], st)))?
         }
         Layer::Raster { label, segs, color } => {
             raster(chart, segs, *color)?;
-            if let Some(lb) = label {
-                let c = *color;
-                chart
-                    .draw_series(std::iter::empty::<Circle<(f64, f64), u32>>())?
-                    .label(lb.as_str())
-                    .legend(legend_line!(c, false));
+            if label.is_none() {
+                return Ok(());
             }
+            // an empty series that carries the legend entry
+            chart.draw_series(std::iter::empty::<Circle<(f64, f64), u32>>())?
         }
         Layer::Marker {
-            label,
-            x,
-            y,
-            color,
-            size,
-        } => {
-            let c = *color;
-            let s = *size;
-            let anno = chart.draw_series([
-                Circle::new((*x, *y), s, c.filled()),
-                Circle::new((*x, *y), s + 1, style(BLACK, 1)),
-            ])?;
-            if let Some(lb) = label {
-                anno.label(lb.as_str())
-                    .legend(move |(x, y)| Circle::new((x + 10, y), s, c.filled()));
-            }
-        }
-        Layer::ErrorBars { label, pts, color } => {
+            x, y, color, size, ..
+        } => chart.draw_series([
+            Circle::new((*x, *y), *size, color.filled()),
+            Circle::new((*x, *y), *size + 1, style(BLACK, 1)),
+        ])?,
+        Layer::ErrorBars { pts, color, .. } => {
             let st = style(*color, 1);
             chart.draw_series(
                 pts.iter()
@@ -716,14 +701,10 @@ where
                     .map(|p| ErrorBar::new_vertical(p.0, p.1 - p.2, p.1, p.1 + p.2, st, 6)),
             )?;
             let c = *color;
-            let anno =
-                chart.draw_series(pts.iter().map(|p| Circle::new((p.0, p.1), 3, c.filled())))?;
-            if let Some(lb) = label {
-                anno.label(lb.as_str())
-                    .legend(move |(x, y)| Circle::new((x + 10, y), 3, c.filled()));
-            }
+            chart.draw_series(pts.iter().map(|p| Circle::new((p.0, p.1), 3, c.filled())))?
         }
-    }
+    };
+    legend_entry(anno, layer);
     Ok(())
 }
 

@@ -4,8 +4,9 @@
 //! (several runs) the series of each run get the run's colour and its label in the legend.
 
 use crate::fig::*;
-use crate::load::{Events, Run};
+use crate::load::{AeData, AeFile, Events, Run};
 use crate::plot::*;
+use crate::table::Table;
 use crate::ReportOptions;
 use ldem_vtk::VtuMesh;
 use plotters::prelude::*;
@@ -20,6 +21,18 @@ pub struct Built {
     pub title: String,
     pub caption: String,
     pub fig: Fig,
+}
+
+impl Built {
+    /// The figure `fig`, written as `stem`; the report shows it under the figure's title.
+    fn new(stem: impl Into<String>, caption: String, fig: Fig) -> Self {
+        Built {
+            stem: stem.into(),
+            title: fig.title.clone(),
+            caption,
+            fig,
+        }
+    }
 }
 
 /// What the builders share: the runs, the options, and the snapshot meshes read so far.
@@ -46,6 +59,23 @@ impl Ctx<'_> {
         self.meshes.insert(p.to_path_buf(), m.clone());
         m
     }
+}
+
+/// What goes before a run's text in compare mode: its label (nothing for a single run).
+fn run_prefix(ctx: &Ctx, run: &Run) -> String {
+    if ctx.compare() {
+        format!("{}: ", run.label)
+    } else {
+        String::new()
+    }
+}
+
+/// The points (x, y) of two columns, in the display units `xu` and `yu`.
+fn scaled(xs: &[f64], ys: &[f64], xu: &Unit, yu: &Unit) -> Series {
+    xs.iter()
+        .zip(ys)
+        .map(|(x, y)| (x * xu.factor, y * yu.factor))
+        .collect()
 }
 
 fn run_color(ctx: &Ctx, i: usize) -> RGBColor {
@@ -109,12 +139,7 @@ pub fn load_displacement(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
     let mut caption_peaks = Vec::new();
     for (i, c) in &curves {
         let run = &ctx.runs[*i];
-        let pts: Vec<(f64, f64)> = c
-            .disp
-            .iter()
-            .zip(&c.force)
-            .map(|(d, f)| (d * du.factor, f * fu.factor))
-            .collect();
+        let pts = scaled(&c.disp, &c.force, &du, &fu);
         if let Some(b) = bounds(pts.iter().map(|p| &p.0)) {
             dlo = dlo.min(b.0);
             dhi = dhi.max(b.1);
@@ -134,11 +159,7 @@ pub fn load_displacement(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
             let (pd, pf) = (c.disp[k], c.force[k]);
             let text = format!(
                 "{}peak {} {} at {} {}",
-                if ctx.compare() {
-                    format!("{}: ", run.label)
-                } else {
-                    String::new()
-                },
+                run_prefix(ctx, run),
                 fmt_num(pf * fu.factor),
                 fu.label,
                 fmt_num(pd * du.factor),
@@ -146,11 +167,7 @@ pub fn load_displacement(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
             );
             caption_peaks.push(format!(
                 "{}peak {} at a displacement of {} (t = {})",
-                if ctx.compare() {
-                    format!("{}: ", run.label)
-                } else {
-                    String::new()
-                },
+                run_prefix(ctx, run),
                 fmt_si(pf, "N"),
                 fmt_si(pd, "m"),
                 fmt_si(c.time[k], "s")
@@ -177,7 +194,6 @@ pub fn load_displacement(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         from_zero(flo, fhi),
     );
     panel.layers = layers;
-    let title = "Load against displacement".to_string();
     let caption = format!(
         "Force that the loaded boundary '{}' applies along {} against the mean displacement of its nodes along {} \
          (signs chosen so that both are positive; the loaded boundary is the one with the largest peak force{}). {}.",
@@ -187,12 +203,11 @@ pub fn load_displacement(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         if ctx.opts.channel.is_some() { ", or the channel asked for" } else { "" },
         caption_peaks.join("; ")
     );
-    Ok(vec![Built {
-        stem: "load_displacement".into(),
-        title: title.clone(),
+    Ok(vec![Built::new(
+        "load_displacement",
         caption,
-        fig: Fig::single(title, panel),
-    }])
+        Fig::single("Load against displacement", panel),
+    )])
 }
 
 fn why_no_history(runs: &[Run], what: &str) -> String {
@@ -262,14 +277,7 @@ pub fn energy_balance(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         let run = &ctx.runs[i];
         let h = run.history.as_ref().unwrap();
         let t = h.col("time_s").unwrap();
-        let series = |n: &str| {
-            h.col(n).map(|c| {
-                t.iter()
-                    .zip(c)
-                    .map(|(t, v)| (t * tu.factor, v * eu.factor))
-                    .collect::<Vec<_>>()
-            })
-        };
+        let series = |n: &str| h.col(n).map(|c| scaled(t, c, &tu, &eu));
         let mut upd = |pts: &[(f64, f64)]| {
             if let Some(b) = bounds(pts.iter().map(|p| &p.1)) {
                 lo = lo.min(b.0);
@@ -324,11 +332,7 @@ pub fn energy_balance(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         {
             notes.push(format!(
                 "{}balance error |W − (K+U+D)| / max W = {:.2} %",
-                if ctx.compare() {
-                    format!("{}: ", run.label)
-                } else {
-                    String::new()
-                },
+                run_prefix(ctx, run),
                 be * 100.0
             ));
         }
@@ -343,19 +347,17 @@ pub fn energy_balance(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         panel.xr = 0.0..1.0;
     }
     panel.layers = layers;
-    let title = "Energy balance".to_string();
     let caption = format!(
         "Work of the boundaries and loads on the body against the energy stored (elastic, kinetic) and dissipated \
          (viscous damping, damage), over time{}.{}",
         if ctx.compare() { "; solid: external work, dashed: damage dissipation" } else { "; dashed grey: the closure error" },
         if notes.is_empty() { String::new() } else { format!(" {}.", notes.join("; ")) }
     );
-    Ok(vec![Built {
-        stem: "energy_balance".into(),
-        title: title.clone(),
+    Ok(vec![Built::new(
+        "energy_balance",
         caption,
-        fig: Fig::single(title, panel),
-    }])
+        Fig::single("Energy balance", panel),
+    )])
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -432,11 +434,7 @@ pub fn ae_signals(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         let s = ctx.runs[*i].sensors.as_ref().unwrap();
         let t = s.col("time_s").unwrap();
         let v = s.col(n).unwrap();
-        let pts: Vec<(f64, f64)> = t
-            .iter()
-            .zip(v)
-            .map(|(t, v)| (t * tu.factor, v * au.factor))
-            .collect();
+        let pts = scaled(t, v, &tu, &au);
         let a = if same_scale { gmax } else { amps[k] } * au.factor;
         let a = if a > 0.0 { a * 1.08 } else { 1.0 };
         let x_label = if k + 1 == np {
@@ -480,19 +478,11 @@ pub fn ae_signals(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         },
         note
     );
-    let fig = Fig {
-        title: title.clone(),
-        panels,
-        cols: 1,
-        row_weights: None,
-        colorbar: None,
-    };
-    Ok(vec![Built {
-        stem: "ae_signals".into(),
-        title,
+    Ok(vec![Built::new(
+        "ae_signals",
         caption,
-        fig,
-    }])
+        Fig::grid(title, panels, 1),
+    )])
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -559,28 +549,27 @@ pub fn critical_strain_time(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
                 sz,
             ));
         } else {
-            let normal: Vec<(f64, f64)> = idx.iter().filter(|k| !e.diagonal[**k]).map(pt).collect();
-            let diag: Vec<(f64, f64)> = idx.iter().filter(|k| e.diagonal[**k]).map(pt).collect();
+            let of_type = |diagonal: bool| -> Vec<(f64, f64)> {
+                idx.iter()
+                    .filter(|k| e.diagonal[**k] == diagonal)
+                    .map(pt)
+                    .collect()
+            };
+            let (normal, diag) = (of_type(false), of_type(true));
             counts.push(format!(
                 "{} normal and {} diagonal bars",
                 normal.len(),
                 diag.len()
             ));
-            if !normal.is_empty() {
-                layers.push(Layer::points(
-                    format!("normal bars ({})", normal.len()),
-                    normal,
-                    color(0),
-                    sz,
-                ));
-            }
-            if !diag.is_empty() {
-                layers.push(Layer::points(
-                    format!("diagonal bars ({})", diag.len()),
-                    diag,
-                    color(3),
-                    sz,
-                ));
+            for (name, pts, c) in [("normal", normal, color(0)), ("diagonal", diag, color(3))] {
+                if !pts.is_empty() {
+                    layers.push(Layer::points(
+                        format!("{} bars ({})", name, pts.len()),
+                        pts,
+                        c,
+                        sz,
+                    ));
+                }
             }
         }
     }
@@ -596,18 +585,16 @@ pub fn critical_strain_time(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         0.0..emax * su.factor * 1.08,
     );
     panel.layers = layers;
-    let title = "Critical strain against the time it was reached".to_string();
     let caption = format!(
         "Each point is one bar, at the normalized time t/T at which its strain reached its critical strain ε_p \
          (its damage event){}. Vertical lines of points are avalanches: many bars reaching ε_p at once.",
         if counts.is_empty() { String::new() } else { format!("; {}", counts.join(", ")) }
     );
-    Ok(vec![Built {
-        stem: "critical_strain_time".into(),
-        title: title.clone(),
+    Ok(vec![Built::new(
+        "critical_strain_time",
         caption,
-        fig: Fig::single(title, panel),
-    }])
+        Fig::single("Critical strain against the time it was reached", panel),
+    )])
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -618,22 +605,17 @@ fn specimen_bounds(ctx: &mut Ctx, i: usize) -> Option<[(f64, f64); 3]> {
     let run = &ctx.runs[i];
     let snap = run.snapshots.last().map(|s| s.1.clone());
     if let Some(p) = snap {
-        if let Ok(m) = ctx.mesh(&p) {
-            if !m.points.is_empty() {
-                let mut b = [(f64::INFINITY, f64::NEG_INFINITY); 3];
-                for q in &m.points {
-                    for a in 0..3 {
-                        b[a].0 = b[a].0.min(q[a]);
-                        b[a].1 = b[a].1.max(q[a]);
-                    }
-                }
-                return Some(b);
-            }
+        if let Some(b) = ctx.mesh(&p).ok().and_then(|m| bounds3(&m.points)) {
+            return Some(b);
         }
     }
-    let e = ctx.runs[i].events.as_ref()?;
+    bounds3(&ctx.runs[i].events.as_ref()?.pos)
+}
+
+/// (min, max) of the finite coordinates along x, y, z; None without a finite x.
+fn bounds3(pts: &[[f64; 3]]) -> Option<[(f64, f64); 3]> {
     let mut b = [(f64::INFINITY, f64::NEG_INFINITY); 3];
-    for q in &e.pos {
+    for q in pts {
         for a in 0..3 {
             if q[a].is_finite() {
                 b[a].0 = b[a].0.min(q[a]);
@@ -664,6 +646,20 @@ fn axes_by_extent(b: &[(f64, f64); 3]) -> [usize; 3] {
 }
 
 const AXIS: [&str; 3] = ["x", "y", "z"];
+
+/// A panel of the specimen `b` projected on axes `h` (horizontal) and `v`, one metre as long on
+/// both, with `pad` (horizontal, vertical) of room around it.
+fn projection_panel(b: &[(f64, f64); 3], h: usize, v: usize, lu: &Unit, pad: (f64, f64)) -> Panel {
+    let f = lu.factor;
+    let mut p = Panel::new(
+        format!("{} ({})", AXIS[h], lu.label),
+        format!("{} ({})", AXIS[v], lu.label),
+        padded(b[h].0 * f, b[h].1 * f, pad.0),
+        padded(b[v].0 * f, b[v].1 * f, pad.1),
+    );
+    p.equal_aspect = true;
+    p
+}
 
 fn outline(b: &[(f64, f64); 3], h: usize, v: usize, f: f64) -> Layer {
     let (x0, x1, y0, y1) = (b[h].0 * f, b[h].1 * f, b[v].0 * f, b[v].1 * f);
@@ -732,13 +728,7 @@ pub fn damage_locations(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
                 .zip(&tn)
                 .map(|(p, t)| (p[h] * f, p[v] * f, t.clamp(0.0, 1.0)))
                 .collect();
-            let mut p = Panel::new(
-                format!("{} ({})", AXIS[h], lu.label),
-                format!("{} ({})", AXIS[v], lu.label),
-                padded(b[h].0 * f, b[h].1 * f, 0.03),
-                padded(b[v].0 * f, b[v].1 * f, 0.06),
-            );
-            p.equal_aspect = true;
+            let mut p = projection_panel(&b, h, v, &lu, (0.03, 0.06));
             p.title = Some(format!("{}–{} projection", AXIS[h], AXIS[v]));
             match silhouette(ctx, i, h, v, f) {
                 Some(s) => p.layers.push(s),
@@ -772,18 +762,15 @@ pub fn damage_locations(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
             if ctx.compare() { format!(" in run '{}'", label) } else { String::new() },
             projections.iter().map(|(h, v)| format!("the {}–{} plane", AXIS[*h], AXIS[*v])).collect::<Vec<_>>().join(" and ")
         );
-        out.push(Built {
+        out.push(Built::new(
             stem,
-            title: title.clone(),
             caption,
-            fig: Fig {
-                title,
-                panels,
-                cols,
+            Fig {
                 row_weights,
                 colorbar: Some("normalized time t/T".into()),
+                ..Fig::grid(title, panels, cols)
             },
-        });
+        ));
     }
     if out.is_empty() {
         return Err(if reasons.iter().all(|r| r.contains("missing")) {
@@ -821,14 +808,13 @@ pub fn damage_coordinate_time(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         cmin = cmin.min(b[ax].0 * u.factor);
         cmax = cmax.max(b[ax].1 * u.factor);
         let label = &ctx.runs[i].label;
-        let dmg: Vec<(f64, f64)> = (0..e.len())
-            .filter(|&k| !e.rupture[k])
-            .map(|k| (e.t_norm[k], e.pos[k][ax] * u.factor))
-            .collect();
-        let rup: Vec<(f64, f64)> = (0..e.len())
-            .filter(|&k| e.rupture[k])
-            .map(|k| (e.t_norm[k], e.pos[k][ax] * u.factor))
-            .collect();
+        let of_kind = |rupture: bool| -> Vec<(f64, f64)> {
+            (0..e.len())
+                .filter(|&k| e.rupture[k] == rupture)
+                .map(|k| (e.t_norm[k], e.pos[k][ax] * u.factor))
+                .collect()
+        };
+        let (dmg, rup) = (of_kind(false), of_kind(true));
         for (k, _) in e.t_norm.iter().enumerate() {
             if e.t_norm[k].is_finite() {
                 tnmax = tnmax.max(e.t_norm[k]);
@@ -884,12 +870,11 @@ pub fn damage_coordinate_time(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
          damage events (a bar reached ε_p) and ruptures (a bar broke); every rupture is drawn.",
         AXIS[ax]
     );
-    Ok(vec![Built {
-        stem: "damage_coordinate_time".into(),
-        title: title.clone(),
+    Ok(vec![Built::new(
+        "damage_coordinate_time",
         caption,
-        fig: Fig::single(title, panel),
-    }])
+        Fig::single(title, panel),
+    )])
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -936,13 +921,7 @@ fn state_panel(
         segs[s].push([pos(l[0] as usize), pos(l[1] as usize)]);
     }
     let counts = [segs[0].len(), segs[1].len(), segs[2].len()];
-    let mut p = Panel::new(
-        format!("{} ({})", AXIS[h], lu.label),
-        format!("{} ({})", AXIS[v], lu.label),
-        padded(b[h].0 * f, b[h].1 * f, 0.05),
-        padded(b[v].0 * f, b[v].1 * f, 0.08),
-    );
-    p.equal_aspect = true;
+    let mut p = projection_panel(b, h, v, lu, (0.05, 0.08));
     let [intact, damaged, broken] = segs;
     let il = Some(format!("intact ({})", counts[0]));
     if intact.len() > 20_000 {
@@ -1052,11 +1031,7 @@ pub fn damage_state(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
                 });
                 caption_bits.push(format!(
                     "{}{} intact, {} damaged and {} broken bars at {}, displacements magnified ×{}",
-                    if ctx.compare() {
-                        format!("{}: ", run.label)
-                    } else {
-                        String::new()
-                    },
+                    run_prefix(ctx, run),
                     sv.counts[0],
                     sv.counts[1],
                     sv.counts[2],
@@ -1093,16 +1068,15 @@ pub fn damage_state(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         )
     };
     let panels: Vec<Panel> = finals.iter().map(|f| f.1.panel.clone()).collect();
-    out.push(Built {
-        stem: "damage_state_final".into(),
-        title: title.clone(),
-        caption: format!(
+    out.push(Built::new(
+        "damage_state_final",
+        format!(
             "Damaged (orange) and broken (red) bars on the deformed specimen, intact ones light grey, projected on the \
              plane of its two longest axes. {}.",
             caption_bits.join("; ")
         ),
-        fig: Fig { title, panels, cols, row_weights: None, colorbar: None },
-    });
+        Fig::grid(title, panels, cols),
+    ));
 
     // the sequence (single run only)
     if !ctx.compare() {
@@ -1136,18 +1110,23 @@ pub fn damage_state(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
             if panels.len() >= 2 {
                 let title = format!("Damage growth (deformation ×{})", fmt_num(*mag));
                 let n = panels.len();
-                out.push(Built {
-                    stem: "damage_state_sequence".into(),
-                    title: title.clone(),
-                    caption: format!(
+                let cols = best_cols(
+                    n,
+                    b[ax[0]].1 - b[ax[0]].0,
+                    b[ax[1]].1 - b[ax[1]].0,
+                    (ctx.opts.width, ctx.opts.height),
+                );
+                out.push(Built::new(
+                    "damage_state_sequence",
+                    format!(
                         "The damage state at {} snapshots ({}), on the deformed specimen with displacements magnified ×{}: \
                          damaged bars orange, broken bars red, intact bars light grey.",
                         n,
                         times.join(", "),
                         fmt_num(*mag)
                     ),
-                    fig: Fig { title, panels, cols: best_cols(n, b[ax[0]].1 - b[ax[0]].0, b[ax[1]].1 - b[ax[1]].0, (ctx.opts.width, ctx.opts.height)), row_weights: None, colorbar: None },
-                });
+                    Fig::grid(title, panels, cols),
+                ));
             }
         }
     }
@@ -1157,15 +1136,27 @@ pub fn damage_state(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
 // ---------------------------------------------------------------------------------------------
 // cumulative events and energy with the load on a second axis
 
-fn load_layer(run: &Run, tu: &Unit, fu: &Unit, c: RGBColor, label: String) -> Option<Layer> {
+/// The load of run `i` against time, for the right axis: grey for a single run, in the run's
+/// colour and with its label in compare mode.
+fn load_layer(ctx: &Ctx, i: usize, tu: &Unit, fu: &Unit) -> Option<Layer> {
+    let run = &ctx.runs[i];
     let l = run.load.as_ref()?;
-    let pts: Vec<(f64, f64)> = l
-        .time
-        .iter()
-        .zip(&l.force)
-        .map(|(t, f)| (t * tu.factor, f * fu.factor))
-        .collect();
+    let (label, c) = if ctx.compare() {
+        (format!("{}: load", run.label), color(i))
+    } else {
+        ("load (right axis)".to_string(), RGBColor(90, 90, 90))
+    };
+    let pts = scaled(&l.time, &l.force, tu, fu);
     Some(Layer::time_line(label, pts, c).dashed().width(1))
+}
+
+/// The right axis of the loads, from zero to `fmax` newtons.
+fn load_axis(fu: &Unit, fmax: f64, layers: Vec<Layer>) -> Secondary {
+    Secondary {
+        y_label: format!("load ({})", fu.label),
+        yr: from_zero(0.0, fmax * fu.factor),
+        layers,
+    }
 }
 
 pub fn events_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
@@ -1237,15 +1228,7 @@ pub fn events_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         }
         // in compare mode the loads are in the load–displacement figure: keep this one readable
         if !ctx.compare() {
-            if let Some(l) = load_layer(
-                r,
-                &tu,
-                &fu,
-                RGBColor(90, 90, 90),
-                "load (right axis)".into(),
-            ) {
-                load_layers.push(l);
-            }
+            load_layers.extend(load_layer(ctx, i, &tu, &fu));
         }
     }
     let eu = si_unit(emax, "J");
@@ -1258,13 +1241,7 @@ pub fn events_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         energy_layers.push(if dashed { l.dashed() } else { l });
     }
     let xr = 0.0..(tmax * tu.factor).max(1e-300);
-    let sec = |layers: Vec<Layer>| {
-        (!layers.is_empty()).then(|| Secondary {
-            y_label: format!("load ({})", fu.label),
-            yr: from_zero(0.0, fmax * fu.factor),
-            layers,
-        })
-    };
+    let sec = |layers: Vec<Layer>| (!layers.is_empty()).then(|| load_axis(&fu, fmax, layers));
     let mut top = Panel::new(
         format!("time ({})", tu.label),
         "cumulative number of events",
@@ -1283,7 +1260,6 @@ pub fn events_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
     bottom.layers = energy_layers;
     bottom.secondary = sec(load_layers);
     bottom.title = Some("Energy of the events".into());
-    let title = "Cumulative bar events and their energy".to_string();
     let caption = format!(
         "Top: the cumulative number of damage events (a bar reached ε_p) and ruptures (a bar broke). Bottom: their \
          cumulative energy: for damage events the elastic energy stored in the bar at that moment, for ruptures the \
@@ -1294,18 +1270,15 @@ pub fn events_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
             "The load on the loaded boundary is on the right axis (dashed)."
         }
     );
-    Ok(vec![Built {
-        stem: "events_cumulative".into(),
-        title: title.clone(),
+    Ok(vec![Built::new(
+        "events_cumulative",
         caption,
-        fig: Fig {
-            title,
-            panels: vec![top, bottom],
-            cols: 1,
-            row_weights: None,
-            colorbar: None,
-        },
-    }])
+        Fig::grid(
+            "Cumulative bar events and their energy",
+            vec![top, bottom],
+            1,
+        ),
+    )])
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1315,6 +1288,37 @@ fn ae_runs(ctx: &Ctx) -> Vec<usize> {
     (0..ctx.runs.len())
         .filter(|&i| ctx.runs[i].ae.is_some())
         .collect()
+}
+
+/// The source of each row of an `ae/` table ("all" without a `source` column).
+fn sources(t: &Table) -> Vec<String> {
+    t.text("source")
+        .map(|s| s.to_vec())
+        .unwrap_or_else(|| vec!["all".into(); t.rows])
+}
+
+/// Why the figure drawn from `file` has nothing to draw, for each run with an `ae/` folder: the
+/// file is missing or unreadable (the problems of loading it say which), it holds only its header
+/// (a run cut short before its first hit), or none of its rows can be drawn.
+fn why_no_ae(ctx: &Ctx, file: AeFile) -> String {
+    let (what, unusable) = match file {
+        AeFile::Cumulative => ("cumulative-hits figure", "has no usable row"),
+        AeFile::Bvalue => ("b-value figure", "has no window with a finite b-value"),
+        AeFile::Hits => ("RA–AF figure", "has no hit with both ra and af_hz"),
+    };
+    let reasons: Vec<String> = ae_runs(ctx)
+        .into_iter()
+        .map(|i| {
+            let run = &ctx.runs[i];
+            let why = match run.ae.as_ref().and_then(|ae| ae.table(file)) {
+                None => "missing or unreadable",
+                Some(t) if t.rows == 0 => "has no rows",
+                Some(_) => unusable,
+            };
+            format!("{}ae/{} {}", run_prefix(ctx, run), file.name(), why)
+        })
+        .collect();
+    format!("{}: no {}", reasons.join("; "), what)
 }
 
 /// Distinct values of a text column, in order of first appearance.
@@ -1332,7 +1336,6 @@ pub fn ae_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
     let runs = ae_runs(ctx);
     let tu = time_unit(ctx.runs);
     let mut layers = Vec::new();
-    let mut load_layers = Vec::new();
     let (mut tmax, mut nmax, mut fmax) = (0.0f64, 0.0f64, 0.0f64);
     let mut k = 0;
     for &i in &runs {
@@ -1343,10 +1346,7 @@ pub fn ae_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         let (Some(t), Some(n)) = (c.col("time_s"), c.col("cumulative_hits")) else {
             continue;
         };
-        let src: Vec<String> = c
-            .text("source")
-            .map(|s| s.to_vec())
-            .unwrap_or_else(|| vec!["all".into(); c.rows]);
+        let src = sources(c);
         for s in distinct(&src) {
             let mut pts: Vec<(f64, f64)> = (0..c.rows)
                 .filter(|&j| src[j] == s)
@@ -1358,11 +1358,7 @@ pub fn ae_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
             }
             nmax = nmax.max(bounds(pts.iter().map(|p| &p.1)).map(|b| b.1).unwrap_or(0.0));
             let pts = pts.into_iter().map(|(t, v)| (t * tu.factor, v)).collect();
-            let label = if ctx.compare() {
-                format!("{}: {}", r.label, s)
-            } else {
-                s.clone()
-            };
+            let label = format!("{}{}", run_prefix(ctx, r), s);
             layers.push(Layer::time_line(label, pts, color(k)));
             k += 1;
         }
@@ -1371,30 +1367,13 @@ pub fn ae_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         }
     }
     if layers.is_empty() {
-        return Err("ae/cumulative.csv missing or unreadable: no cumulative-hits figure".into());
+        return Err(why_no_ae(ctx, AeFile::Cumulative));
     }
     let fu = si_unit(fmax, "N");
-    for &i in &runs {
-        let r = &ctx.runs[i];
-        let label = if ctx.compare() {
-            format!("{}: load", r.label)
-        } else {
-            "load (right axis)".into()
-        };
-        if let Some(l) = load_layer(
-            r,
-            &tu,
-            &fu,
-            if ctx.compare() {
-                color(i)
-            } else {
-                RGBColor(90, 90, 90)
-            },
-            label,
-        ) {
-            load_layers.push(l);
-        }
-    }
+    let load_layers: Vec<Layer> = runs
+        .iter()
+        .filter_map(|&i| load_layer(ctx, i, &tu, &fu))
+        .collect();
     let mut p = Panel::new(
         format!("time ({})", tu.label),
         "cumulative hits",
@@ -1403,21 +1382,15 @@ pub fn ae_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
     );
     p.layers = layers;
     if !load_layers.is_empty() && fmax > 0.0 {
-        p.secondary = Some(Secondary {
-            y_label: format!("load ({})", fu.label),
-            yr: from_zero(0.0, fmax * fu.factor),
-            layers: load_layers,
-        });
+        p.secondary = Some(load_axis(&fu, fmax, load_layers));
     }
-    let title = "Cumulative AE hits".to_string();
-    Ok(vec![Built {
-        stem: "ae_cumulative_hits".into(),
-        title: title.clone(),
-        caption: "Cumulative number of AE hits of each source (a sensor, or the bar-event catalogue) over time, from \
-                  ae/cumulative.csv, with the load on the right axis."
+    Ok(vec![Built::new(
+        "ae_cumulative_hits",
+        "Cumulative number of AE hits of each source (a sensor, or the bar-event catalogue) over time, from \
+         ae/cumulative.csv, with the load on the right axis."
             .into(),
-        fig: Fig::single(title, p),
-    }])
+        Fig::single("Cumulative AE hits", p),
+    )])
 }
 
 pub fn ae_bvalue(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
@@ -1434,10 +1407,7 @@ pub fn ae_bvalue(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
             continue;
         };
         let sig = c.col("sigma");
-        let src: Vec<String> = c
-            .text("source")
-            .map(|s| s.to_vec())
-            .unwrap_or_else(|| vec!["all".into(); c.rows]);
+        let src = sources(c);
         for s in distinct(&src) {
             let mut pts: Vec<(f64, f64, f64)> = (0..c.rows)
                 .filter(|&j| src[j] == s && b[j].is_finite() && t[j].is_finite())
@@ -1461,11 +1431,7 @@ pub fn ae_bvalue(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
             }
             let c = color(k);
             k += 1;
-            let label = if ctx.compare() {
-                format!("{}: {}", r.label, s)
-            } else {
-                s.clone()
-            };
+            let label = format!("{}{}", run_prefix(ctx, r), s);
             layers.push(Layer::line("", pts.iter().map(|p| (p.0, p.1)).collect(), c).width(1));
             let many = pts.len() > 300;
             if many {
@@ -1485,7 +1451,7 @@ pub fn ae_bvalue(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         }
     }
     if layers.is_empty() {
-        return Err("ae/bvalue_time.csv missing or unreadable: no b-value figure".into());
+        return Err(why_no_ae(ctx, AeFile::Bvalue));
     }
     let mut p = Panel::new(
         format!("end of the window ({})", tu.label),
@@ -1494,21 +1460,19 @@ pub fn ae_bvalue(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         padded(blo.min(bhi), bhi, 0.08),
     );
     p.layers = layers;
-    let title = "b-value over time".to_string();
-    Ok(vec![Built {
-        stem: "ae_bvalue".into(),
-        title: title.clone(),
-        caption: "The b-value of the hits in a sliding window, at the end time of each window, with its uncertainty σ as \
-                  error bars (ae/bvalue_time.csv). A falling b-value means that larger events take a growing share: \
-                  damage localising into a macro-crack."
+    Ok(vec![Built::new(
+        "ae_bvalue",
+        "The b-value of the hits in a sliding window, at the end time of each window, with its uncertainty σ as \
+         error bars (ae/bvalue_time.csv). A falling b-value means that larger events take a growing share: \
+         damage localising into a macro-crack."
             .into(),
-        fig: Fig::single(title, p),
-    }])
+        Fig::single("b-value over time", p),
+    )])
 }
 
 /// The slope k of the RA–AF dividing line AF = k·RA (AF in Hz, RA in s per signal unit).
 fn ra_af_slope(
-    ae: &crate::load::AeData,
+    ae: &AeData,
     ra: &[f64],
     af: &[f64],
     class: Option<&[String]>,
@@ -1613,9 +1577,7 @@ pub fn ae_ra_af(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         }
     }
     if sets.iter().all(|s| s.1.is_empty()) {
-        return Err(
-            "ae/hits.csv missing, unreadable or without ra and af_hz: no RA–AF figure".into(),
-        );
+        return Err(why_no_ae(ctx, AeFile::Hits));
     }
     let rau = pow10_unit(ramax, "s/unit");
     let afu = si_unit(afmax, "Hz");
@@ -1655,14 +1617,12 @@ pub fn ae_ra_af(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
             from
         );
     }
-    let title = "RA–AF crack classification".to_string();
-    Ok(vec![Built {
-        stem: "ae_ra_af".into(),
-        title: title.clone(),
-        caption: format!(
+    Ok(vec![Built::new(
+        "ae_ra_af",
+        format!(
             "Average frequency (AF) against rise angle (RA) of every AE hit (ae/hits.csv). {}",
             slope_text
         ),
-        fig: Fig::single(title, p),
-    }])
+        Fig::single("RA–AF crack classification", p),
+    )])
 }

@@ -174,23 +174,26 @@ pub fn compare(
     build(runs, out_dir, &title, problems, opts, t0)
 }
 
-/// The stems this crate writes, to clear stale figures of an earlier report.
+/// The file stems of every figure a report can draw, in the order of the page. In compare mode
+/// a figure drawn once per run ends in `_1`, `_2`, … (`damage_locations_2`).
+pub const FIGURES: [&str; 12] = [
+    "load_displacement",
+    "energy_balance",
+    "ae_signals",
+    "critical_strain_time",
+    "damage_locations",
+    "damage_coordinate_time",
+    "damage_state_final",
+    "damage_state_sequence",
+    "events_cumulative",
+    "ae_cumulative_hits",
+    "ae_bvalue",
+    "ae_ra_af",
+];
+
+/// Whether a file stem is one of the [`FIGURES`], to clear stale figures of an earlier report.
 fn is_ours(stem: &str) -> bool {
-    const STEMS: [&str; 12] = [
-        "load_displacement",
-        "energy_balance",
-        "ae_signals",
-        "critical_strain_time",
-        "damage_locations",
-        "damage_coordinate_time",
-        "damage_state_final",
-        "damage_state_sequence",
-        "events_cumulative",
-        "ae_cumulative_hits",
-        "ae_bvalue",
-        "ae_ra_af",
-    ];
-    STEMS.iter().any(|s| {
+    FIGURES.iter().any(|s| {
         stem == *s
             || stem
                 .strip_prefix(s)

@@ -1,7 +1,7 @@
 //! Reading one run folder: every input file is optional, and each one that is missing, empty or
 //! cut short adds a problem instead of stopping the report.
 
-use crate::table::{read_csv, Table};
+use crate::table::{read_csv, read_problem, Table};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -56,6 +56,47 @@ pub struct AeData {
     pub summary: Option<Value>,
 }
 
+/// The tables of `ae/`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AeFile {
+    Hits,
+    Bvalue,
+    Cumulative,
+}
+
+impl AeFile {
+    pub const ALL: [AeFile; 3] = [AeFile::Hits, AeFile::Bvalue, AeFile::Cumulative];
+
+    /// The file name in `ae/`.
+    pub fn name(self) -> &'static str {
+        match self {
+            AeFile::Hits => "hits.csv",
+            AeFile::Bvalue => "bvalue_time.csv",
+            AeFile::Cumulative => "cumulative.csv",
+        }
+    }
+
+    /// The columns read as text, and those the file must have.
+    fn columns(self) -> (&'static [&'static str], &'static [&'static str]) {
+        match self {
+            AeFile::Hits => (&["sensor", "class"], &[]),
+            AeFile::Bvalue => (&["source"], &["window_end_time_s", "b"]),
+            AeFile::Cumulative => (&["source"], &["time_s", "cumulative_hits"]),
+        }
+    }
+}
+
+impl AeData {
+    /// The table read from `file`, if it could be read.
+    pub fn table(&self, file: AeFile) -> Option<&Table> {
+        match file {
+            AeFile::Hits => self.hits.as_ref(),
+            AeFile::Bvalue => self.bvalue.as_ref(),
+            AeFile::Cumulative => self.cumulative.as_ref(),
+        }
+    }
+}
+
 /// Everything read from one run folder.
 #[derive(Debug, Clone)]
 pub struct Run {
@@ -76,27 +117,17 @@ pub struct Run {
 }
 
 fn read_json(dir: &Path, name: &str, problems: &mut Vec<String>) -> Option<Value> {
-    let path = dir.join(name);
-    match std::fs::read_to_string(&path) {
-        Ok(s) => match serde_json::from_str::<Value>(&s) {
-            Ok(v) => Some(v),
-            Err(e) => {
-                problems.push(format!(
-                    "{} unreadable ({}): its values are not shown",
-                    name, e
-                ));
-                None
-            }
-        },
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            problems.push(format!("{} missing", name));
-            None
-        }
-        Err(e) => {
-            problems.push(format!("{} unreadable: {}", name, e));
-            None
-        }
-    }
+    let text = std::fs::read_to_string(dir.join(name))
+        .map_err(|e| problems.push(read_problem(name, &e)))
+        .ok()?;
+    serde_json::from_str::<Value>(&text)
+        .map_err(|e| {
+            problems.push(format!(
+                "{} unreadable ({}): its values are not shown",
+                name, e
+            ))
+        })
+        .ok()
 }
 
 /// The `title = "..."` of a deck, read without a TOML library: the first top-level `title` key.
@@ -155,20 +186,15 @@ fn events_from(t: &Table) -> Events {
     let z = col("z_m");
     let eps = col("critical_strain");
     let energy = col("energy_j");
-    let rupture = match t.text("kind") {
-        Some(k) => k
-            .iter()
-            .map(|s| s.eq_ignore_ascii_case("rupture"))
-            .collect(),
-        None => vec![false; n],
+    // whether the text column `name` is `value` (any case), row by row
+    let is = |name: &str, value: &str| -> Vec<bool> {
+        match t.text(name) {
+            Some(k) => k.iter().map(|s| s.eq_ignore_ascii_case(value)).collect(),
+            None => vec![false; n],
+        }
     };
-    let diagonal = match t.text("type") {
-        Some(k) => k
-            .iter()
-            .map(|s| s.eq_ignore_ascii_case("diagonal"))
-            .collect(),
-        None => vec![false; n],
-    };
+    let rupture = is("kind", "rupture");
+    let diagonal = is("type", "diagonal");
     let pos = (0..n).map(|i| [x[i], y[i], z[i]]).collect();
     Events {
         time,
@@ -393,29 +419,19 @@ pub fn load_run(dir: &Path, channel: Option<&str>) -> Run {
 
     let ae_dir = dir.join("ae");
     let ae = if ae_dir.is_dir() {
-        let mut hits = read_csv(&ae_dir, "hits.csv", &["sensor", "class"], &[]);
-        let mut bv = read_csv(
-            &ae_dir,
-            "bvalue_time.csv",
-            &["source"],
-            &["window_end_time_s", "b"],
-        );
-        let mut cu = read_csv(
-            &ae_dir,
-            "cumulative.csv",
-            &["source"],
-            &["time_s", "cumulative_hits"],
-        );
-        for l in [&mut hits, &mut bv, &mut cu] {
-            problems.extend(l.problems.drain(..).map(|p| format!("ae/{}", p)));
-        }
         let mut p2 = Vec::new();
+        let [hits, bvalue, cumulative] = AeFile::ALL.map(|f| {
+            let (text, required) = f.columns();
+            let mut l = read_csv(&ae_dir, f.name(), text, required);
+            p2.append(&mut l.problems);
+            l.table
+        });
         let summary = read_json(&ae_dir, "ae_summary.json", &mut p2);
         problems.extend(p2.into_iter().map(|p| format!("ae/{}", p)));
         Some(AeData {
-            hits: hits.table,
-            bvalue: bv.table,
-            cumulative: cu.table,
+            hits,
+            bvalue,
+            cumulative,
             summary,
         })
     } else {

@@ -38,6 +38,25 @@ pub struct Loaded {
     pub problems: Vec<String>,
 }
 
+impl Loaded {
+    fn failed(problem: String) -> Self {
+        Loaded {
+            table: None,
+            problems: vec![problem],
+        }
+    }
+}
+
+/// The problem of a run-folder file `name` that could not be read: "NAME missing" or
+/// "NAME unreadable: why".
+pub fn read_problem(name: &str, e: &std::io::Error) -> String {
+    if e.kind() == std::io::ErrorKind::NotFound {
+        format!("{} missing", name)
+    } else {
+        format!("{} unreadable: {}", name, e)
+    }
+}
+
 fn parse_num(s: &str) -> Option<f64> {
     let s = s.trim();
     if s.is_empty() {
@@ -58,24 +77,9 @@ fn parse_num(s: &str) -> Option<f64> {
 
 /// Reads `dir/name`; `text_cols` are kept as text. `required` columns must be in the header.
 pub fn read_csv(dir: &Path, name: &str, text_cols: &[&str], required: &[&str]) -> Loaded {
-    let path = dir.join(name);
-    let mut problems = Vec::new();
-    let bytes = match std::fs::read(&path) {
+    let bytes = match std::fs::read(dir.join(name)) {
         Ok(b) => b,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            problems.push(format!("{} missing", name));
-            return Loaded {
-                table: None,
-                problems,
-            };
-        }
-        Err(e) => {
-            problems.push(format!("{} unreadable: {}", name, e));
-            return Loaded {
-                table: None,
-                problems,
-            };
-        }
+        Err(e) => return Loaded::failed(read_problem(name, &e)),
     };
     let text = String::from_utf8_lossy(&bytes);
     let mut lines = text.split('\n').enumerate();
@@ -83,13 +87,7 @@ pub fn read_csv(dir: &Path, name: &str, text_cols: &[&str], required: &[&str]) -
         match lines.next() {
             Some((_, l)) if l.trim().is_empty() => continue,
             Some((_, l)) => break l.trim_end_matches('\r'),
-            None => {
-                problems.push(format!("{} is empty", name));
-                return Loaded {
-                    table: None,
-                    problems,
-                };
-            }
+            None => return Loaded::failed(format!("{} is empty", name)),
         }
     };
     let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
@@ -99,12 +97,9 @@ pub fn read_csv(dir: &Path, name: &str, text_cols: &[&str], required: &[&str]) -
         .filter(|r| !names.iter().any(|n| n == r))
         .collect();
     if !missing.is_empty() {
-        problems.push(format!("{} has no column {}", name, missing.join(", ")));
-        return Loaded {
-            table: None,
-            problems,
-        };
+        return Loaded::failed(format!("{} has no column {}", name, missing.join(", ")));
     }
+    let mut problems = Vec::new();
     let ncol = names.len();
     let is_text: Vec<bool> = names
         .iter()

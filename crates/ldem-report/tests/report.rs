@@ -5,7 +5,7 @@
 mod common;
 
 use common::*;
-use ldem_report::{compare, report, ReportError, ReportOptions};
+use ldem_report::{compare, report, ReportError, ReportOptions, FIGURES};
 use std::collections::HashSet;
 use std::path::Path;
 
@@ -38,21 +38,6 @@ fn has_colour(rgb: &[u8], c: [u8; 3]) -> bool {
     rgb.chunks_exact(3).any(|p| p == c)
 }
 
-const ALL: [&str; 12] = [
-    "load_displacement",
-    "energy_balance",
-    "ae_signals",
-    "critical_strain_time",
-    "damage_locations",
-    "damage_coordinate_time",
-    "damage_state_final",
-    "damage_state_sequence",
-    "events_cumulative",
-    "ae_cumulative_hits",
-    "ae_bvalue",
-    "ae_ra_af",
-];
-
 #[test]
 fn tiny_run_draws_every_figure_and_the_page() {
     let dir = temp_dir("tiny");
@@ -65,7 +50,7 @@ fn tiny_run_draws_every_figure_and_the_page() {
         out.problems
     );
     let names: Vec<&str> = out.figures.iter().map(|f| f.name.as_str()).collect();
-    for n in ALL {
+    for n in FIGURES {
         assert!(
             names.contains(&n),
             "figure {} not drawn (drawn: {:?})",
@@ -73,6 +58,8 @@ fn tiny_run_draws_every_figure_and_the_page() {
             names
         );
     }
+    // and nothing else, in the order of the page
+    assert_eq!(names, FIGURES);
     for f in &out.figures {
         assert!(f.png.exists(), "{}", f.png.display());
         let svg = f.svg.as_ref().unwrap();
@@ -290,6 +277,40 @@ fn damaged_run_folder_gives_clear_messages_and_draws_the_rest() {
     }
     let html = std::fs::read_to_string(&out.html).unwrap();
     assert!(html.contains("Problems met") && html.contains("history.csv missing"));
+}
+
+#[test]
+fn ae_files_with_only_their_header_say_they_have_no_rows() {
+    let dir = temp_dir("ae_header_only");
+    write_run(&dir, &Spec::tiny("no hit yet"));
+    // an AE analysis cut short before its first hit: each table holds only its header
+    for f in ["hits.csv", "cumulative.csv", "bvalue_time.csv"] {
+        let path = dir.join("ae").join(f);
+        let text = std::fs::read_to_string(&path).unwrap();
+        std::fs::write(&path, format!("{}\n", text.lines().next().unwrap())).unwrap();
+    }
+    let out = report(&dir, &ReportOptions::default()).unwrap();
+    assert_eq!(
+        out.problems,
+        [
+            "ae/cumulative.csv has no rows: no cumulative-hits figure",
+            "ae/bvalue_time.csv has no rows: no b-value figure",
+            "ae/hits.csv has no rows: no RA–AF figure",
+        ]
+    );
+    let names: Vec<&str> = out.figures.iter().map(|f| f.name.as_str()).collect();
+    let from_ae = ["ae_cumulative_hits", "ae_bvalue", "ae_ra_af"];
+    for n in FIGURES {
+        assert_eq!(
+            names.contains(&n),
+            !from_ae.contains(&n),
+            "{} (drawn: {:?})",
+            n,
+            names
+        );
+    }
+    let html = std::fs::read_to_string(&out.html).unwrap();
+    assert!(html.contains("ae/hits.csv has no rows"));
 }
 
 #[test]

@@ -1,16 +1,11 @@
 //! Round trips of `.vtu` and `.pvd` files through the writer and the reader, and the errors on
 //! files that are not what the reader understands.
 
-use ldem_vtk::*;
-use std::path::PathBuf;
-use std::time::Instant;
+mod support;
 
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ldem-vtk-test-{}-{}", name, std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use ldem_vtk::*;
+use std::time::Instant;
+use support::{temp_dir, write_snapshot};
 
 /// A 2×2×1 module box: 4 corner nodes at z=0, 4 at z=1 and bars between them.
 fn small_lattice() -> (Vec<[f64; 3]>, Vec<[u32; 2]>) {
@@ -274,34 +269,7 @@ fn million_bar_snapshot_writes_fast() {
     let f: Vec<f64> = (0..lines.len()).map(|i| i as f64).collect();
     let path = dir.join("big.vtu");
     let t0 = Instant::now();
-    write_vtu(
-        &path,
-        &pts,
-        &lines,
-        &[Field {
-            name: "displacement",
-            data: FieldData::Vec3(&disp),
-        }],
-        &[
-            Field {
-                name: "state",
-                data: FieldData::U8(&state),
-            },
-            Field {
-                name: "damage",
-                data: FieldData::F64(&f),
-            },
-            Field {
-                name: "strain",
-                data: FieldData::F64(&f),
-            },
-            Field {
-                name: "force",
-                data: FieldData::F64(&f),
-            },
-        ],
-    )
-    .unwrap();
+    write_snapshot(&path, &pts, &lines, &disp, &state, [&f, &f, &f]).unwrap();
     let tw = t0.elapsed();
     let t1 = Instant::now();
     let m = read_vtu(&path).unwrap();

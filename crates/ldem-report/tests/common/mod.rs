@@ -3,9 +3,14 @@
 //! a crack that grows from the notch, AE bursts at the bar events, and an `ae/` folder.
 #![allow(dead_code)]
 
-use ldem_vtk::{write_vtu, Field, FieldData, PvdWriter};
+#[path = "../../../ldem-vtk/tests/support/mod.rs"]
+mod support;
+
+use ldem_vtk::PvdWriter;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+pub use support::temp_dir;
+use support::write_snapshot;
 
 pub struct Spec {
     pub title: String,
@@ -35,13 +40,6 @@ impl Spec {
             with_ae: true,
         }
     }
-}
-
-pub fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ldem-report-{}-{}", name, std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 /// A small deterministic random generator (xorshift).
@@ -383,32 +381,13 @@ pub fn write_run(dir: &Path, s: &Spec) -> (usize, usize) {
         let strain: Vec<f64> = damage.iter().map(|d| 1.0e-4 + 3.0e-4 * d).collect();
         let force: Vec<f64> = damage.iter().map(|d| 120.0 * (1.0 - d)).collect();
         let name = format!("snapshots/snap_{:04}.vtu", sidx);
-        write_vtu(
+        write_snapshot(
             &dir.join(&name),
             &pts,
             &lines,
-            &[Field {
-                name: "displacement",
-                data: FieldData::Vec3(&disp),
-            }],
-            &[
-                Field {
-                    name: "state",
-                    data: FieldData::U8(&state),
-                },
-                Field {
-                    name: "damage",
-                    data: FieldData::F64(&damage),
-                },
-                Field {
-                    name: "strain",
-                    data: FieldData::F64(&strain),
-                },
-                Field {
-                    name: "force",
-                    data: FieldData::F64(&force),
-                },
-            ],
+            &disp,
+            &state,
+            [&damage, &strain, &force],
         )
         .unwrap();
         pvd.add(t, &name).unwrap();
