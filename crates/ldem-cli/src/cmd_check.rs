@@ -36,10 +36,12 @@ pub fn seconds_per_step(model: &Model, threads: usize) -> f64 {
         let mut state = State::new(model);
         let mut ev = Vec::new();
         solver.step(&mut state, true, &mut ev);
-        let n = (2_000_000 / model.bars().max(1)).clamp(3, 50);
+        // time whole steps for at least 0.3 s (small models need many for a stable rate)
         let t = Instant::now();
-        for _ in 0..n {
+        let mut n = 0u32;
+        while n < 3 || (t.elapsed().as_secs_f64() < 0.3 && n < 100_000) {
             solver.step(&mut state, false, &mut ev);
+            n += 1;
         }
         t.elapsed().as_secs_f64() / n as f64
     })
@@ -94,11 +96,20 @@ pub fn run(args: CheckArgs) -> Result<()> {
         ("Total number of nodes".into(), format!("{}", j["nodes"])),
         (
             "Total number of bars (normal / diagonal)".into(),
-            format!("{} ({} / {})", j["bars"], j["bars_normal"], j["bars_diagonal"]),
+            format!(
+                "{} ({} / {})",
+                j["bars"], j["bars_normal"], j["bars_diagonal"]
+            ),
         ),
         ("Modules".into(), format!("{}", j["modules"])),
-        ("Basic module length".into(), format!("{:.5e} m", f("module_length_m"))),
-        ("Total mass".into(), format!("{:.6e} kg", f("total_mass_kg"))),
+        (
+            "Basic module length".into(),
+            format!("{:.5e} m", f("module_length_m")),
+        ),
+        (
+            "Total mass".into(),
+            format!("{:.6e} kg", f("total_mass_kg")),
+        ),
         (
             "Integration time step".into(),
             format!(
@@ -119,19 +130,41 @@ pub fn run(args: CheckArgs) -> Result<()> {
             "Total time of integration / steps".into(),
             format!("{:.4e} s / {}", f("duration_s"), j["steps"]),
         ),
-        ("Damping factor D_f".into(), format!("{:.4e} 1/s", f("damping_per_s"))),
+        (
+            "Damping factor D_f".into(),
+            format!("{:.4e} 1/s", f("damping_per_s")),
+        ),
         (
             "Sensor sampling rate".into(),
             format!("{:.4e} Hz", f("sampling_rate_hz")),
         ),
-        ("Young's modulus / Poisson's ratio".into(), format!("{:.4e} Pa / {}", mf("young_modulus_pa"), m["poisson_ratio"])),
-        ("Specific mass".into(), format!("{} kg/m3", m["density_kg_m3"])),
-        ("Specific fracture energy G_f (mean)".into(), format!("{} N/m", m["fracture_energy_n_per_m"])),
-        ("delta / Phi".into(), format!("{:.6} / {:.6}", mf("delta"), mf("phi"))),
-        ("Equivalent length d_eq".into(), format!("{:.6e} m", mf("d_eq_m"))),
+        (
+            "Young's modulus / Poisson's ratio".into(),
+            format!("{:.4e} Pa / {}", mf("young_modulus_pa"), m["poisson_ratio"]),
+        ),
+        (
+            "Specific mass".into(),
+            format!("{} kg/m3", m["density_kg_m3"]),
+        ),
+        (
+            "Specific fracture energy G_f (mean)".into(),
+            format!("{} N/m", m["fracture_energy_n_per_m"]),
+        ),
+        (
+            "delta / Phi".into(),
+            format!("{:.6} / {:.6}", mf("delta"), mf("phi")),
+        ),
+        (
+            "Equivalent length d_eq".into(),
+            format!("{:.6e} m", mf("d_eq_m")),
+        ),
         (
             "Critical strain eps_p (mean) / E eps_p".into(),
-            format!("{:.6e} / {:.4e} Pa", mf("critical_strain_mean"), mf("tensile_strength_bar_pa")),
+            format!(
+                "{:.6e} / {:.4e} Pa",
+                mf("critical_strain_mean"),
+                mf("tensile_strength_bar_pa")
+            ),
         ),
     ];
     for (k, v) in rows {
@@ -166,10 +199,18 @@ pub fn run(args: CheckArgs) -> Result<()> {
         j["estimate_threads"]
     );
     for b in j["boundaries"].as_array().into_iter().flatten() {
-        println!("boundary {:<16} {} nodes", b["name"].as_str().unwrap_or(""), b["nodes"]);
+        println!(
+            "boundary {:<16} {} nodes",
+            b["name"].as_str().unwrap_or(""),
+            b["nodes"]
+        );
     }
     for b in j["loads"].as_array().into_iter().flatten() {
-        println!("load     {:<16} {} nodes", b["name"].as_str().unwrap_or(""), b["nodes"]);
+        println!(
+            "load     {:<16} {} nodes",
+            b["name"].as_str().unwrap_or(""),
+            b["nodes"]
+        );
     }
     for s in j["sensors"].as_array().into_iter().flatten() {
         println!(

@@ -63,10 +63,7 @@ fn preset(name: &str) -> Result<()> {
         }
         None => {
             let names: Vec<&str> = presets::all().iter().map(|p| p.name).collect();
-            anyhow::bail!(
-                "no preset named \"{name}\"; presets: {}",
-                names.join(", ")
-            )
+            anyhow::bail!("no preset named \"{name}\"; presets: {}", names.join(", "))
         }
     }
 }

@@ -36,7 +36,10 @@ fn assert_refused(out: &Output, needles: &[&str]) {
     for n in needles {
         assert!(err.contains(n), "message lacks `{n}`: {err}");
     }
-    assert!(!err.contains("panicked") && !err.contains("internal error"), "{err}");
+    assert!(
+        !err.contains("panicked") && !err.contains("internal error"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -44,12 +47,30 @@ fn tiny_deck_runs_and_writes_its_run_folder() {
     let dir = tmp("tiny");
     let deck = write_deck(&dir, TINY);
     let out = dir.join("run");
-    let r = ldem(&["run", deck.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--threads", "2"]);
+    let r = ldem(&[
+        "run",
+        deck.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--threads",
+        "2",
+    ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    for f in ["deck.toml", "model.json", "summary.json", "history.csv", "events.csv", "sensors.csv", "snapshots.pvd", "report.html"] {
+    for f in [
+        "deck.toml",
+        "model.json",
+        "summary.json",
+        "history.csv",
+        "events.csv",
+        "sensors.csv",
+        "snapshots.pvd",
+        "report.html",
+    ] {
         assert!(out.join(f).exists(), "{f}");
     }
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["completed"], true);
     assert_eq!(s["threads"], 2);
     assert!(out.join("plots").read_dir().unwrap().count() > 0);
@@ -61,15 +82,27 @@ fn set_changes_what_model_json_reports() {
     let deck = write_deck(&dir, TINY);
     let out = dir.join("run");
     let r = ldem(&[
-        "run", deck.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--no-report",
-        "--set", "material.young_modulus=20e9", "--set", "lattice.modules=[3, 3, 4]",
+        "run",
+        deck.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--no-report",
+        "--set",
+        "material.young_modulus=20e9",
+        "--set",
+        "lattice.modules=[3, 3, 4]",
     ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("model.json")).unwrap()).unwrap();
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("model.json")).unwrap()).unwrap();
     assert_eq!(m["material"]["young_modulus_pa"].as_f64(), Some(20e9));
     assert_eq!(m["modules"], 36);
     let d = std::fs::read_to_string(out.join("deck.toml")).unwrap();
-    assert!(d.contains("20000000000"), "deck.toml as run holds the override: {d}");
+    assert!(
+        d.contains("20000000000"),
+        "deck.toml as run holds the override: {d}"
+    );
 }
 
 #[test]
@@ -79,7 +112,14 @@ fn presets_check_and_run_a_few_hundred_steps() {
         .lines()
         .map(|l| l.split_whitespace().next().unwrap().to_string())
         .collect();
-    for n in ["demo", "notched-beam", "shear-plate", "shear-plate-1mpa", "shear-plate-3mpa", "brazilian-disk"] {
+    for n in [
+        "demo",
+        "notched-beam",
+        "shear-plate",
+        "shear-plate-1mpa",
+        "shear-plate-3mpa",
+        "brazilian-disk",
+    ] {
         assert!(names.iter().any(|x| x == n), "preset {n} missing");
     }
     let dir = tmp("presets");
@@ -88,9 +128,24 @@ fn presets_check_and_run_a_few_hundred_steps() {
         let deck = dir.join(format!("{n}.toml"));
         std::fs::write(&deck, &text).unwrap();
         let c = ldem(&["check", deck.to_str().unwrap(), "--json"]);
-        assert!(c.status.success(), "{n}: {}", String::from_utf8_lossy(&c.stderr));
+        assert!(
+            c.status.success(),
+            "{n}: {}",
+            String::from_utf8_lossy(&c.stderr)
+        );
         let j: serde_json::Value = serde_json::from_slice(&c.stdout).unwrap();
-        for k in ["nodes", "bars", "bars_normal", "bars_diagonal", "modules", "total_mass_kg", "time_step_s", "stable_time_step_s", "steps", "material"] {
+        for k in [
+            "nodes",
+            "bars",
+            "bars_normal",
+            "bars_diagonal",
+            "modules",
+            "total_mass_kg",
+            "time_step_s",
+            "stable_time_step_s",
+            "steps",
+            "material",
+        ] {
             assert!(j.get(k).is_some(), "{n}: {k}");
         }
         assert!(j["time_step_s"].as_f64() <= j["stable_time_step_s"].as_f64());
@@ -98,13 +153,31 @@ fn presets_check_and_run_a_few_hundred_steps() {
         let dt = j["time_step_s"].as_f64().unwrap();
         let out = dir.join(format!("run-{n}"));
         let r = ldem(&[
-            "run", deck.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--no-report",
-            "--set", &format!("solver.duration={:e}", 300.0 * dt), "--set", "output.snapshots=0",
+            "run",
+            deck.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--no-report",
+            "--set",
+            &format!("solver.duration={:e}", 300.0 * dt),
+            "--set",
+            "output.snapshots=0",
         ]);
-        assert!(r.status.success(), "{n}: {}", String::from_utf8_lossy(&r.stderr));
-        let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        assert!(
+            r.status.success(),
+            "{n}: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
         assert_eq!(s["steps"], 300, "{n}");
-        assert!(s["energy"]["balance_error"].as_f64().unwrap() < 0.05, "{n}: {}", s["energy"]);
+        assert!(
+            s["energy"]["balance_error"].as_f64().unwrap() < 0.05,
+            "{n}: {}",
+            s["energy"]
+        );
         let _ = std::fs::remove_dir_all(&out);
     }
 }
@@ -116,19 +189,62 @@ fn bad_input_gives_one_clear_message() {
         let deck = write_deck(&dir, text);
         assert_refused(&ldem(&["check", deck.to_str().unwrap()]), needles);
     };
-    check(&TINY.replace("poisson_ratio", "poisson_ration"), &["poisson_ration", "did you mean `poisson_ratio`"]);
-    check(&TINY.replace("young_modulus = 30e9", "young_modulus = -30e9"), &["material.young_modulus", "positive"]);
-    check(&TINY.replace("poisson_ratio = 0.25", "poisson_ratio = 0.6"), &["material.poisson_ratio", "0.5"]);
+    check(
+        &TINY.replace("poisson_ratio", "poisson_ration"),
+        &["poisson_ration", "did you mean `poisson_ratio`"],
+    );
+    check(
+        &TINY.replace("young_modulus = 30e9", "young_modulus = -30e9"),
+        &["material.young_modulus", "positive"],
+    );
+    check(
+        &TINY.replace("poisson_ratio = 0.25", "poisson_ratio = 0.6"),
+        &["material.poisson_ratio", "0.5"],
+    );
     // K_r < 1: a module far longer than L_cr
-    check(&TINY.replace("module_length = 0.01", "module_length = 5.0"), &["K_r", "L_cr", "module length"]);
-    check(&TINY.replace("duration = 1.5e-3", "duration = 1.5e-3\ntime_step = 1e-3"), &["solver.time_step", "stability limit"]);
-    check(&TINY.replace("nodes = { face = \"z+\" }", "nodes = { box = [[5.0, 5.0, 5.0], [6.0, 6.0, 6.0]] }"), &["boundary[1] (top).nodes", "no node"]);
-    check(&TINY.replace("[[boundary]]\nname = \"bottom\"", "[[boundary]]\nname = \"bottom\"\nunknown_thing = 1"), &["unknown_thing"]);
+    check(
+        &TINY.replace("module_length = 0.01", "module_length = 5.0"),
+        &["K_r", "L_cr", "module length"],
+    );
+    check(
+        &TINY.replace("duration = 1.5e-3", "duration = 1.5e-3\ntime_step = 1e-3"),
+        &["solver.time_step", "stability limit"],
+    );
+    check(
+        &TINY.replace(
+            "nodes = { face = \"z+\" }",
+            "nodes = { box = [[5.0, 5.0, 5.0], [6.0, 6.0, 6.0]] }",
+        ),
+        &["boundary[1] (top).nodes", "no node"],
+    );
+    check(
+        &TINY.replace(
+            "[[boundary]]\nname = \"bottom\"",
+            "[[boundary]]\nname = \"bottom\"\nunknown_thing = 1",
+        ),
+        &["unknown_thing"],
+    );
     let missing = ldem(&["run", dir.join("nope.toml").to_str().unwrap()]);
     assert_refused(&missing, &["nope.toml", "cannot read"]);
     let deck = write_deck(&dir, TINY);
-    assert_refused(&ldem(&["check", deck.to_str().unwrap(), "--set", "material.young_modulus"]), &["--set", "KEY=VALUE"]);
-    assert_refused(&ldem(&["check", deck.to_str().unwrap(), "--set", "boundary.9.uz=\"fixed\""]), &["boundary", "out of range"]);
+    assert_refused(
+        &ldem(&[
+            "check",
+            deck.to_str().unwrap(),
+            "--set",
+            "material.young_modulus",
+        ]),
+        &["--set", "KEY=VALUE"],
+    );
+    assert_refused(
+        &ldem(&[
+            "check",
+            deck.to_str().unwrap(),
+            "--set",
+            "boundary.9.uz=\"fixed\"",
+        ]),
+        &["boundary", "out of range"],
+    );
     assert_refused(&ldem(&["preset", "nope"]), &["no preset", "demo"]);
     assert_refused(&ldem(&["bench", "--modules", "3x3"]), &["--modules"]);
 }
@@ -140,10 +256,21 @@ fn bad_input_gives_one_clear_message() {
 fn ctrl_c_ends_the_run_cleanly() {
     let dir = tmp("sigint");
     // long enough to be still running when the signal comes (about 10 s of steps)
-    let deck = write_deck(&dir, &TINY.replace("duration = 1.5e-3", "duration = 2.0").replace("modules = [3, 3, 8]", "modules = [10, 10, 20]"));
+    let deck = write_deck(
+        &dir,
+        &TINY
+            .replace("duration = 1.5e-3", "duration = 2.0")
+            .replace("modules = [3, 3, 8]", "modules = [10, 10, 20]"),
+    );
     let out = dir.join("run");
     let mut child = Command::new(env!("CARGO_BIN_EXE_ldem"))
-        .args(["run", deck.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"])
+        .args([
+            "run",
+            deck.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
         .spawn()
         .unwrap();
     // wait until the run has started writing, then interrupt
@@ -152,15 +279,22 @@ fn ctrl_c_ends_the_run_cleanly() {
         std::thread::sleep(std::time::Duration::from_millis(100));
     }
     std::thread::sleep(std::time::Duration::from_millis(500));
-    let killed = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
     assert!(killed.success());
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(130));
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["completed"], false);
     assert_eq!(s["stopped_by"], "interrupt");
     assert!(s["steps"].as_u64().unwrap() > 0);
     let hist = std::fs::read_to_string(out.join("history.csv")).unwrap();
-    assert!(hist.ends_with('\n') && hist.lines().count() > 1, "history closed on a full line");
+    assert!(
+        hist.ends_with('\n') && hist.lines().count() > 1,
+        "history closed on a full line"
+    );
     assert!(out.join("report.html").exists());
 }

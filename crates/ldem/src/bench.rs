@@ -1,6 +1,11 @@
 //! The solver benchmark behind `ldem bench`: a box lattice with the full damage law (random
-//! `G_f`, perturbed mesh, bars breaking at a pulled face), energy terms measured at the history
-//! cadence of a real run, events recorded; bar updates per second and the bytes a step moves.
+//! `G_f`, perturbed mesh), loaded as in the pre-peak phase of a test: it starts stretched along
+//! y to half the mean critical strain and keeps stretching at a constant rate (bottom fixed, top
+//! pulled), so the weak bars of the random field start to soften one after another (about 1 500
+//! damage events in 100 steps on the notched beam's 168×20×20 lattice, 2 600 in 200, with some
+//! 3 500 bars softening by then; none reaches rupture so soon); energy terms measured at the
+//! history cadence of a real run (every 100 steps), events recorded; bar updates per second and
+//! the bytes a step moves.
 
 use crate::deck::Deck;
 use crate::error::ModelError;
@@ -36,7 +41,31 @@ pub struct BenchResult {
     pub peak_memory_per_bar: f64,
     /// Bar events recorded during the timed steps.
     pub events: usize,
+    /// Bars damaged (not broken) at the end.
+    pub bars_damaged: usize,
+    /// Bars broken at the end.
+    pub bars_broken: usize,
+    /// Chunks of the sweep (parallel work items).
+    pub chunks: usize,
+    /// Bars whose force crosses into another chunk through a halo slot.
+    pub halo_bars: usize,
+    /// Nodes integrated after the sweep.
+    pub deferred_nodes: usize,
 }
+
+/// The initial state of the bench: the lattice stretched along y by [`BENCH_PRESTRAIN`] and
+/// moving as the uniform strain rate [`BENCH_STRAIN_RATE`] (what the boundaries impose).
+pub fn prestrain(model: &Model, state: &mut State) {
+    for (n, p) in model.x0.iter().enumerate() {
+        state.x[n][1] += BENCH_PRESTRAIN * p[1];
+        state.v[n][1] = BENCH_STRAIN_RATE * p[1];
+    }
+}
+
+/// Strain along y the bench lattice starts from (half the mean critical strain 1e-4).
+pub const BENCH_PRESTRAIN: f64 = 0.5e-4;
+/// Strain rate along y of the bench, 1/s: the top face moves at this times the height.
+pub const BENCH_STRAIN_RATE: f64 = 0.05;
 
 /// The deck of the benchmark lattice.
 pub fn bench_deck(modules: [usize; 3]) -> Deck {
@@ -67,12 +96,16 @@ uy = "fixed"
 [[boundary]]
 name = "top"
 nodes = {{ face = "y+" }}
-uy = {{ velocity = 2.0 }}
+uy = {{ table = [[0.0, {u0}], [1.0, {u1}]] }}
 [[sensor]]
 name = "S1"
 at = [0.0, {top}, 0.0]
 "#,
-        modules[0], modules[1], modules[2]
+        modules[0],
+        modules[1],
+        modules[2],
+        u0 = BENCH_PRESTRAIN * top,
+        u1 = (BENCH_PRESTRAIN + BENCH_STRAIN_RATE) * top,
     );
     Deck::parse(&text, &[]).expect("the bench deck is valid")
 }
@@ -82,16 +115,22 @@ pub fn peak_memory_bytes() -> u64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
         .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("VmHWM:"))
-                .and_then(|l| l.split_whitespace().nth(1).and_then(|v| v.parse::<u64>().ok()))
+            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| {
+                l.split_whitespace()
+                    .nth(1)
+                    .and_then(|v| v.parse::<u64>().ok())
+            })
         })
         .map_or(0, |kb| kb * 1024)
 }
 
 /// Builds the bench lattice and times `steps` steps on `threads` threads (0 = all cores),
 /// after 5 warm-up steps; energies are measured every 100 steps as in a run.
-pub fn run_bench(modules: [usize; 3], steps: u64, threads: usize) -> Result<BenchResult, ModelError> {
+pub fn run_bench(
+    modules: [usize; 3],
+    steps: u64,
+    threads: usize,
+) -> Result<BenchResult, ModelError> {
     let model = Model::build(&bench_deck(modules))?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -101,6 +140,7 @@ pub fn run_bench(modules: [usize; 3], steps: u64, threads: usize) -> Result<Benc
     Ok(pool.install(|| {
         let mut solver = Solver::new(&model);
         let mut state = State::new(&model);
+        prestrain(&model, &mut state);
         let mut events = Vec::with_capacity(1 << 16);
         for _ in 0..5 {
             solver.step(&mut state, false, &mut events);
@@ -127,6 +167,11 @@ pub fn run_bench(modules: [usize; 3], steps: u64, threads: usize) -> Result<Benc
             peak_memory_bytes: peak,
             peak_memory_per_bar: peak as f64 / model.bars() as f64,
             events: events.len(),
+            bars_damaged: state.bar_counts().0,
+            bars_broken: state.bar_counts().1,
+            chunks: solver.chunks(),
+            halo_bars: solver.halo_bars(),
+            deferred_nodes: solver.deferred_nodes(),
         }
     }))
 }

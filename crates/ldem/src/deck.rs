@@ -447,7 +447,6 @@ fn set_path(
     Ok(())
 }
 
-
 impl Deck {
     /// Parses deck text, applies the `--set` overrides in order, and range-checks every value.
     pub fn parse(text: &str, overrides: &[String]) -> Result<Deck, ModelError> {
@@ -752,16 +751,13 @@ pub fn with_suggestion(message: &str) -> String {
     let Some((unknown, expected)) = rest.split_once('`') else {
         return message.trim_end().to_string();
     };
-    let candidates: Vec<&str> = expected
-        .split('`')
-        .skip(1)
-        .step_by(2)
-        .collect();
-    let best = candidates
-        .iter()
-        .min_by_key(|c| edit_distance(unknown, c));
+    let candidates: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
+    let best = candidates.iter().min_by_key(|c| edit_distance(unknown, c));
     match best {
-        Some(b) => format!("{}\nunknown key `{unknown}`: did you mean `{b}`?", message.trim_end()),
+        Some(b) => format!(
+            "{}\nunknown key `{unknown}`: did you mean `{b}`?",
+            message.trim_end()
+        ),
         None => message.trim_end().to_string(),
     }
 }
@@ -776,7 +772,10 @@ fn explain_variants(message: &str) -> String {
     ];
     let mut m = message.to_string();
     for (name, text) in forms {
-        m = m.replace(&format!("data did not match any variant of untagged enum {name}"), text);
+        m = m.replace(
+            &format!("data did not match any variant of untagged enum {name}"),
+            text,
+        );
     }
     m
 }
@@ -850,7 +849,10 @@ fn check_node_set(key: &str, n: &NodeSetDeck) -> Result<(), ModelError> {
 
 fn check_table(key: &str, t: &[[f64; 2]]) -> Result<(), ModelError> {
     if t.is_empty() {
-        return Err(ModelError::invalid(key, "needs at least one [t, value] row"));
+        return Err(ModelError::invalid(
+            key,
+            "needs at least one [t, value] row",
+        ));
     }
     if t.iter().flatten().any(|v| !v.is_finite()) || t.windows(2).any(|w| w[1][0] <= w[0][0]) {
         return Err(ModelError::invalid(
@@ -923,9 +925,17 @@ mod tests {
     fn bad_motion_names_the_valid_forms_and_the_line() {
         let text = "[lattice]\nmodule_length = 0.01\nmodules = [1, 1, 1]\n[material]\nyoung_modulus = 1e9\npoisson_ratio = 0.25\ndensity = 1.0\nfracture_energy = 1.0\nd_eq = 1.0\n[solver]\nduration = 1.0\n[[boundary]]\nname = \"b\"\nnodes = { face = \"x-\" }\nux = { velocty = 1.0 }\n";
         let e = Deck::parse(text, &[]).unwrap_err().to_string();
-        assert!(e.contains("{ velocity = V }") && e.contains("line 15"), "{e}");
-        let e = Deck::parse(text, &["solver.duration=2.0".into()]).unwrap_err().to_string();
-        assert!(e.contains("{ velocity = V }") && e.contains("boundary.ux"), "{e}");
+        assert!(
+            e.contains("{ velocity = V }") && e.contains("line 15"),
+            "{e}"
+        );
+        let e = Deck::parse(text, &["solver.duration=2.0".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("{ velocity = V }") && e.contains("boundary.ux"),
+            "{e}"
+        );
     }
 
     #[test]

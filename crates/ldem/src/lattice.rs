@@ -135,7 +135,10 @@ impl Lattice {
         let l = deck.module_length;
         let tol = GEOMETRY_TOLERANCE * l;
         let n = deck.modules;
-        let block = [[0.0; 3], [n[0] as f64 * l, n[1] as f64 * l, n[2] as f64 * l]];
+        let block = [
+            [0.0; 3],
+            [n[0] as f64 * l, n[1] as f64 * l, n[2] as f64 * l],
+        ];
         let centre = [block[1][0] / 2.0, block[1][1] / 2.0, block[1][2] / 2.0];
         let rot = rotation_matrix(deck.rotation_axis, deck.rotation_deg);
         let to_space = |q: [f64; 3]| {
@@ -489,6 +492,10 @@ mod tests {
             }
         }
         // area of the square covered by rotated unit modules: within a perimeter layer
-        assert!((lat.modules as f64 / 200.0 - 1.0).abs() < 0.15, "{}", lat.modules);
+        assert!(
+            (lat.modules as f64 / 200.0 - 1.0).abs() < 0.15,
+            "{}",
+            lat.modules
+        );
     }
 }

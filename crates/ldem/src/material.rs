@@ -190,7 +190,11 @@ mod tests {
         let (e, gf, eps) = (30e9, 90.0, 0.169706e-3);
         let d_eq = gf / (e * eps * eps);
         let p = MaterialParams::new(3.75e-3, e, 0.25, gf, d_eq);
-        assert!((p.normal.l_cr_m / 0.0710 - 1.0).abs() < 5e-3, "{}", p.normal.l_cr_m);
+        assert!(
+            (p.normal.l_cr_m / 0.0710 - 1.0).abs() < 5e-3,
+            "{}",
+            p.normal.l_cr_m
+        );
         assert!((p.normal.kr / 18.94 - 1.0).abs() < 5e-3, "{}", p.normal.kr);
         assert!((p.critical_strain_mean / eps - 1.0).abs() < 1e-12);
         // At nu = 0.25: delta = 1.125, Phi = 0.4 exactly (physics.md §2).
@@ -203,7 +207,10 @@ mod tests {
     fn kr_below_one_is_refused() {
         let p = MaterialParams::new(0.2, 30e9, 0.25, 90.0, 0.1);
         let msg = p.check_stability(0.2).unwrap_err().to_string();
-        assert!(msg.contains("L_cr") && msg.contains("module length"), "{msg}");
+        assert!(
+            msg.contains("L_cr") && msg.contains("module length"),
+            "{msg}"
+        );
     }
 
     /// One bar through loading, softening, unloading, reloading, rupture and compression follows
@@ -243,7 +250,10 @@ mod tests {
                 // secant through the envelope point (emax, ea·ep·(er−emax)/(er−ep))
                 ea * ep * (er - emax) / (er - ep) / emax * eps
             };
-            assert!((f - expected).abs() <= 1e-12 * ea * ep, "eps {eps}: {f} vs {expected}");
+            assert!(
+                (f - expected).abs() <= 1e-12 * ea * ep,
+                "eps {eps}: {f} vs {expected}"
+            );
         }
         // Rupture energy equals G_f·A_f.
         let d = damage_energy(emax, ea, ep, er, l);

@@ -4,9 +4,7 @@
 //! the prescribed motions, applied loads and sensors, and the time step with its stability
 //! bound (physics.md §3).
 
-use crate::deck::{
-    interpolate, Axis, Deck, DirectionDeck, MotionDeck, NodeSetDeck, TimeStepDeck,
-};
+use crate::deck::{interpolate, Axis, Deck, DirectionDeck, MotionDeck, NodeSetDeck, TimeStepDeck};
 use crate::error::ModelError;
 use crate::lattice::{in_box, Lattice, GEOMETRY_TOLERANCE};
 use crate::material::{BarType, MaterialParams};
@@ -115,20 +113,19 @@ pub struct Model {
     pub x0: Vec<[f64; 3]>,
     /// Lumped nodal masses, kg.
     pub mass: Vec<f64>,
-    /// Bar end nodes.
+    /// Bar end nodes, the first below the second; bars sorted by first node, then second
+    /// (the solver's sweep order, see [`Model::build`]'s numbering).
     pub bar_nodes: Vec<[u32; 2]>,
     /// `E·A` of each bar, N.
     pub ea: Vec<f64>,
     /// Initial length `ℓ0`, m.
     pub l0: Vec<f64>,
+    /// `1/ℓ0`, 1/m: the strain is `ℓ·(1/ℓ0) − 1` ([`crate::solver::State::bar_strain_force`]).
+    pub inv_l0: Vec<f64>,
     /// Critical strain `ε_p` of each bar.
     pub critical_strain: Vec<f64>,
     /// Limit strain `ε_r = K_r·ε_p` of each bar.
     pub limit_strain: Vec<f64>,
-    /// Node → bars: `(bar << 1) | end`, end 0 for the first node of the bar; CSR by node.
-    pub node_bars: Vec<u32>,
-    /// Offsets of [`Model::node_bars`], length nodes + 1.
-    pub node_bar_offsets: Vec<u32>,
     /// Per node: bit c set if component c is not integrated (prescribed or plane strain).
     pub constrained: Vec<u8>,
     /// Nodes with prescribed components, in boundary then node order.
@@ -158,6 +155,14 @@ pub const AUTO_STEP_FRACTION: f64 = 0.9;
 
 impl Model {
     /// Builds and checks the model of a validated deck.
+    ///
+    /// Numbering: the random fields, the mesh perturbation and the time step are drawn in the
+    /// lattice's own order (corners, then centres, then bars by type); then nodes are renumbered
+    /// plane by plane across the lattice's longest axis (corner and centre planes interleaved)
+    /// and bars oriented from their lower to their higher node and sorted by first node, so
+    /// that the solver's sweep reads positions and accumulates forces within a band of about two
+    /// planes of nodes (see [`crate::solver`]). Every node- and bar-indexed field, node set,
+    /// sensor and load is renumbered with them, so all outputs use this one numbering.
     pub fn build(deck: &Deck) -> Result<Model, ModelError> {
         deck.validate()?;
         let lattice = Lattice::build(&deck.lattice);
@@ -215,7 +220,10 @@ impl Model {
             Vec::with_capacity(nb),
         );
         for (b, &[na, nb_]) in lattice.bars.iter().enumerate() {
-            let (pa, pb) = (lattice.positions[na as usize], lattice.positions[nb_ as usize]);
+            let (pa, pb) = (
+                lattice.positions[na as usize],
+                lattice.positions[nb_ as usize],
+            );
             let mid = [
                 0.5 * (pa[0] + pb[0]),
                 0.5 * (pa[1] + pb[1]),
@@ -227,7 +235,10 @@ impl Model {
             let gf_bar = gf_field.value(mid);
             ea.push(e_bar * p.area_m2 * lattice.area_factor[b]);
             let (qa, qb) = (x0[na as usize], x0[nb_ as usize]);
-            l0.push(((qb[0] - qa[0]).powi(2) + (qb[1] - qa[1]).powi(2) + (qb[2] - qa[2]).powi(2)).sqrt());
+            l0.push(
+                ((qb[0] - qa[0]).powi(2) + (qb[1] - qa[1]).powi(2) + (qb[2] - qa[2]).powi(2))
+                    .sqrt(),
+            );
             let mut ep = (gf_bar / (d_eq * e_bar)).sqrt();
             for r in &m.region {
                 if in_box(mid, &r.bounds, tol) {
@@ -237,24 +248,7 @@ impl Model {
             eps_p.push(ep);
             eps_r.push(p.kr * ep);
         }
-        // Node → bar list (CSR), bars in increasing order at each node: a fixed summation order.
         let nn = lattice.nodes();
-        let mut offsets = vec![0u32; nn + 1];
-        for &[a, b] in &lattice.bars {
-            offsets[a as usize + 1] += 1;
-            offsets[b as usize + 1] += 1;
-        }
-        for i in 0..nn {
-            offsets[i + 1] += offsets[i];
-        }
-        let mut fill = offsets.clone();
-        let mut node_bars = vec![0u32; 2 * nb];
-        for (b, &[a, c]) in lattice.bars.iter().enumerate() {
-            node_bars[fill[a as usize] as usize] = (b as u32) << 1;
-            fill[a as usize] += 1;
-            node_bars[fill[c as usize] as usize] = ((b as u32) << 1) | 1;
-            fill[c as usize] += 1;
-        }
         // Constraints.
         let mut constrained = vec![0u8; nn];
         if let Some(axis) = deck.solver.plane_strain {
@@ -339,7 +333,11 @@ impl Model {
                     }
                     owner[n as usize][c] = Some(bi);
                     constrained[n as usize] |= 1 << c;
-                    let s = if f.is_some() { scale(x0[n as usize]) } else { 0.0 };
+                    let s = if f.is_some() {
+                        scale(x0[n as usize])
+                    } else {
+                        0.0
+                    };
                     if let Some(fi) = f {
                         mean_end[c] += s * time_functions[*fi].at(deck.solver.duration);
                     }
@@ -406,12 +404,13 @@ impl Model {
         // Sensors on surface nodes.
         let mut sensors = Vec::new();
         for (si, sd) in deck.sensor.iter().enumerate() {
-            let node = nodeset::nearest(&lattice, sd.at, |n| {
-                lattice.surface_normal[n] != [0.0; 3]
-            })
-            .ok_or_else(|| {
-                ModelError::invalid(format!("sensor[{si}].at"), "the lattice has no surface node")
-            })?;
+            let node = nodeset::nearest(&lattice, sd.at, |n| lattice.surface_normal[n] != [0.0; 3])
+                .ok_or_else(|| {
+                    ModelError::invalid(
+                        format!("sensor[{si}].at"),
+                        "the lattice has no surface node",
+                    )
+                })?;
             let direction = match &sd.direction {
                 DirectionDeck::Vector(v) => {
                     let n = v.iter().map(|x| x * x).sum::<f64>().sqrt();
@@ -434,11 +433,10 @@ impl Model {
             mass,
             bar_nodes,
             ea,
+            inv_l0: l0.iter().map(|l| 1.0 / l).collect(),
             l0,
             critical_strain: eps_p,
             limit_strain: eps_r,
-            node_bars,
-            node_bar_offsets: offsets,
             constrained,
             prescribed,
             time_functions,
@@ -468,6 +466,9 @@ impl Model {
             TimeStepDeck::Keyword(_) => AUTO_STEP_FRACTION * model.stable_time_step,
         };
         model.steps = (deck.solver.duration / model.time_step).round().max(1.0) as u64;
+        // Last, so that the random fields, the perturbation and the time step stay those drawn
+        // in the lattice's own numbering; the sweep's numbering is applied to the finished model.
+        model.renumber();
         Ok(model)
     }
 
@@ -526,9 +527,19 @@ impl Model {
         let mut lambda = 0.0;
         for _ in 0..100 {
             self.scaled_stiffness_product(&x, &mut y, &inv_sqrt_m);
-            let xy: f64 = x.iter().zip(&y).map(|(a, b)| a[0] * b[0] + a[1] * b[1] + a[2] * b[2]).sum();
-            let xx: f64 = x.iter().map(|a| a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sum();
-            let yy: f64 = y.iter().map(|a| a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sum();
+            let xy: f64 = x
+                .iter()
+                .zip(&y)
+                .map(|(a, b)| a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
+                .sum();
+            let xx: f64 = x
+                .iter()
+                .map(|a| a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+                .sum();
+            let yy: f64 = y
+                .iter()
+                .map(|a| a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+                .sum();
             lambda = xy / xx;
             let s = 1.0 / yy.sqrt();
             for (xi, yi) in x.iter_mut().zip(&y) {
@@ -545,7 +556,11 @@ impl Model {
         for (b, &[a, c]) in self.bar_nodes.iter().enumerate() {
             let (pa, pc) = (self.x0[a as usize], self.x0[c as usize]);
             let l = self.l0[b];
-            let nvec = [(pc[0] - pa[0]) / l, (pc[1] - pa[1]) / l, (pc[2] - pa[2]) / l];
+            let nvec = [
+                (pc[0] - pa[0]) / l,
+                (pc[1] - pa[1]) / l,
+                (pc[2] - pa[2]) / l,
+            ];
             let k = self.ea[b] / l;
             for i in 0..3 {
                 // row i of the 3×3 block k·n nᵀ, twice (diagonal and off-diagonal blocks)
@@ -562,12 +577,109 @@ impl Model {
         2.0 / lmax.sqrt()
     }
 
+    /// Renumbers nodes along the lattice planes and sorts bars by their lower node (see
+    /// [`Model::build`]), permuting every node- and bar-indexed field.
+    fn renumber(&mut self) {
+        let nn = self.nodes();
+        let l = self.lattice.module_length;
+        let r = self.lattice.rotation;
+        // Lattice coordinates (the rotation undone), doubled so that corner and centre nodes
+        // lie on one integer grid.
+        let q: Vec<[f64; 3]> = self
+            .lattice
+            .positions
+            .iter()
+            .map(|p| {
+                [
+                    r[0][0] * p[0] + r[1][0] * p[1] + r[2][0] * p[2],
+                    r[0][1] * p[0] + r[1][1] * p[1] + r[2][1] * p[2],
+                    r[0][2] * p[0] + r[1][2] * p[1] + r[2][2] * p[2],
+                ]
+            })
+            .collect();
+        let mut lo = [f64::INFINITY; 3];
+        for p in &q {
+            for i in 0..3 {
+                lo[i] = lo[i].min(p[i]);
+            }
+        }
+        let keys: Vec<[i64; 3]> = q
+            .iter()
+            .map(|p| std::array::from_fn(|i| ((p[i] - lo[i]) * 2.0 / l).round() as i64))
+            .collect();
+        let mut extent = [0i64; 3];
+        for k in &keys {
+            for i in 0..3 {
+                extent[i] = extent[i].max(k[i]);
+            }
+        }
+        // slowest along the longest axis, fastest along the shortest
+        let mut axes = [0usize, 1, 2];
+        axes.sort_by_key(|&a| std::cmp::Reverse(extent[a]));
+        let mut new_to_old: Vec<u32> = (0..nn as u32).collect();
+        new_to_old.sort_by_key(|&n| {
+            let k = keys[n as usize];
+            (k[axes[0]], k[axes[1]], k[axes[2]], n)
+        });
+        let mut old_to_new = vec![0u32; nn];
+        for (new, &old) in new_to_old.iter().enumerate() {
+            old_to_new[old as usize] = new as u32;
+        }
+        fn permute<T: Copy>(v: &mut Vec<T>, new_to_old: &[u32]) {
+            let p: Vec<T> = new_to_old.iter().map(|&o| v[o as usize]).collect();
+            *v = p;
+        }
+        let lat = &mut self.lattice;
+        permute(&mut lat.positions, &new_to_old);
+        permute(&mut lat.node_kind, &new_to_old);
+        permute(&mut lat.mass_share, &new_to_old);
+        permute(&mut lat.surface_normal, &new_to_old);
+        permute(&mut self.x0, &new_to_old);
+        permute(&mut self.mass, &new_to_old);
+        permute(&mut self.constrained, &new_to_old);
+        let map = |n: &mut u32| *n = old_to_new[*n as usize];
+        for b in &mut self.boundaries {
+            b.nodes.iter_mut().for_each(map);
+            b.nodes.sort_unstable();
+        }
+        for p in &mut self.prescribed {
+            map(&mut p.node);
+        }
+        // boundary, then node order
+        self.prescribed.sort_by_key(|p| (p.boundary, p.node));
+        for ld in &mut self.loads {
+            ld.nodes.iter_mut().for_each(map);
+        }
+        for s in &mut self.sensors {
+            map(&mut s.node);
+        }
+        // Bars: lower node first, sorted by (first, second).
+        for b in self.bar_nodes.iter_mut() {
+            let (a, c) = (old_to_new[b[0] as usize], old_to_new[b[1] as usize]);
+            *b = [a.min(c), a.max(c)];
+        }
+        let mut bar_order: Vec<u32> = (0..self.bars() as u32).collect();
+        bar_order.sort_by_key(|&b| {
+            let [a, c] = self.bar_nodes[b as usize];
+            ((a as u64) << 32) | c as u64
+        });
+        permute(&mut self.bar_nodes, &bar_order);
+        self.lattice.bars.clone_from(&self.bar_nodes);
+        permute(&mut self.lattice.bar_type, &bar_order);
+        permute(&mut self.lattice.area_factor, &bar_order);
+        permute(&mut self.ea, &bar_order);
+        permute(&mut self.l0, &bar_order);
+        permute(&mut self.inv_l0, &bar_order);
+        permute(&mut self.critical_strain, &bar_order);
+        permute(&mut self.limit_strain, &bar_order);
+    }
+
     /// Bytes the solver state of a run will need (model and state arrays), an estimate.
     pub fn memory_estimate_bytes(&self) -> usize {
         let nb = self.bars();
         let nn = self.nodes();
-        // model: bar nodes 8, ea/l0/eps_p/eps_r 32, csr 8, type 1, area 8 (lattice copy 8);
-        // state: max strain 8, state 1, force buffer 24; nodes: ~200 bytes with lattice copies
-        nb * (8 + 32 + 8 + 1 + 8 + 8 + 8 + 1 + 24) + nn * 200
+        // model: bar nodes 8, ea/l0/1/l0/eps_p/eps_r 40, lattice copy 8, type 1, area 8;
+        // state: max strain 8, state 1; nodes: ~180 bytes with lattice copies and the solver's
+        nb * (8 + 40 + 8 + 1 + 8 + 8 + 1) + nn * 180
     }
 }

@@ -47,12 +47,16 @@ impl CsvFile {
         let mut first = true;
         for v in values {
             if !first {
-                self.out.write_all(b",").map_err(|e| io_error(&self.path, e))?;
+                self.out
+                    .write_all(b",")
+                    .map_err(|e| io_error(&self.path, e))?;
             }
             first = false;
             write!(self.out, "{v:.9e}").map_err(|e| io_error(&self.path, e))?;
         }
-        self.out.write_all(b"\n").map_err(|e| io_error(&self.path, e))
+        self.out
+            .write_all(b"\n")
+            .map_err(|e| io_error(&self.path, e))
     }
 
     /// Flushes to disk.
@@ -136,8 +140,7 @@ pub fn history_row(
 }
 
 /// Columns of `events.csv`.
-pub const EVENTS_HEADER: &str =
-    "time_s,t_norm,bar,kind,type,x_m,y_m,z_m,critical_strain,energy_j";
+pub const EVENTS_HEADER: &str = "time_s,t_norm,bar,kind,type,x_m,y_m,z_m,critical_strain,energy_j";
 
 /// One row of `events.csv`, normalising time by `t_ref`.
 pub fn event_row(model: &Model, e: &BarEvent, t_ref: f64) -> String {

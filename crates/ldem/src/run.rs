@@ -231,7 +231,12 @@ fn run_in_pool(
         .failure_boundary
         .as_ref()
         .and_then(|n| names.iter().position(|x| x == n))
-        .or_else(|| model.boundaries.iter().position(|b| b.motion_direction != [0.0; 3]));
+        .or_else(|| {
+            model
+                .boundaries
+                .iter()
+                .position(|b| b.motion_direction != [0.0; 3])
+        });
     let loaded_channel = failure_channel.unwrap_or(0);
     let steps = model.steps;
     // snapshots at steps i·steps/N for i = 0..N−1, and the final state: N + 1 files

@@ -38,7 +38,11 @@ fn elastic_tensor_of_the_lattice() {
         for (b, &[a, bb]) in m.bar_nodes.iter().enumerate() {
             let (pa, pb) = (m.x0[a as usize], m.x0[bb as usize]);
             let len = m.l0[b];
-            let n = [(pb[0] - pa[0]) / len, (pb[1] - pa[1]) / len, (pb[2] - pa[2]) / len];
+            let n = [
+                (pb[0] - pa[0]) / len,
+                (pb[1] - pa[1]) / len,
+                (pb[2] - pa[2]) / len,
+            ];
             add(m.ea[b], len, n);
         }
         let p = MaterialParams::new(l, e, nu, 90.0, 0.3);
@@ -51,11 +55,18 @@ fn elastic_tensor_of_the_lattice() {
         let c11 = 2.0 * phi * e + 8.0 * delta * phi * e / 9.0;
         let c12 = 8.0 * delta * phi * e / 9.0;
         let rel = |a: f64, b: f64| ((a - b) / b).abs();
-        assert!(rel(c[0][0][0][0], c11) < 1e-12, "nu {nu}: C11 {} vs {c11}", c[0][0][0][0]);
+        assert!(
+            rel(c[0][0][0][0], c11) < 1e-12,
+            "nu {nu}: C11 {} vs {c11}",
+            c[0][0][0][0]
+        );
         assert!(rel(c[2][2][2][2], c11) < 1e-12);
         assert!(rel(c[0][0][1][1], c12) < 1e-12, "C12");
         assert!(rel(c[0][1][0][1], c12) < 1e-12, "C44 = C12");
-        assert!(c[0][0][0][1].abs() < 1e-12 * c11, "no coupling of normal and shear");
+        assert!(
+            c[0][0][0][1].abs() < 1e-12 * c11,
+            "no coupling of normal and shear"
+        );
         if nu == 0.25 {
             // isotropic: λ = Eν/((1+ν)(1−2ν)), μ = E/(2(1+ν))
             let lam = e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu));
@@ -116,12 +127,17 @@ time_step = "auto"
     // mid-height: the half-layer next to a free face is softer along its normal (physics.md §2),
     // so the faces themselves are not "away from" that effect.
     let (xa, xb) = (0.5 * l, (nx as f64 - 0.5) * l);
-    let ux_minus = 0.5 * (layer_mean_x_at(&m, &state, xa, 11.5 * l) + layer_mean_x_at(&m, &state, xa, 12.5 * l));
-    let ux_plus = 0.5 * (layer_mean_x_at(&m, &state, xb, 11.5 * l) + layer_mean_x_at(&m, &state, xb, 12.5 * l));
+    let ux_minus = 0.5
+        * (layer_mean_x_at(&m, &state, xa, 11.5 * l) + layer_mean_x_at(&m, &state, xa, 12.5 * l));
+    let ux_plus = 0.5
+        * (layer_mean_x_at(&m, &state, xb, 11.5 * l) + layer_mean_x_at(&m, &state, xb, 12.5 * l));
     let eps_x = (ux_plus - ux_minus) / (xb - xa);
     let nu = -eps_x / eps_z;
     let w = nx as f64 * l;
-    let nu_faces = -(layer_mean_x_at(&m, &state, w, 12.0 * l) - layer_mean_x_at(&m, &state, 0.0, 12.0 * l)) / w / eps_z;
+    let nu_faces = -(layer_mean_x_at(&m, &state, w, 12.0 * l)
+        - layer_mean_x_at(&m, &state, 0.0, 12.0 * l))
+        / w
+        / eps_z;
     println!("nu between the faces {nu_faces:.4}");
     println!("E_eff = {e_eff:.4e} (E = 3e10), nu = {nu:.4}, eps_z = {eps_z:.3e}");
     assert!((e_eff / 30e9 - 1.0).abs() < 0.03, "E_eff {e_eff}");
@@ -214,7 +230,10 @@ fn undamped_vibration_conserves_energy_and_unstable_step_is_refused() {
     let l = 0.01;
     let text = block_deck([6, 6, 6], l, "") + "[solver]\nduration = 1.0\n";
     let m = model(&text);
-    assert!(m.stable_time_step >= m.gershgorin_time_step, "power estimate below Gershgorin");
+    assert!(
+        m.stable_time_step >= m.gershgorin_time_step,
+        "power estimate below Gershgorin"
+    );
     let c_p = (30e9f64 / 2400.0).sqrt();
     println!(
         "stable step {:.4} L/c_p, Gershgorin {:.4} L/c_p",
@@ -242,14 +261,20 @@ fn undamped_vibration_conserves_energy_and_unstable_step_is_refused() {
         }
     }
     let e0 = energies[0];
-    let worst = energies.iter().map(|e| (e / e0 - 1.0).abs()).fold(0.0, f64::max);
+    let worst = energies
+        .iter()
+        .map(|e| (e / e0 - 1.0).abs())
+        .fold(0.0, f64::max);
     println!("worst relative drift of K + U over 10 000 steps: {worst:.2e}");
     assert!(worst < 1e-3, "energy drift {worst}");
     assert!(ev.is_empty());
     // 20 % above the bound is refused
     let deck = Deck::parse(
         &(block_deck([6, 6, 6], l, "")
-            + &format!("[solver]\nduration = 1.0\ntime_step = {}\n", 1.2 * m.stable_time_step)),
+            + &format!(
+                "[solver]\nduration = 1.0\ntime_step = {}\n",
+                1.2 * m.stable_time_step
+            )),
         &[],
     )
     .unwrap();
@@ -268,12 +293,10 @@ fn total_mass() {
     let m = model(&text);
     let total: f64 = m.mass.iter().sum();
     assert!((total / (2400.0 * 105.0 * l.powi(3)) - 1.0).abs() < 1e-12);
-    let text = block_deck([10, 10, 2], l, "")
-        .replace(
-            "[material]",
-            "shape = { cylinder = { axis = \"z\", center = [0.05, 0.05], radius = 0.05 } }\n[material]",
-        )
-        + "[solver]\nduration = 1e-3\n";
+    let text = block_deck([10, 10, 2], l, "").replace(
+        "[material]",
+        "shape = { cylinder = { axis = \"z\", center = [0.05, 0.05], radius = 0.05 } }\n[material]",
+    ) + "[solver]\nduration = 1e-3\n";
     let m = model(&text);
     let total: f64 = m.mass.iter().sum();
     let modules = m.lattice.modules as f64;
@@ -299,7 +322,9 @@ fn stability_bound_is_tight() {
         let mut r = 12345u64;
         for v in state.v.iter_mut() {
             for c in v.iter_mut() {
-                r = r.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                r = r
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 *c = ((r >> 33) as f64 / (1u64 << 31) as f64 - 0.5) * 1e-3;
             }
         }
@@ -322,6 +347,9 @@ fn stability_bound_is_tight() {
     let at_bound = energy_growth(bound);
     let above = energy_growth(1.15 * bound);
     println!("energy growth at the bound {at_bound:.3e}, at 1.15x {above:.3e}");
-    assert!(at_bound < 10.0, "unstable at the reported bound: {at_bound}");
+    assert!(
+        at_bound < 10.0,
+        "unstable at the reported bound: {at_bound}"
+    );
     assert!(above > 1e3, "still stable 15 % above the bound: {above}");
 }

@@ -32,11 +32,17 @@ fn fracture_energy_of_a_plane_is_gf_times_area() {
     for k in [3.0, 6.0] {
         for frac in [0.25, 0.75] {
             let e = crossing((k + frac) * l);
-            assert!((e / (gf * area) - 1.0).abs() < 1e-12, "plane {k}+{frac}: {e}");
+            assert!(
+                (e / (gf * area) - 1.0).abs() < 1e-12,
+                "plane {k}+{frac}: {e}"
+            );
         }
     }
     let e_end = crossing(0.25 * l);
-    assert!((e_end / (gf * area) - 19.0 / 22.0).abs() < 1e-12, "end half-layer {e_end}");
+    assert!(
+        (e_end / (gf * area) - 19.0 / 22.0).abs() < 1e-12,
+        "end half-layer {e_end}"
+    );
 }
 
 /// Test 6b: direct tension of a 4×4×12 prism (K_r = 20.5 for normal bars) to complete
@@ -57,9 +63,11 @@ fn fracture_energy_of_a_plane_is_gf_times_area() {
 fn direct_tension_to_separation() {
     let l = 0.01;
     let band = 0.9;
-    let text = prism().replace("duration = 1e-6", "duration = 3e-3\ndamping = 2e4\ntime_step = \"auto\"")
-        + &format!(
-            r#"
+    let text = prism().replace(
+        "duration = 1e-6",
+        "duration = 3e-3\ndamping = 2e4\ntime_step = \"auto\"",
+    ) + &format!(
+        r#"
 [[material.region]]
 box = [[-1.0, -1.0, -1.0], [1.0, 1.0, 0.02]]
 critical_strain_factor = 3.0
@@ -70,8 +78,8 @@ critical_strain_factor = 3.0
 box = [[-1.0, -1.0, 0.055], [1.0, 1.0, 0.065]]
 critical_strain_factor = {band}
 {}"#,
-            pulled_along_z("{ velocity = 0.02 }")
-        );
+        pulled_along_z("{ velocity = 0.02 }")
+    );
     let m = model(&text);
     let mut solver = Solver::new(&m);
     let mut state = State::new(&m);
@@ -95,7 +103,10 @@ critical_strain_factor = {band}
     let eps_p = 1e-4;
     let e_mod = 30e9;
     let gfa = 90.0 * area;
-    let ruptures: Vec<_> = events.iter().filter(|e| e.kind == EventKind::Rupture).collect();
+    let ruptures: Vec<_> = events
+        .iter()
+        .filter(|e| e.kind == EventKind::Rupture)
+        .collect();
     let broken_energy: f64 = ruptures
         .iter()
         .map(|e| {
@@ -114,18 +125,37 @@ critical_strain_factor = {band}
         final_force / peak
     );
     // complete separation: the force has fallen to (almost) nothing
-    assert!(final_force.abs() < 0.02 * peak, "not separated: {final_force} of {peak}");
+    assert!(
+        final_force.abs() < 0.02 * peak,
+        "not separated: {final_force} of {peak}"
+    );
     // every ruptured bar crosses or lies in the band (midpoint within one module of it)
     for e in &ruptures {
         let [a, c] = m.bar_nodes[e.bar as usize];
         let z = 0.5 * (m.x0[a as usize][2] + m.x0[c as usize][2]);
-        assert!((0.045..=0.075).contains(&z), "bar {} broke at z = {z}", e.bar);
+        assert!(
+            (0.045..=0.075).contains(&z),
+            "bar {} broke at z = {z}",
+            e.bar
+        );
     }
-    assert!(worst_residual / max_work < 0.02, "balance error {}", worst_residual / max_work);
+    assert!(
+        worst_residual / max_work < 0.02,
+        "balance error {}",
+        worst_residual / max_work
+    );
     assert!((1.2..=1.7).contains(&peak_ratio), "peak {peak_ratio}");
     let f2 = band * band;
-    assert!((f2..=1.6).contains(&(broken_energy / gfa)), "broken {}", broken_energy / gfa);
-    assert!(last.damage > broken_energy && last.damage < 1.8 * gfa, "damage {}", last.damage / gfa);
+    assert!(
+        (f2..=1.6).contains(&(broken_energy / gfa)),
+        "broken {}",
+        broken_energy / gfa
+    );
+    assert!(
+        last.damage > broken_energy && last.damage < 1.8 * gfa,
+        "damage {}",
+        last.damage / gfa
+    );
 }
 
 /// Test 10: a run with damage, random G_f (CV 0.6, correlation length 2L) and a perturbed mesh
@@ -135,13 +165,22 @@ critical_strain_factor = {band}
 fn identical_with_one_and_two_threads() {
     let text = prism()
         .replace("modules = [4, 4, 12]", "modules = [6, 6, 16]")
-        .replace("fracture_energy_cv = 0.0", "fracture_energy_cv = 0.6\ncorrelation_length = 0.02\nmesh_perturbation_cv = 0.05")
-        .replace("duration = 1e-6", "duration = 1e-3\ndamping = 2e4\nseed = 42")
+        .replace(
+            "fracture_energy_cv = 0.0",
+            "fracture_energy_cv = 0.6\ncorrelation_length = 0.02\nmesh_perturbation_cv = 0.05",
+        )
+        .replace(
+            "duration = 1e-6",
+            "duration = 1e-3\ndamping = 2e4\nseed = 42",
+        )
         + &pulled_along_z("{ velocity = 0.05 }");
     let m = model(&text);
     assert!(m.bars() > 2 * ldem::solver::BAR_CHUNK);
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         pool.install(|| {
             let mut solver = Solver::new(&m);
             let mut state = State::new(&m);
@@ -163,7 +202,13 @@ fn identical_with_one_and_two_threads() {
     assert_eq!(bits(&s1.x), bits(&s2.x));
     assert_eq!(bits(&s1.v), bits(&s2.v));
     assert_eq!(
-        s1.max_strain.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
-        s2.max_strain.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+        s1.max_strain
+            .iter()
+            .map(|x| x.to_bits())
+            .collect::<Vec<_>>(),
+        s2.max_strain
+            .iter()
+            .map(|x| x.to_bits())
+            .collect::<Vec<_>>()
     );
 }

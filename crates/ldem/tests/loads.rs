@@ -5,7 +5,6 @@ mod common;
 use common::*;
 use ldem::solver::{Solver, State};
 
-
 /// A pressure of 2 MPa on the z+ face of a 6×6×12 prism, ramped over 3 ms and held, with the
 /// z− face sliding (u_z fixed): in the interior the strain is −p/E within 2 % (the lattice's
 /// surface layer makes a 6-module prism about 1 % soft, tests/elasticity.rs), and the reaction
@@ -35,7 +34,10 @@ ramp = [[0.0, 0.0], [3e-3, 1.0], [1.0, 1.0]]
     let m = model(&text);
     // the tributary areas add up to the face
     let total: f64 = m.loads[0].node_force.iter().map(|f| f[2]).sum();
-    assert!((total / (-p * 0.06 * 0.06) - 1.0).abs() < 1e-12, "total load {total}");
+    assert!(
+        (total / (-p * 0.06 * 0.06) - 1.0).abs() < 1e-12,
+        "total load {total}"
+    );
     let mut solver = Solver::new(&m);
     let mut state = State::new(&m);
     run_steps(&mut solver, &mut state, m.steps as usize - 1);
@@ -48,7 +50,10 @@ ramp = [[0.0, 0.0], [3e-3, 1.0], [1.0, 1.0]]
     println!("strain {eps:.4e}, -p/E = {:.4e}", -p / 30e9);
     assert!((eps / (-p / 30e9) - 1.0).abs() < 0.02, "strain {eps}");
     let reaction = solver.measures.boundary_force[0][2];
-    assert!((reaction / (p * 0.06 * 0.06) - 1.0).abs() < 0.01, "reaction {reaction}");
+    assert!(
+        (reaction / (p * 0.06 * 0.06) - 1.0).abs() < 0.01,
+        "reaction {reaction}"
+    );
 }
 
 /// Pure shear of a 10×10×2 plate by the affine edge motions of the shear-plate preset
@@ -68,7 +73,9 @@ fn affine_edge_motion_gives_pure_shear() {
     };
     let gx = "[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]]";
     let gy = "[[0.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]";
-    let text = block([10, 10, 2], l) + "[solver]\ndamping = 4e4\nduration = 7e-3\n" + &edge("xm", "[[0.0, 0.0, 0.0], [0.0, 0.1, 0.02]]", "y", gx)
+    let text = block([10, 10, 2], l)
+        + "[solver]\ndamping = 4e4\nduration = 7e-3\n"
+        + &edge("xm", "[[0.0, 0.0, 0.0], [0.0, 0.1, 0.02]]", "y", gx)
         + &edge("xp", "[[0.1, 0.0, 0.0], [0.1, 0.1, 0.02]]", "y", gx)
         + &edge("ym", "[[0.0, 0.0, 0.0], [0.1, 0.0, 0.02]]", "x", gy)
         + &edge("yp", "[[0.0, 0.1, 0.0], [0.1, 0.1, 0.02]]", "x", gy);
@@ -82,8 +89,14 @@ fn affine_edge_motion_gives_pure_shear() {
     let fy = solver.measures.boundary_force[xp][1];
     let tau = fy / (w * 0.02);
     let shear_modulus = 30e9 / 2.5;
-    println!("tau {tau:.4e} Pa, 2 G g = {:.4e} Pa", 2.0 * shear_modulus * g);
-    assert!((tau / (2.0 * shear_modulus * g) - 1.0).abs() < 0.05, "tau {tau}");
+    println!(
+        "tau {tau:.4e} Pa, 2 G g = {:.4e} Pa",
+        2.0 * shear_modulus * g
+    );
+    assert!(
+        (tau / (2.0 * shear_modulus * g) - 1.0).abs() < 0.05,
+        "tau {tau}"
+    );
     // interior: u_y grows with x at rate g, u_x does not grow with x
     let (xa, xb) = (0.035, 0.065);
     let mean_at = |x: f64, c: usize| {

@@ -34,7 +34,11 @@ fn run_folder_has_every_file_of_the_contract() {
         assert!(out.join(f).exists(), "{f} missing");
     }
     // deck.toml is a deck that parses to the same model
-    let again = Deck::parse(&std::fs::read_to_string(out.join("deck.toml")).unwrap(), &[]).unwrap();
+    let again = Deck::parse(
+        &std::fs::read_to_string(out.join("deck.toml")).unwrap(),
+        &[],
+    )
+    .unwrap();
     assert_eq!(Model::build(&again).unwrap().bars(), model.bars());
     // summary keys
     let sum: serde_json::Value =
@@ -56,7 +60,14 @@ fn run_folder_has_every_file_of_the_contract() {
     ] {
         assert!(sum.get(k).is_some(), "summary.json lacks {k}");
     }
-    for k in ["external_work_j", "kinetic_j", "elastic_j", "damping_j", "damage_j", "balance_error"] {
+    for k in [
+        "external_work_j",
+        "kinetic_j",
+        "elastic_j",
+        "damping_j",
+        "damage_j",
+        "balance_error",
+    ] {
         assert!(sum["energy"].get(k).is_some(), "energy lacks {k}");
     }
     for k in ["peak_force_n", "peak_time_s", "displacement_at_peak_m"] {
@@ -67,14 +78,31 @@ fn run_folder_has_every_file_of_the_contract() {
     // model.json keys of `ldem check --json`
     let mj: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("model.json")).unwrap()).unwrap();
-    for k in ["nodes", "bars", "bars_normal", "bars_diagonal", "modules", "total_mass_kg", "time_step_s", "stable_time_step_s", "steps"] {
+    for k in [
+        "nodes",
+        "bars",
+        "bars_normal",
+        "bars_diagonal",
+        "modules",
+        "total_mass_kg",
+        "time_step_s",
+        "stable_time_step_s",
+        "steps",
+    ] {
         assert!(mj.get(k).is_some(), "model.json lacks {k}");
     }
     for k in ["phi", "delta", "d_eq_m", "critical_strain_mean"] {
         assert!(mj["material"].get(k).is_some());
     }
     for t in ["normal", "diagonal"] {
-        for k in ["length_m", "area_m2", "ea_n", "fracture_area_m2", "kr", "l_cr_m"] {
+        for k in [
+            "length_m",
+            "area_m2",
+            "ea_n",
+            "fracture_area_m2",
+            "kr",
+            "l_cr_m",
+        ] {
             assert!(mj["material"][t].get(k).is_some(), "{t}.{k}");
         }
     }
@@ -86,15 +114,32 @@ fn run_folder_has_every_file_of_the_contract() {
             assert!(header.contains(&format!("{b}_{c}").as_str()), "{b}_{c}");
         }
     }
-    for c in ["time_s", "kinetic_j", "elastic_j", "damping_j", "damage_j", "external_work_j", "bars_damaged", "bars_broken"] {
+    for c in [
+        "time_s",
+        "kinetic_j",
+        "elastic_j",
+        "damping_j",
+        "damage_j",
+        "external_work_j",
+        "bars_damaged",
+        "bars_broken",
+    ] {
         assert!(header.contains(&c), "{c}");
     }
     let rows = hist.lines().count() - 1;
     // a row every 50 steps and one at the last step
-    let expected = (0..model.steps).filter(|s| s % 50 == 0 || s + 1 == model.steps).count();
+    let expected = (0..model.steps)
+        .filter(|s| s % 50 == 0 || s + 1 == model.steps)
+        .count();
     assert_eq!(rows, expected);
     // displacements go with the forces at the row's time: the first row is the state at rest
-    let first: Vec<f64> = hist.lines().nth(1).unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    let first: Vec<f64> = hist
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
     let top_uz = header.iter().position(|h| *h == "top_uz").unwrap();
     assert_eq!((first[0], first[top_uz]), (0.0, 0.0));
     for l in hist.lines().skip(1) {
@@ -102,7 +147,11 @@ fn run_folder_has_every_file_of_the_contract() {
         assert!(l.split(',').all(|v| v.parse::<f64>().is_ok()), "{l}");
     }
     // the balance closes on this damaging run
-    assert!(s.energy.balance_error < 0.02, "balance {}", s.energy.balance_error);
+    assert!(
+        s.energy.balance_error < 0.02,
+        "balance {}",
+        s.energy.balance_error
+    );
     // sensors: one row per step
     let sens = std::fs::read_to_string(out.join("sensors.csv")).unwrap();
     assert_eq!(sens.lines().next().unwrap(), "time_s,S1");
@@ -112,7 +161,10 @@ fn run_folder_has_every_file_of_the_contract() {
     assert_eq!(ev.lines().next().unwrap(), ldem::output::EVENTS_HEADER);
     let ruptures = ev.lines().filter(|l| l.contains(",rupture,")).count();
     let damages = ev.lines().filter(|l| l.contains(",damage,")).count();
-    assert!(damages > 0 && ruptures > 0, "the tiny run should break bars");
+    assert!(
+        damages > 0 && ruptures > 0,
+        "the tiny run should break bars"
+    );
     assert_eq!(ruptures, s.rupture_events);
     assert_eq!(damages, s.damage_events);
     assert_eq!(ruptures, s.bars_broken);
