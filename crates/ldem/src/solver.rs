@@ -536,6 +536,11 @@ impl<'m> Solver<'m> {
                 / nb
     }
 
+    /// Number of chunks the sweep is cut into (parallel work items).
+    pub fn chunk_count(&self) -> usize {
+        self.chunks.len()
+    }
+
     /// Advances `state` by one step `t_n → t_{n+1}`, appends the bar events it detected to
     /// `events`, and leaves what it measured at `t_n` in [`Solver::measures`]. With `measure`,
     /// also the kinetic, elastic and damage energies (one more sum per bar and node).

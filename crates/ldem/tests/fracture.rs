@@ -159,12 +159,13 @@ critical_strain_factor = {band}
 }
 
 /// Test 10: a run with damage, random G_f (CV 0.6, correlation length 2L) and a perturbed mesh
-/// gives bitwise identical states and event lists with 1 and 2 threads (the model has several
-/// bar and node chunks, so the threads really split the work).
+/// gives bitwise identical states and event lists with 1 and 2 threads. The 6×6×40 prism is cut
+/// into 4 chunks of the sweep, so the threads really split the work and bars cross chunk
+/// boundaries (halo bars, deferred nodes).
 #[test]
 fn identical_with_one_and_two_threads() {
     let text = prism()
-        .replace("modules = [4, 4, 12]", "modules = [6, 6, 16]")
+        .replace("modules = [4, 4, 12]", "modules = [6, 6, 40]")
         .replace(
             "fracture_energy_cv = 0.0",
             "fracture_energy_cv = 0.6\ncorrelation_length = 0.02\nmesh_perturbation_cv = 0.05",
@@ -183,6 +184,8 @@ fn identical_with_one_and_two_threads() {
             .unwrap();
         pool.install(|| {
             let mut solver = Solver::new(&m);
+            println!("{} chunks", solver.chunk_count());
+            assert!(solver.chunk_count() >= 4, "too few chunks to split: {}", solver.chunk_count());
             let mut state = State::new(&m);
             let mut events = Vec::new();
             let mut energy = Vec::new();
