@@ -153,6 +153,10 @@ pub struct RegionDeck {
     pub bounds: [[f64; 3]; 2],
     /// Factor on `ε_p` (and on `ε_r`; the fracture energy scales with its square).
     pub critical_strain_factor: f64,
+    /// Nodes inside the box keep their unperturbed positions (the paper does so in the
+    /// Brazilian test's loading regions). Default false.
+    #[serde(default)]
+    pub unperturbed: bool,
 }
 
 /// `solver.time_step`: `"auto"` or a value in s.

@@ -190,6 +190,16 @@ impl Model {
             l,
             rng(seed, Stream::Perturbation),
         );
+        // Regions that keep the ideal lattice (the draws above are made for every node, so the
+        // rest of the mesh is the same realisation with or without such a region).
+        let tol_l = GEOMETRY_TOLERANCE * l;
+        for r in m.region.iter().filter(|r| r.unperturbed) {
+            for (x, p) in x0.iter_mut().zip(&lattice.positions) {
+                if in_box(*p, &r.bounds, tol_l) {
+                    *x = *p;
+                }
+            }
+        }
         let mass: Vec<f64> = lattice
             .mass_share
             .iter()
