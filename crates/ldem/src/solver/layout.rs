@@ -1,0 +1,237 @@
+//! The layout of the step, built once: the cut of the sweep into chunks of consecutive nodes
+//! and their bars, the halo slots of bars that cross into a later chunk, the deferred nodes
+//! and their halo lists, the rings of node forces, and the slots of prescribed components,
+//! loads and sensors. No equation of the paper; it fixes the order of summation (bitwise
+//! the same for any number of threads).
+
+use super::sweep::ChunkSums;
+use super::{Solver, StepMeasures, BAND_FACTOR, BAR_CHUNK, BATCH, DEFERRED, NODE_CHUNK, TILE};
+use crate::model::Model;
+
+/// One chunk of the sweep: nodes `n0..n1`, the bars whose first node is among them
+/// (`b0..b1`), their halo slots from `halo0`, their event tiles from `tile0`, their deferred
+/// nodes from `deferred0` in the deferred list, and their force rings from `ring0`.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Chunk {
+    pub(super) n0: usize,
+    pub(super) n1: usize,
+    pub(super) b0: usize,
+    pub(super) b1: usize,
+    pub(super) halo0: usize,
+    pub(super) tile0: usize,
+    pub(super) deferred0: usize,
+    pub(super) ring0: usize,
+}
+
+/// One prescribed component: its node and the node's deferred index, its boundary, component,
+/// time function (`u32::MAX` for none) and scale.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct PrescribedSlot {
+    pub(super) node: u32,
+    pub(super) slot: u32,
+    pub(super) boundary: u32,
+    pub(super) component: u8,
+    pub(super) function: u32,
+    pub(super) scale: f64,
+}
+
+impl<'m> Solver<'m> {
+    /// Allocates the scratch for `model` and cuts its sweep into chunks.
+    pub fn new(model: &'m Model) -> Self {
+        let nn = model.nodes();
+        let nb = model.bars();
+        assert!(
+            nn < u32::MAX as usize && nb < u32::MAX as usize,
+            "too large a model"
+        );
+        assert!(
+            model.l0.len() == nb
+                && model.inv_l0.len() == nb
+                && model.ea.len() == nb
+                && model.critical_strain.len() == nb
+                && model.limit_strain.len() == nb
+                && model.mass.len() == nn
+                && model.constrained.len() == nn,
+            "model arrays of inconsistent lengths"
+        );
+        // The sweep relies on this order (it makes its unchecked indexing sound).
+        let mut prev = 0u32;
+        let mut band = 0usize;
+        for &[a, c] in &model.bar_nodes {
+            assert!(
+                a < c && (c as usize) < nn && a >= prev,
+                "bars not in sweep order"
+            );
+            prev = a;
+            band = band.max((c - a) as usize);
+        }
+        // first bar of each node (CSR by first node)
+        let mut first_bar = vec![0usize; nn + 1];
+        for &[a, _] in &model.bar_nodes {
+            first_bar[a as usize + 1] += 1;
+        }
+        for n in 0..nn {
+            first_bar[n + 1] += first_bar[n];
+        }
+        // Chunk size: at least BAR_CHUNK bars and BAND_FACTOR bands; a multiple of 4 chunks
+        // when there are several, for an even split on 1, 2 or 4 threads.
+        let band_bars = band * nb / nn.max(1);
+        let target = BAR_CHUNK.max(BAND_FACTOR * band_bars);
+        let mut nchunks = nb.div_ceil(target).max(1);
+        if nchunks > 1 {
+            nchunks = nchunks.next_multiple_of(4).min(nb.div_ceil(BAR_CHUNK));
+        }
+        let per_chunk = nb.div_ceil(nchunks).max(1);
+        let mut chunks = Vec::with_capacity(nchunks);
+        let (mut n0, mut halo0, mut tile0) = (0usize, 0usize, 0usize);
+        let mut halo_nodes = Vec::new();
+        while n0 < nn {
+            let b0 = first_bar[n0];
+            let mut n1 = n0 + 1;
+            while n1 < nn && first_bar[n1] < b0 + per_chunk {
+                n1 += 1;
+            }
+            if chunks.len() + 1 == nchunks {
+                n1 = nn;
+            }
+            let b1 = first_bar[n1];
+            for &[_, c] in &model.bar_nodes[b0..b1] {
+                if c as usize >= n1 {
+                    halo_nodes.push(c);
+                }
+            }
+            chunks.push(Chunk {
+                n0,
+                n1,
+                b0,
+                b1,
+                halo0,
+                tile0,
+                deferred0: 0,
+                ring0: 0,
+            });
+            halo0 = halo_nodes.len();
+            tile0 += (b1 - b0).div_ceil(TILE);
+            n0 = n1;
+        }
+        let mut node_flags = model.constrained.clone();
+        for &c in &halo_nodes {
+            node_flags[c as usize] |= DEFERRED;
+        }
+        for p in &model.prescribed {
+            node_flags[p.node as usize] |= DEFERRED;
+        }
+        for s in &model.sensors {
+            node_flags[s.node as usize] |= DEFERRED;
+        }
+        for l in &model.loads {
+            for &n in &l.nodes {
+                node_flags[n as usize] |= DEFERRED;
+            }
+        }
+        let deferred: Vec<u32> = (0..nn as u32)
+            .filter(|&n| node_flags[n as usize] & DEFERRED != 0)
+            .collect();
+        // Rings: a node's slot is live from its first bar in the sweep to its integration at
+        // the end of a batch; the ring is longer than the longest such stretch of nodes.
+        let mut span = 1usize;
+        for ch in chunks.iter_mut() {
+            ch.deferred0 = deferred.partition_point(|&d| (d as usize) < ch.n0);
+            let mut next = ch.n0;
+            let mut j = ch.b0;
+            while j < ch.b1 {
+                let end = (j + BATCH).min(ch.b1);
+                let a_next = if end < ch.b1 {
+                    model.bar_nodes[end][0] as usize
+                } else {
+                    ch.n1
+                };
+                let mut top = a_next.max(next + 1) - 1;
+                for &[_, c] in &model.bar_nodes[j..end] {
+                    if (c as usize) < ch.n1 {
+                        top = top.max(c as usize);
+                    }
+                }
+                span = span.max(top + 1 - next);
+                next = a_next;
+                j = end;
+            }
+        }
+        let ring = (span + 1).next_power_of_two();
+        for (i, ch) in chunks.iter_mut().enumerate() {
+            ch.ring0 = ring * i;
+        }
+        let mut slot_of = vec![u32::MAX; nn];
+        for (i, &n) in deferred.iter().enumerate() {
+            slot_of[n as usize] = i as u32;
+        }
+        let mut deferred_halo_offsets = vec![0u32; deferred.len() + 1];
+        for &c in &halo_nodes {
+            deferred_halo_offsets[slot_of[c as usize] as usize + 1] += 1;
+        }
+        for i in 0..deferred.len() {
+            deferred_halo_offsets[i + 1] += deferred_halo_offsets[i];
+        }
+        let mut fill = deferred_halo_offsets.clone();
+        let mut deferred_halo = vec![0u32; halo_nodes.len()];
+        for (h, &c) in halo_nodes.iter().enumerate() {
+            let i = slot_of[c as usize] as usize;
+            deferred_halo[fill[i] as usize] = h as u32;
+            fill[i] += 1;
+        }
+        let nd = deferred.len();
+        let nchunks_built = chunks.len();
+        Solver {
+            model,
+            chunk_sums: vec![ChunkSums::default(); chunks.len()],
+            chunks,
+            node_flags,
+            node_coef: model
+                .mass
+                .iter()
+                .map(|&m_| [1.0 / m_, model.damping * m_])
+                .collect(),
+            rings: vec![[0.0; 3]; ring * nchunks_built],
+            ring_mask: ring - 1,
+            halo: vec![[0.0; 3]; halo_nodes.len()],
+            tile_flags: vec![0; tile0],
+            deferred_halo_offsets,
+            deferred_halo,
+            deferred_force: vec![[0.0; 3]; nd],
+            deferred_ext: vec![[0.0; 3]; nd],
+            deferred_sums: vec![[0.0; 3]; nd.div_ceil(NODE_CHUNK)],
+            prescribed_dofs: model
+                .prescribed
+                .iter()
+                .flat_map(|p| {
+                    p.dofs.iter().map(|d| PrescribedSlot {
+                        node: p.node,
+                        slot: slot_of[p.node as usize],
+                        boundary: p.boundary as u32,
+                        component: d.component,
+                        function: d.function.map_or(u32::MAX, |f| f as u32),
+                        scale: d.scale,
+                    })
+                })
+                .collect(),
+            sensor_slot: model
+                .sensors
+                .iter()
+                .map(|s| slot_of[s.node as usize])
+                .collect(),
+            load_slots: model
+                .loads
+                .iter()
+                .map(|l| l.nodes.iter().map(|&n| slot_of[n as usize]).collect())
+                .collect(),
+            deferred,
+            function_values: vec![0.0; model.time_functions.len()],
+            measures: StepMeasures {
+                boundary_force: vec![[0.0; 3]; model.boundaries.len()],
+                load_force: vec![[0.0; 3]; model.loads.len()],
+                sensor_acceleration: vec![0.0; model.sensors.len()],
+                ..Default::default()
+            },
+        }
+    }
+}

@@ -1,0 +1,212 @@
+//! Explicit central differences with mass-proportional damping (Eq. 3, physics.md §3) over the
+//! bilinear bars (§4), and what each step measures (§6): reactions of prescribed components,
+//! energy terms, bar events and sensor accelerations.
+//!
+//! The step is one sweep over the bars in the model's order (sorted by their lower node, nodes
+//! numbered plane by plane: [`Model::build`]) that computes each bar's force, adds it to its two
+//! nodes in a small ring of accumulators, and integrates the nodes every [`BATCH`] bars once
+//! their last bar is done, while their positions, forces and velocities are still in cache.
+//! The sweep is cut into fixed chunks of consecutive nodes and their bars (the cut depends on the
+//! model only, never on the number of threads), which run in parallel. A bar whose upper node
+//! lies in a later chunk is a *halo* bar: it writes its force to a slot of its own, and its
+//! upper node is *deferred*: integrated after the sweep, with its in-chunk force plus its halo
+//! slots in bar order. Nodes with prescribed components, applied loads or sensors are deferred
+//! too. So every node sums its forces in one fixed order, and 1 and N threads give bitwise
+//! identical results; sums of energies are taken per chunk and added in chunk order. Nothing is
+//! allocated in the step.
+//!
+//! The bars go two at a time (SSE2 on x86-64) through the strain, the elastic force and the
+//! division by the length, one code path for every bar type; a pair with a bar past its
+//! critical strain (damaged, broken, or damaged in this step) also takes the full bilinear law
+//! of [`crate::material::bilinear_force`] (the same operations) and the event check. Steps
+//! that measure energies take the bars one at a time with the same arithmetic, so measuring
+//! never changes the motion. docs/performance.md has the measurements.
+
+mod bar;
+mod events;
+mod integrate;
+mod layout;
+mod passes;
+#[cfg(target_arch = "x86_64")]
+mod sse2;
+mod state;
+mod sweep;
+#[cfg(test)]
+mod tests;
+
+pub use events::{bar_state, BarEvent, EventKind};
+pub use state::{Energies, State, StepMeasures};
+
+use crate::model::Model;
+use layout::{Chunk, PrescribedSlot};
+use rayon::prelude::*;
+use sweep::{sweep_chunk, ChunkSums};
+
+/// Fewest bars of a chunk of the sweep (a parallel work item with its own partial sums); a
+/// chunk spans at least [`BAND_FACTOR`] bands of the numbering too, so that few bars cross
+/// into the next chunk.
+pub const BAR_CHUNK: usize = 4096;
+/// Chunks span at least this many times the bars of one band (the bars within the largest
+/// node distance of a bar).
+pub const BAND_FACTOR: usize = 16;
+/// Deferred nodes per parallel work item (and per partial sum).
+pub const NODE_CHUNK: usize = 1024;
+/// Bars per event flag: a bar that changes state marks its tile, and only marked tiles are
+/// scanned for events.
+pub const TILE: usize = 256;
+/// Bars between two integrations of the nodes the sweep has passed.
+const BATCH: usize = 128;
+/// Flag of [`Solver`]'s node flags: integrated after the sweep.
+const DEFERRED: u8 = 0x80;
+
+/// Scratch of the step: the chunks, halo slots and deferred nodes of the sweep, force
+/// accumulators, partial sums, event flags, applied forces. Allocated once.
+pub struct Solver<'m> {
+    /// The model.
+    pub model: &'m Model,
+    chunks: Vec<Chunk>,
+    /// Per node: bits 0–2 the constrained components ([`Model::constrained`]), [`DEFERRED`].
+    node_flags: Vec<u8>,
+    /// Per node: `1/m` and `D_f·m`.
+    node_coef: Vec<[f64; 2]>,
+    /// Per chunk a ring of `ring_mask + 1` node forces, N (zero between steps): the force of
+    /// the bars on the nodes the sweep is working on.
+    rings: Vec<[f64; 3]>,
+    ring_mask: usize,
+    /// Force of each halo bar on its first node, N.
+    halo: Vec<[f64; 3]>,
+    tile_flags: Vec<u8>,
+    chunk_sums: Vec<ChunkSums>,
+    /// Deferred nodes, increasing.
+    deferred: Vec<u32>,
+    /// Halo slots of each deferred node (CSR, slots increasing = bar order).
+    deferred_halo_offsets: Vec<u32>,
+    deferred_halo: Vec<u32>,
+    /// Internal (bar) force on each deferred node, N (its chunk's part after the sweep).
+    deferred_force: Vec<[f64; 3]>,
+    /// Applied force on each deferred node, N.
+    deferred_ext: Vec<[f64; 3]>,
+    /// Work of applied loads, damping dissipation, kinetic energy, per deferred chunk.
+    deferred_sums: Vec<[f64; 3]>,
+    /// Deferred index of each prescribed node, sensor, and load node.
+    /// The prescribed components, flat, in the order of [`Model::prescribed`].
+    prescribed_dofs: Vec<PrescribedSlot>,
+    sensor_slot: Vec<u32>,
+    load_slots: Vec<Vec<u32>>,
+    function_values: Vec<f64>,
+    /// Measures of the last step.
+    pub measures: StepMeasures,
+}
+
+impl<'m> Solver<'m> {
+    /// Chunks of the sweep (parallel work items; the same for any number of threads).
+    pub fn chunks(&self) -> usize {
+        self.chunks.len()
+    }
+
+    /// Bars whose upper node lies in a later chunk (they go through a halo slot).
+    pub fn halo_bars(&self) -> usize {
+        self.halo.len()
+    }
+
+    /// Nodes integrated after the sweep (upper nodes of halo bars, prescribed, loaded and
+    /// sensor nodes).
+    pub fn deferred_nodes(&self) -> usize {
+        self.deferred.len()
+    }
+
+    /// Bytes of memory traffic of one step per bar, each array counted once (the sweep keeps
+    /// the band of nodes it works on, about two planes, and its ring of forces in cache): per
+    /// bar the end nodes (8), `1/ℓ0`, `E·A`, `ε_p` (24) and the largest strain, read and
+    /// written (16); per node the position and velocity, read and written (96), `1/m` and
+    /// `D_f·m` (16) and the flags (1); per deferred node its force written, read and written
+    /// again (72), its applied force, mass, constraints and lists (41); per halo bar its slot
+    /// written and read and its index (52).
+    pub fn bytes_per_bar_update(&self) -> f64 {
+        let nb = self.model.bars().max(1) as f64;
+        let nn = self.model.nodes() as f64;
+        let per_bar = 8.0 + 24.0 + 16.0;
+        let per_node = 96.0 + 16.0 + 1.0;
+        per_bar
+            + (per_node * nn + 113.0 * self.deferred.len() as f64 + 52.0 * self.halo.len() as f64)
+                / nb
+    }
+
+    /// Number of chunks the sweep is cut into (parallel work items).
+    pub fn chunk_count(&self) -> usize {
+        self.chunks.len()
+    }
+
+    /// Advances `state` by one step `t_n → t_{n+1}`, appends the bar events it detected to
+    /// `events`, and leaves what it measured at `t_n` in [`Solver::measures`]. With `measure`,
+    /// also the kinetic, elastic and damage energies (one more sum per bar and node).
+    pub fn step(&mut self, state: &mut State, measure: bool, events: &mut Vec<BarEvent>) {
+        let m = self.model;
+        assert!(
+            state.x.len() == m.nodes()
+                && state.v.len() == m.nodes()
+                && state.max_strain.len() == m.bars()
+                && state.bar_state.len() == m.bars(),
+            "state of another model"
+        );
+        self.apply_loads(state.time);
+        let work_before = state.external_work;
+        let damping_before = state.damping_energy;
+        if measure {
+            self.sweep::<true>(state);
+        } else {
+            self.sweep::<false>(state);
+        }
+        self.deferred_pass(state, measure);
+        self.collect_events(state, events);
+        let mut sums = ChunkSums::default();
+        for c in &self.chunk_sums {
+            sums.damping += c.damping;
+            sums.kinetic += c.kinetic;
+            sums.elastic += c.elastic;
+            sums.damage += c.damage;
+        }
+        let mut w_free = 0.0;
+        for d in &self.deferred_sums {
+            w_free += d[0];
+            sums.damping += d[1];
+            sums.kinetic += d[2];
+        }
+        let w_presc = self.prescribed_pass(state);
+        self.sensor_pass(state);
+        state.external_work += w_free + w_presc;
+        state.damping_energy += sums.damping;
+        let e = &mut self.measures.energies;
+        // The increments of this step are centred on t_n: half of each belongs before it.
+        e.external_work = 0.5 * (work_before + state.external_work);
+        e.damping = 0.5 * (damping_before + state.damping_energy);
+        if measure {
+            e.kinetic = sums.kinetic;
+            e.elastic = sums.elastic;
+            e.damage = sums.damage;
+        } else {
+            e.kinetic = 0.0;
+            e.elastic = 0.0;
+            e.damage = 0.0;
+        }
+        self.measures.time = state.time;
+        state.step += 1;
+        state.time = state.step as f64 * m.time_step;
+    }
+
+    fn sweep<const MEASURE: bool>(&mut self, state: &mut State) {
+        let m = self.model;
+        let k = self.integrator();
+        let shared = self.shared(state);
+        let flags = &self.node_flags;
+        self.chunk_sums
+            .par_iter_mut()
+            .zip(self.chunks.par_iter())
+            .for_each(|(sums, ch)| {
+                // SAFETY: `Solver::new` checked the order of the bars and the lengths of the
+                // model's arrays, `step` those of the state; the chunks partition the nodes and
+                // the bars (see `sweep_chunk`).
+                *sums = unsafe { sweep_chunk::<MEASURE>(m, flags, k, ch, shared) };
+            });
+    }
+}

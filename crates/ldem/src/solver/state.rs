@@ -1,0 +1,123 @@
+//! The changing state of a run (positions `x_n`, half-step velocities `v_{n−½}` of Eq. 3,
+//! the bar history of the bilinear law, physics.md §3–4) and what a step measures: reactions,
+//! applied loads, sensor accelerations and the energy balance (§6).
+
+use super::bar_state;
+use crate::material::bilinear_force;
+use crate::model::Model;
+
+/// The changing state of a run.
+#[derive(Clone, Debug)]
+pub struct State {
+    /// Steps done.
+    pub step: u64,
+    /// Time `t_n` of the positions, s.
+    pub time: f64,
+    /// Node positions at `t_n`, m.
+    pub x: Vec<[f64; 3]>,
+    /// Node velocities at `t_{n−½}`, m/s.
+    pub v: Vec<[f64; 3]>,
+    /// Largest tensile strain each bar has reached.
+    pub max_strain: Vec<f64>,
+    /// State of each bar ([`bar_state`]).
+    pub bar_state: Vec<u8>,
+    /// Work of reactions and applied loads so far, J.
+    pub external_work: f64,
+    /// Energy dissipated by damping so far, J.
+    pub damping_energy: f64,
+}
+
+impl State {
+    /// The model at rest in its initial configuration.
+    pub fn new(model: &Model) -> State {
+        State {
+            step: 0,
+            time: 0.0,
+            x: model.x0.clone(),
+            v: vec![[0.0; 3]; model.nodes()],
+            max_strain: vec![0.0; model.bars()],
+            bar_state: vec![bar_state::INTACT; model.bars()],
+            external_work: 0.0,
+            damping_energy: 0.0,
+        }
+    }
+
+    /// Displacement of node `n` from its initial position, m.
+    pub fn displacement(&self, model: &Model, n: usize) -> [f64; 3] {
+        let (x, x0) = (self.x[n], model.x0[n]);
+        [x[0] - x0[0], x[1] - x0[1], x[2] - x0[2]]
+    }
+
+    /// Strain and axial force (N) of bar `b` in the current positions, with the arithmetic of
+    /// the step (bitwise the strain and force it computes from these positions).
+    pub fn bar_strain_force(&self, model: &Model, b: usize) -> (f64, f64) {
+        let [a, c] = model.bar_nodes[b];
+        let (pa, pc) = (self.x[a as usize], self.x[c as usize]);
+        let d = [pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]];
+        let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let eps = l * model.inv_l0[b] - 1.0;
+        let f = bilinear_force(
+            eps,
+            self.max_strain[b].max(eps),
+            model.ea[b],
+            model.critical_strain[b],
+            model.limit_strain[b],
+        );
+        (eps, f)
+    }
+
+    /// Number of damaged (not broken) and of broken bars.
+    pub fn bar_counts(&self) -> (usize, usize) {
+        let broken = self
+            .bar_state
+            .iter()
+            .filter(|&&s| s == bar_state::BROKEN)
+            .count();
+        let damaged = self
+            .bar_state
+            .iter()
+            .filter(|&&s| s == bar_state::DAMAGED)
+            .count();
+        (damaged, broken)
+    }
+}
+
+/// Energy terms at time `t_n` of one step, J.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Energies {
+    /// Kinetic energy at `t_n` over free components, `Σ ½ m v_{n−½}·v_{n+½}`: the form that
+    /// central differences conserve exactly with the elastic energy of a linear system (the
+    /// square of the mean velocity differs from it by `O((ωΔt)²)`, 0.6 % for a mode at
+    /// ωΔt = 0.16, which would show as a spurious oscillation of the balance).
+    pub kinetic: f64,
+    /// `Σ ½ F ε ℓ0`.
+    pub elastic: f64,
+    /// Dissipated by damping, `Σ D_f m v² Δt`.
+    pub damping: f64,
+    /// Dissipated by damage (area between loading path and secant, per bar).
+    pub damage: f64,
+    /// Work of the reactions and of the applied loads.
+    pub external_work: f64,
+}
+
+impl Energies {
+    /// `W_ext − (K + U + D_damping + D_damage)`, J.
+    pub fn balance_residual(&self) -> f64 {
+        self.external_work - (self.kinetic + self.elastic + self.damping + self.damage)
+    }
+}
+
+/// What one step measured, at time `t_n` (the positions it started from).
+#[derive(Clone, Debug, Default)]
+pub struct StepMeasures {
+    /// The time `t_n`, s.
+    pub time: f64,
+    /// Force each boundary applies to the body, N (sum over its prescribed components).
+    pub boundary_force: Vec<[f64; 3]>,
+    /// Total force of each applied load, N.
+    pub load_force: Vec<[f64; 3]>,
+    /// Acceleration of each sensor along its direction, m/s².
+    pub sensor_acceleration: Vec<f64>,
+    /// Energy terms (kinetic, elastic and damage only on measuring steps, else 0).
+    pub energies: Energies,
+}
