@@ -75,13 +75,26 @@ fn tiny_deck_runs_and_writes_its_run_folder() {
     assert_eq!(s["threads"], 2);
     assert!(out.join("plots").read_dir().unwrap().count() > 0);
     // the AE analysis of the run: the simulated sensor gives hits, every ae/ file is written
-    for f in ["hits.csv", "bvalue_time.csv", "cumulative.csv", "catalogue_events.csv", "ae_summary.json"] {
+    for f in [
+        "hits.csv",
+        "bvalue_time.csv",
+        "cumulative.csv",
+        "catalogue_events.csv",
+        "ae_summary.json",
+    ] {
         assert!(out.join("ae").join(f).exists(), "ae/{f}");
     }
     let hits = std::fs::read_to_string(out.join("ae/hits.csv")).unwrap();
-    assert!(hits.lines().skip(1).any(|l| l.starts_with("S1,")), "no hit on S1: {hits}");
+    assert!(
+        hits.lines().skip(1).any(|l| l.starts_with("S1,")),
+        "no hit on S1: {hits}"
+    );
     let again = ldem(&["ae", "analyze", out.to_str().unwrap()]);
-    assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
 }
 
 #[test]

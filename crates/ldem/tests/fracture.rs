@@ -185,7 +185,11 @@ fn identical_with_one_and_two_threads() {
         pool.install(|| {
             let mut solver = Solver::new(&m);
             println!("{} chunks", solver.chunk_count());
-            assert!(solver.chunk_count() >= 4, "too few chunks to split: {}", solver.chunk_count());
+            assert!(
+                solver.chunk_count() >= 4,
+                "too few chunks to split: {}",
+                solver.chunk_count()
+            );
             let mut state = State::new(&m);
             let mut events = Vec::new();
             let mut energy = Vec::new();

@@ -22,7 +22,10 @@ fn unperturbed_region_keeps_the_ideal_lattice() {
             assert_eq!(with.x0[n], *p, "node {n} in the region moved");
             inside += 1;
         } else {
-            assert_eq!(with.x0[n], plain.x0[n], "node {n} outside the region changed");
+            assert_eq!(
+                with.x0[n], plain.x0[n],
+                "node {n} outside the region changed"
+            );
             assert_ne!(with.x0[n], *p);
         }
     }
@@ -30,7 +33,8 @@ fn unperturbed_region_keeps_the_ideal_lattice() {
     let mut doubled = 0;
     for b in 0..with.bars() {
         let [a, c] = with.bar_nodes[b];
-        let mid_x = 0.5 * (with.lattice.positions[a as usize][0] + with.lattice.positions[c as usize][0]);
+        let mid_x =
+            0.5 * (with.lattice.positions[a as usize][0] + with.lattice.positions[c as usize][0]);
         let ratio = with.critical_strain[b] / plain.critical_strain[b];
         if mid_x <= 0.03 + 1e-9 {
             assert!((ratio - 2.0).abs() < 1e-12, "bar {b}: {ratio}");
