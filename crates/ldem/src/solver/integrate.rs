@@ -54,6 +54,35 @@ fn integrate_free(
     )
 }
 
+/// Central differences for the components of a node whose bit in `constrained` is clear (the
+/// others are left alone): returns `Σ v_mid²`, `Σ v_old·v_new` and each component's `v_mid`
+/// (0 for a constrained one).
+#[inline(always)]
+pub(super) fn integrate_masked(
+    k: Integrator,
+    constrained: u8,
+    x: &mut [f64; 3],
+    v: &mut [f64; 3],
+    f: [f64; 3],
+    inv_m: f64,
+) -> (f64, f64, [f64; 3]) {
+    let (mut vv, mut vk, mut vm) = (0.0, 0.0, [0.0; 3]);
+    for c in 0..3 {
+        if constrained & (1 << c) != 0 {
+            continue;
+        }
+        let v_old = v[c];
+        let v_new = k.a1 * v_old + k.a2 * f[c] * inv_m;
+        let v_mid = 0.5 * (v_old + v_new);
+        v[c] = v_new;
+        x[c] += k.dt * v_new;
+        vv += v_mid * v_mid;
+        vk += v_old * v_new;
+        vm[c] = v_mid;
+    }
+    (vv, vk, vm)
+}
+
 /// Integrates the nodes `cur.next..upto` of the chunk (the sweep is past them): central
 /// differences, or for a deferred node its force so far into `deferred_force`; clears their
 /// ring slots.
@@ -84,36 +113,17 @@ pub(super) unsafe fn integrate_to<const MEASURE: bool>(
         }
         let (x, v) = (&mut *sh.x.add(n), &mut *sh.v.add(n));
         let [inv_m, damping_mass] = *sh.node_coef.add(n);
-        let (mut vv, mut vk) = (0.0, 0.0);
-        if fl == 0 {
+        let (vv, vk) = if fl == 0 {
             // free node: the three components without branches
             #[cfg(target_arch = "x86_64")]
-            {
-                (vv, vk) = sse2::integrate_free(k, x, v, f, inv_m);
-            }
+            let sums = sse2::integrate_free(k, x, v, f, inv_m);
             #[cfg(not(target_arch = "x86_64"))]
-            {
-                (vv, vk) = integrate_free(k, x, v, f, inv_m);
-            }
-            if !MEASURE {
-                vk = 0.0;
-            }
+            let sums = integrate_free(k, x, v, f, inv_m);
+            sums
         } else {
-            for c in 0..3 {
-                if fl & (1 << c) != 0 {
-                    continue;
-                }
-                let v_old = v[c];
-                let v_new = k.a1 * v_old + k.a2 * f[c] * inv_m;
-                let v_mid = 0.5 * (v_old + v_new);
-                v[c] = v_new;
-                x[c] += k.dt * v_new;
-                vv += v_mid * v_mid;
-                if MEASURE {
-                    vk += v_old * v_new;
-                }
-            }
-        }
+            let (sum_vm2, sum_vov, _) = integrate_masked(k, fl, x, v, f, inv_m);
+            (sum_vm2, sum_vov)
+        };
         damping += damping_mass * vv * k.dt;
         if MEASURE {
             kinetic += 0.5 * *m.mass.get_unchecked(n) * vk;

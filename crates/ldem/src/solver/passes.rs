@@ -2,6 +2,7 @@
 //! (halo forces summed in bar order, then Eq. 3), the prescribed components with their
 //! reactions and work, and the sensor accelerations from the forces (physics.md §3, §6).
 
+use super::integrate::integrate_masked;
 use super::{Solver, State, NODE_CHUNK};
 use rayon::prelude::*;
 
@@ -46,19 +47,11 @@ impl Solver<'_> {
                     let mass = m.mass[n];
                     let inv_m = 1.0 / mass;
                     let mask = m.constrained[n];
-                    let (mut vv, mut vk) = (0.0, 0.0);
+                    let (vv, vk, v_mid) = integrate_masked(k, mask, x, v, fe, inv_m);
                     for c in 0..3 {
-                        if mask & (1 << c) != 0 {
-                            continue;
+                        if mask & (1 << c) == 0 {
+                            work += p[c] * v_mid[c] * k.dt;
                         }
-                        let v_old = v[c];
-                        let v_new = k.a1 * v_old + k.a2 * fe[c] * inv_m;
-                        let v_mid = 0.5 * (v_old + v_new);
-                        v[c] = v_new;
-                        x[c] += k.dt * v_new;
-                        vv += v_mid * v_mid;
-                        work += p[c] * v_mid * k.dt;
-                        vk += v_old * v_new;
                     }
                     diss += (k.damping * mass) * vv * k.dt;
                     if measure {
