@@ -6,8 +6,8 @@
 
 Two families of box lattices from about 1e5 to 4e6 bars: the notched beam's cross-section
 (NX x 20 x 20 modules, NX growing) and cubes (N x N x N), each with 1 and 2 threads, and the
-plain C reference (`../shared/bench/run-reference`) with 1 and 2 threads on the NX x 20 x 20
-family. Needs a release build (`cargo build --release -p ldem-cli`) and matplotlib.
+plain reference step of `ldem bench --reference` (a bar loop into a force buffer, then a node
+loop that gathers it) with 1 and 2 threads on the NX x 20 x 20 family. Needs a release build (`cargo build --release -p ldem-cli`) and matplotlib.
 """
 import csv
 import json
@@ -58,6 +58,17 @@ def run():
         w.writerows(rows)
 
 
+def cpu_name():
+    """The processor's model name as /proc/cpuinfo gives it."""
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return "unknown CPU"
+
+
 def plot():
     import matplotlib
     matplotlib.use("Agg")
@@ -80,13 +91,13 @@ def plot():
             ax.plot([int(r["bars"]) for r in sel],
                     [float(r["reference_bar_updates_per_second"]) for r in sel],
                     color="0.5", marker="x", ls=ls,
-                    label=f"C reference, NXx20x20, {th} thread{'s' if th != '1' else ''}")
+                    label=f"reference step, NXx20x20, {th} thread{'s' if th != '1' else ''}")
     ax.set_xscale("log")
     ax.set_xlabel("bars")
     ax.set_ylabel("bar updates per second")
     ax.set_ylim(bottom=0)
     ax.grid(True, which="both", alpha=0.3)
-    ax.set_title("ldem bench throughput (AMD EPYC, 2 cores)")
+    ax.set_title(f"ldem bench throughput ({cpu_name()}, 2 cores)")
     ax.legend(fontsize=8, loc="lower right")
     fig.tight_layout()
     fig.savefig(PNG, dpi=120)

@@ -1,4 +1,5 @@
-//! The four real waveforms of `shared/fixtures/ae/vallen_steel_plate/` against the features and
+//! The four real waveforms of `tests/data/vallen_steel_plate/` (see its README: vallenae's
+//! example data, MIT licence) against the features and
 //! picks that vallenae computed from them (`expected.json`), and loosely against the features the
 //! acquisition hardware stored.
 
@@ -12,7 +13,7 @@ use serde_json::Value;
 fn fixture_dir() -> PathBuf {
     PathBuf::from(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/fixtures/ae/vallen_steel_plate"
+        "/tests/data/vallen_steel_plate"
     ))
 }
 

@@ -1,6 +1,6 @@
 //! Figures of the paper and the HTML report for an `ldem` run folder.
 //!
-//! [`report`] reads one run folder (the files of `shared/spec/contract.md`: `summary.json`,
+//! [`report`] reads one run folder (the files of `docs/files.md`: `summary.json`,
 //! `model.json`, `deck.toml`, `history.csv`, `events.csv`, `sensors.csv`, `snapshots.pvd` with
 //! `snapshots/*.vtu`, and `ae/` when the AE analysis ran), draws every figure it can into
 //! `RUN_DIR/plots/` as PNG and SVG, and writes one self-contained `RUN_DIR/report.html` with the

@@ -1,4 +1,4 @@
-//! The input deck (TOML) of `../shared/spec/contract.md`: serde structures, parsing with unknown
+//! The input deck (TOML) of `docs/deck.md`: serde structures, parsing with unknown
 //! keys refused, `--set KEY=VALUE` overrides, and the range checks that name the key at fault.
 //! Physical meaning of each key is in `docs/deck.md`.
 

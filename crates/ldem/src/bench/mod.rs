@@ -5,12 +5,16 @@
 //! damage events in 100 steps on the notched beam's 168×20×20 lattice, 2 600 in 200, with some
 //! 3 500 bars softening by then; none reaches rupture so soon); energy terms measured at the
 //! history cadence of a real run (every 100 steps), events recorded; bar updates per second and
-//! the bytes a step moves.
+//! the bytes a step moves; [`run_reference`] times the plain [`reference::ReferenceStep`] on the
+//! same lattice and load.
+
+pub mod reference;
 
 use crate::deck::Deck;
 use crate::error::ModelError;
 use crate::model::Model;
 use crate::solver::{Solver, State};
+use reference::ReferenceStep;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -124,6 +128,14 @@ pub fn peak_memory_bytes() -> u64 {
         .map_or(0, |kb| kb * 1024)
 }
 
+/// A pool of `threads` workers (0 = all cores).
+fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, ModelError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| ModelError::invalid("--threads", e.to_string()))
+}
+
 /// Builds the bench lattice and times `steps` steps on `threads` threads (0 = all cores),
 /// after 5 warm-up steps; energies are measured every 100 steps as in a run.
 pub fn run_bench(
@@ -132,10 +144,7 @@ pub fn run_bench(
     threads: usize,
 ) -> Result<BenchResult, ModelError> {
     let model = Model::build(&bench_deck(modules))?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| ModelError::invalid("--threads", e.to_string()))?;
+    let pool = thread_pool(threads)?;
     let threads = pool.current_num_threads();
     Ok(pool.install(|| {
         let mut solver = Solver::new(&model);
@@ -172,6 +181,50 @@ pub fn run_bench(
             chunks: solver.chunks(),
             halo_bars: solver.halo_bars(),
             deferred_nodes: solver.deferred_nodes(),
+        }
+    }))
+}
+
+/// The result of timing the reference step.
+#[derive(Clone, Debug, Serialize)]
+pub struct ReferenceResult {
+    /// Steps timed.
+    pub steps: u64,
+    /// Worker threads.
+    pub threads: usize,
+    /// Wall time of the timed steps, s.
+    pub wall_seconds: f64,
+    /// Bars × steps / wall seconds.
+    pub bar_updates_per_second: f64,
+}
+
+/// Times `steps` steps of [`ReferenceStep`] on the bench lattice, from the bench's initial
+/// state, on `threads` threads (0 = all cores), after 5 warm-up steps.
+pub fn run_reference(
+    modules: [usize; 3],
+    steps: u64,
+    threads: usize,
+) -> Result<ReferenceResult, ModelError> {
+    let model = Model::build(&bench_deck(modules))?;
+    let pool = thread_pool(threads)?;
+    let threads = pool.current_num_threads();
+    Ok(pool.install(|| {
+        let mut step = ReferenceStep::new(&model);
+        let mut state = State::new(&model);
+        prestrain(&model, &mut state);
+        for _ in 0..5 {
+            step.step(&mut state);
+        }
+        let start = Instant::now();
+        for _ in 0..steps {
+            step.step(&mut state);
+        }
+        let wall = start.elapsed().as_secs_f64();
+        ReferenceResult {
+            steps,
+            threads,
+            wall_seconds: wall,
+            bar_updates_per_second: model.bars() as f64 * steps as f64 / wall,
         }
     }))
 }
