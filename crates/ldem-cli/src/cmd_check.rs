@@ -186,6 +186,7 @@ pub fn run(args: CheckArgs) -> Result<()> {
             m["diagonal"][k].as_f64().unwrap_or(f64::NAN)
         );
     }
+    print_random_field(&j["random_field"]);
     println!();
     println!(
         "{:<44} {}",
@@ -222,4 +223,35 @@ pub fn run(args: CheckArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The random fields: asked for, and realised over the bars (mean, CV, range).
+fn print_random_field(r: &serde_json::Value) {
+    let q = &r["requested"];
+    println!(
+        "\nRandom field: {} correlation, length {} m; asked for G_f mean {} N/m, CV {}; E CV {}",
+        r["correlation"].as_str().unwrap_or("?"),
+        r["correlation_length_m"],
+        q["fracture_energy_mean_n_per_m"],
+        q["fracture_energy_cv"],
+        q["young_modulus_cv"]
+    );
+    println!(
+        "{:<20} {:>13} {:>13} {:>13} {:>13}",
+        "realised over bars", "mean", "CV", "min", "max"
+    );
+    for (k, label) in [
+        ("fracture_energy_n_per_m", "G_f (N/m)"),
+        ("critical_strain", "eps_p"),
+        ("young_modulus_pa", "E (Pa)"),
+    ] {
+        let v = |s: &str| r[k][s].as_f64().unwrap_or(f64::NAN);
+        println!(
+            "{label:<20} {:>13.6e} {:>13.4} {:>13.6e} {:>13.6e}",
+            v("mean"),
+            v("cv"),
+            v("min"),
+            v("max")
+        );
+    }
 }

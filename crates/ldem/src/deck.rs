@@ -127,6 +127,11 @@ pub struct MaterialDeck {
     /// Correlation length of the random fields, m (0 = independent per bar).
     #[serde(default)]
     pub correlation_length: f64,
+    /// How the random fields are correlated within `correlation_length`: `"cells"` (one value
+    /// per cubic cell, the paper's field) or `"smooth"` (a continuous field with the same
+    /// Weibull marginal).
+    #[serde(default)]
+    pub correlation: crate::random::Correlation,
     /// Mean critical strain `ε_p`; give this or `d_eq`.
     #[serde(default)]
     pub critical_strain: Option<f64>,

@@ -6,7 +6,7 @@ use crate::material::BarType;
 use crate::model::Model;
 use serde_json::{json, Value};
 
-/// The derived model as one JSON object (keys of contract.md, plus more).
+/// The derived model as one JSON object (keys of docs/files.md).
 pub fn model_json(model: &Model) -> Value {
     let normal = (0..model.bars())
         .filter(|&b| model.bar_type(b) == BarType::Normal)
@@ -40,9 +40,9 @@ pub fn model_json(model: &Model) -> Value {
         "time_step_s": model.time_step,
         "stable_time_step_s": model.stable_time_step,
         "gershgorin_time_step_s": model.gershgorin_time_step,
-        // Δt in units of L/c_p with c_p = sqrt(E/ρ), the scale of physics.md §3
+        // Δt in units of L/c_p with c_p = sqrt(E/ρ), the scale of theory.md §3
         "time_step_over_l_by_cp": model.time_step * c_p / l,
-        // uniaxial-strain wave speed sqrt(C11/ρ), C11 = 2ΦE + 8δΦE/9 (physics.md §2)
+        // uniaxial-strain wave speed sqrt(C11/ρ), C11 = 2ΦE + 8δΦE/9 (theory.md §2)
         "p_wave_speed_m_per_s": ((2.0 * m.phi + 8.0 * m.delta * m.phi / 9.0) * deck.material.young_modulus / deck.material.density).sqrt(),
         "steps": model.steps,
         "duration_s": deck.solver.duration,
@@ -69,6 +69,39 @@ pub fn model_json(model: &Model) -> Value {
             "tensile_strength_bar_pa": deck.material.young_modulus * m.critical_strain_mean,
             "normal": bar_json(BarType::Normal),
             "diagonal": bar_json(BarType::Diagonal),
-        }
+        },
+        "random_field": random_field_json(model),
+    })
+}
+
+/// Mean, coefficient of variation (sample standard deviation over mean), smallest and largest
+/// of the values.
+pub fn realised_stats(v: &[f64]) -> Value {
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    let (min, max) = v
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    json!({ "mean": mean, "cv": var.sqrt() / mean, "min": min, "max": max })
+}
+
+/// The random fields as asked for and as realised over the model's bars (a region's
+/// critical-strain factor scales `ε_p` and, squared, `G_f` of its bars, and so shows here).
+fn random_field_json(model: &Model) -> Value {
+    let m = &model.deck.material;
+    json!({
+        "correlation": m.correlation,
+        "correlation_length_m": m.correlation_length,
+        "requested": {
+            "fracture_energy_mean_n_per_m": m.fracture_energy,
+            "fracture_energy_cv": m.fracture_energy_cv,
+            "young_modulus_cv": m.young_modulus_cv,
+        },
+        "fracture_energy_n_per_m": realised_stats(&model.fracture_energy),
+        "critical_strain": realised_stats(&model.critical_strain),
+        "young_modulus_pa": realised_stats(&model.young_modulus),
     })
 }

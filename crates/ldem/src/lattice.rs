@@ -1,4 +1,4 @@
-//! The Nayfeh–Hefzy lattice (physics.md §1–2, Fig. 1a–b): corner and centre nodes of a block of
+//! The Nayfeh–Hefzy lattice (theory.md §1–2, Fig. 1a–b): corner and centre nodes of a block of
 //! cubic modules, normal bars (edges and centre–centre) and diagonal bars, the area shares of
 //! edge bars on faces and specimen edges, specimen shapes (box, cylinder/disk), notches (cuts)
 //! and the mesh orientation (a rotation of the lattice relative to the specimen).
@@ -379,6 +379,13 @@ impl Lattice {
         self.positions.len()
     }
 
+    /// Midpoint of bar `b` in the ideal (unperturbed) positions, m.
+    pub fn bar_midpoint(&self, b: usize) -> [f64; 3] {
+        let [na, nb] = self.bars[b];
+        let (pa, pb) = (self.positions[na as usize], self.positions[nb as usize]);
+        std::array::from_fn(|c| 0.5 * (pa[c] + pb[c]))
+    }
+
     /// Axis-aligned bounding box of the ideal node positions.
     pub fn bounding_box(&self) -> [[f64; 3]; 2] {
         let mut b = [[f64::INFINITY; 3], [f64::NEG_INFINITY; 3]];
@@ -408,7 +415,7 @@ mod tests {
         }
     }
 
-    /// Counts of physics.md §1: one module has 9 nodes and 20 bars; a block has
+    /// Counts of theory.md §1: one module has 9 nodes and 20 bars; a block has
     /// (nx+1)(ny+1)(nz+1) + nx·ny·nz nodes; the total mass share is the number of modules.
     #[test]
     fn node_and_bar_counts() {

@@ -1,6 +1,6 @@
 //! ldem: the Lattice Discrete Element Method of the seed paper — a lattice of Nayfeh–Hefzy cubic
 //! modules of bars with a bilinear damage law, Weibull random fracture energy, explicit central
-//! differences — with virtual acoustic-emission sensors and the run folder of contract.md.
+//! differences — with virtual acoustic-emission sensors and the run folder of docs/files.md.
 //!
 //! Data flow: [`deck::Deck`] (parsed, range-checked) → [`model::Model`] (immutable) →
 //! [`solver::State`] stepped by [`solver::Solver`] → [`run`] writes the run folder.

@@ -1,7 +1,7 @@
 //! Bar parameters and the bilinear damage law: the stiffness of normal and diagonal bars (Eqs. 1–2),
 //! the equivalent fracture areas (Eqs. 7–8), the critical strain (Eq. 13), the limit-strain factor
 //! (Eq. 15), the critical length (Eq. 16), and the force, stored and dissipated energy of one bar
-//! (Fig. 1c, physics.md §4).
+//! (Fig. 1c, theory.md §4).
 
 use crate::error::ModelError;
 
@@ -66,7 +66,7 @@ pub fn delta_phi(nu: f64) -> (f64, f64) {
 }
 
 impl MaterialParams {
-    /// Derives every constant of physics.md §2 and §4. `d_eq` in m, `young` in Pa, `g_f` in N/m.
+    /// Derives every constant of theory.md §2 and §4. `d_eq` in m, `young` in Pa, `g_f` in N/m.
     pub fn new(module_length: f64, young: f64, nu: f64, g_f: f64, d_eq: f64) -> Self {
         let l = module_length;
         let (delta, phi) = delta_phi(nu);
@@ -184,7 +184,7 @@ mod tests {
     use super::*;
 
     /// Table 2 of the paper (Brazilian disk): L_cr = 0.0710 m and K_r(normal) = 18.94 from
-    /// physics.md's formulas; 0.5 % is the rounding of the four printed digits.
+    /// the formulas of theory.md; 0.5 % is the rounding of the four printed digits.
     #[test]
     fn brazilian_table2_derived_parameters() {
         let (e, gf, eps) = (30e9, 90.0, 0.169706e-3);
@@ -197,7 +197,7 @@ mod tests {
         );
         assert!((p.normal.kr / 18.94 - 1.0).abs() < 5e-3, "{}", p.normal.kr);
         assert!((p.critical_strain_mean / eps - 1.0).abs() < 1e-12);
-        // At nu = 0.25: delta = 1.125, Phi = 0.4 exactly (physics.md §2).
+        // At nu = 0.25: delta = 1.125, Phi = 0.4 exactly (theory.md §2).
         assert!((p.delta - 1.125).abs() < 1e-15 && (p.phi - 0.4).abs() < 1e-15);
         assert!(p.check_stability(3.75e-3).is_ok());
     }

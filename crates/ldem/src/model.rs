@@ -2,7 +2,7 @@
 //! (`E·A` of Eqs. 1–2 with face/edge shares, perturbed `ℓ0` of Eq. 17, random `ε_p` of Eq. 13
 //! from the `G_f` field, `ε_r = K_r·ε_p` of Eqs. 14–15, region factors), lumped masses (Eq. 3),
 //! the prescribed motions, applied loads and sensors, and the time step with its stability
-//! bound (physics.md §3).
+//! bound (theory.md §3).
 
 use crate::deck::{interpolate, Axis, Deck, DirectionDeck, MotionDeck, NodeSetDeck, TimeStepDeck};
 use crate::error::ModelError;
@@ -126,6 +126,11 @@ pub struct Model {
     pub critical_strain: Vec<f64>,
     /// Limit strain `ε_r = K_r·ε_p` of each bar.
     pub limit_strain: Vec<f64>,
+    /// Specific fracture energy of each bar, `G_f = d_eq·E·ε_p²` (Eq. 13), N/m: the random
+    /// field's value, times the square of a region's critical-strain factor.
+    pub fracture_energy: Vec<f64>,
+    /// Young's modulus of each bar, Pa (the random field's value, or the deck's `E`).
+    pub young_modulus: Vec<f64>,
     /// Per node: bit c set if component c is not integrated (prescribed or plane strain).
     pub constrained: Vec<u8>,
     /// Nodes with prescribed components, in boundary then node order.
@@ -205,22 +210,26 @@ impl Model {
             .iter()
             .map(|s| s * m.density * l * l * l)
             .collect();
-        // Per-bar constants; the random fields are evaluated at the ideal midpoints in bar order.
-        let bounds = lattice.bounding_box();
-        let mut gf_field = WeibullField::new(
+        // Per-bar constants; the random fields are evaluated at the ideal midpoints.
+        let origin = lattice.bounding_box()[0];
+        let field = |mean, cv, stream| {
+            WeibullField::new(
+                mean,
+                cv,
+                m.correlation,
+                m.correlation_length,
+                origin,
+                seed,
+                stream,
+            )
+        };
+        let gf_bars = field(
             m.fracture_energy,
             m.fracture_energy_cv,
-            m.correlation_length,
-            bounds,
-            rng(seed, Stream::FractureEnergy),
-        );
-        let mut e_field = WeibullField::new(
-            e,
-            m.young_modulus_cv,
-            m.correlation_length,
-            bounds,
-            rng(seed, Stream::YoungModulus),
-        );
+            Stream::FractureEnergy,
+        )
+        .bar_values(&lattice);
+        let e_bars = field(e, m.young_modulus_cv, Stream::YoungModulus).bar_values(&lattice);
         let tol = GEOMETRY_TOLERANCE * l;
         let nb = lattice.bars.len();
         let (mut ea, mut l0, mut eps_p, mut eps_r) = (
@@ -229,20 +238,11 @@ impl Model {
             Vec::with_capacity(nb),
             Vec::with_capacity(nb),
         );
+        let (mut gf, mut young) = (Vec::with_capacity(nb), Vec::with_capacity(nb));
         for (b, &[na, nb_]) in lattice.bars.iter().enumerate() {
-            let (pa, pb) = (
-                lattice.positions[na as usize],
-                lattice.positions[nb_ as usize],
-            );
-            let mid = [
-                0.5 * (pa[0] + pb[0]),
-                0.5 * (pa[1] + pb[1]),
-                0.5 * (pa[2] + pb[2]),
-            ];
-            let t = lattice.bar_type[b];
-            let p = material.of(t);
-            let e_bar = e_field.value(mid);
-            let gf_bar = gf_field.value(mid);
+            let mid = lattice.bar_midpoint(b);
+            let p = material.of(lattice.bar_type[b]);
+            let (e_bar, gf_bar) = (e_bars[b], gf_bars[b]);
             ea.push(e_bar * p.area_m2 * lattice.area_factor[b]);
             let (qa, qb) = (x0[na as usize], x0[nb_ as usize]);
             l0.push(
@@ -257,6 +257,8 @@ impl Model {
             }
             eps_p.push(ep);
             eps_r.push(p.kr * ep);
+            gf.push(d_eq * e_bar * ep * ep);
+            young.push(e_bar);
         }
         let nn = lattice.nodes();
         // Constraints.
@@ -447,6 +449,8 @@ impl Model {
             l0,
             critical_strain: eps_p,
             limit_strain: eps_r,
+            fracture_energy: gf,
+            young_modulus: young,
             constrained,
             prescribed,
             time_functions,
@@ -682,14 +686,16 @@ impl Model {
         permute(&mut self.inv_l0, &bar_order);
         permute(&mut self.critical_strain, &bar_order);
         permute(&mut self.limit_strain, &bar_order);
+        permute(&mut self.fracture_energy, &bar_order);
+        permute(&mut self.young_modulus, &bar_order);
     }
 
     /// Bytes the solver state of a run will need (model and state arrays), an estimate.
     pub fn memory_estimate_bytes(&self) -> usize {
         let nb = self.bars();
         let nn = self.nodes();
-        // model: bar nodes 8, ea/l0/1/l0/eps_p/eps_r 40, lattice copy 8, type 1, area 8;
+        // model: bar nodes 8, ea/l0/1/l0/eps_p/eps_r/G_f/E 56, lattice copy 8, type 1, area 8;
         // state: max strain 8, state 1; nodes: ~180 bytes with lattice copies and the solver's
-        nb * (8 + 40 + 8 + 1 + 8 + 8 + 1) + nn * 180
+        nb * (8 + 56 + 8 + 1 + 8 + 8 + 1) + nn * 180
     }
 }

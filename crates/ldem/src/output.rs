@@ -1,4 +1,4 @@
-//! The files of a run folder (contract.md): `history.csv`, `events.csv`, `sensors.csv`,
+//! The files of a run folder (docs/files.md): `history.csv`, `events.csv`, `sensors.csv`,
 //! `snapshots.pvd` with `snapshots/*.vtu`, and `summary.json`. Each writer flushes as the run
 //! goes, so a run cut short keeps what it had.
 
@@ -228,7 +228,8 @@ impl Snapshots {
 
     /// Writes the state at its time: points at the initial positions, point data
     /// `displacement`, cell data `state`, `damage` (1 − secant/initial stiffness), `strain`,
-    /// `force` (N) and `type` (0 normal, 1 diagonal).
+    /// `force` (N), `type` (0 normal, 1 diagonal), and the bar's material: `critical_strain`
+    /// (`ε_p`), `fracture_energy` (`G_f`, N/m) and, when it is random, `young_modulus` (Pa).
     pub fn write(&mut self, model: &Model, state: &State) -> Result<(), RunError> {
         let nb = model.bars();
         self.displacement.clear();
@@ -262,38 +263,48 @@ impl Snapshots {
         debug_assert!(state.bar_state.iter().all(|&s| s <= bar_state::BROKEN));
         let name = format!("snapshot_{:04}.vtu", self.count);
         let path = self.dir.join(&name);
-        ldem_vtk::write_vtu(
-            &path,
-            &model.x0,
-            &model.bar_nodes,
-            &[Field {
-                name: "displacement",
-                data: FieldData::Vec3(&self.displacement),
-            }],
-            &[
-                Field {
-                    name: "state",
-                    data: FieldData::U8(&state.bar_state),
-                },
-                Field {
-                    name: "damage",
-                    data: FieldData::F64(&self.damage),
-                },
-                Field {
-                    name: "strain",
-                    data: FieldData::F64(&self.strain),
-                },
-                Field {
-                    name: "force",
-                    data: FieldData::F64(&self.force),
-                },
-                Field {
-                    name: "type",
-                    data: FieldData::U8(&self.bar_type),
-                },
-            ],
-        )
-        .map_err(|e| io_error(&path, e))?;
+        let mut cells = vec![
+            Field {
+                name: "state",
+                data: FieldData::U8(&state.bar_state),
+            },
+            Field {
+                name: "damage",
+                data: FieldData::F64(&self.damage),
+            },
+            Field {
+                name: "strain",
+                data: FieldData::F64(&self.strain),
+            },
+            Field {
+                name: "force",
+                data: FieldData::F64(&self.force),
+            },
+            Field {
+                name: "type",
+                data: FieldData::U8(&self.bar_type),
+            },
+            Field {
+                name: "critical_strain",
+                data: FieldData::F64(&model.critical_strain),
+            },
+            Field {
+                name: "fracture_energy",
+                data: FieldData::F64(&model.fracture_energy),
+            },
+        ];
+        if model.deck.material.young_modulus_cv > 0.0 {
+            cells.push(Field {
+                name: "young_modulus",
+                data: FieldData::F64(&model.young_modulus),
+            });
+        }
+        let points = [Field {
+            name: "displacement",
+            data: FieldData::Vec3(&self.displacement),
+        }];
+        ldem_vtk::write_vtu(&path, &model.x0, &model.bar_nodes, &points, &cells)
+            .map_err(|e| io_error(&path, e))?;
         self.pvd
             .add(state.time, &format!("snapshots/{name}"))
             .map_err(|e| io_error(&self.dir, e))?;

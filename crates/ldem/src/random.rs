@@ -1,11 +1,25 @@
-//! Randomness of the model (physics.md §5): the Weibull random field of the fracture energy
-//! (and optionally of Young's modulus) with a correlation length, and the mesh perturbation of
-//! Eq. 17. Every stream is derived from the deck's one seed and filled in a fixed order, so the
-//! model does not depend on the number of threads.
+//! Randomness of the model (theory.md §5): the Weibull random fields of the fracture energy and
+//! of Young's modulus with their spatial correlation, and the mesh perturbation of Eq. 17.
+//!
+//! The paper's field is constant within the correlation length: space is cut into cubic cells
+//! of side `L_corr` from the lattice's bounding-box corner, each cell gets one independent
+//! Weibull value, and every bar whose midpoint lies in a cell takes it, so every bar's marginal
+//! is exactly the Weibull law asked for ([`Correlation::Cells`]). [`Correlation::Smooth`]
+//! interpolates independent standard normals on the grid of cell corners trilinearly, divides
+//! by `sqrt(Σ w²)` so that each point is N(0, 1) again, and maps it through the normal CDF and
+//! the Weibull quantile: a continuous field with the same exact marginal. `L_corr = 0` gives an
+//! independent value per bar.
+//!
+//! A cell's (or a grid point's, or a bar's) value is a function of the seed, the stream and the
+//! cell's integer coordinates only ([`unit_uniform`], a counter-based generator): no grid is
+//! stored, so a tiny correlation length costs no memory, and the field does not depend on the
+//! order of evaluation or on the number of threads.
 
+use crate::lattice::Lattice;
 use rand::Rng;
-use rand_distr::{Distribution, Normal, Weibull};
+use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64;
+use serde::{Deserialize, Serialize};
 
 /// The independent random streams of a model, one per purpose.
 #[derive(Clone, Copy, Debug)]
@@ -28,35 +42,10 @@ pub fn rng(seed: u64, stream: Stream) -> Pcg64 {
     )
 }
 
-/// `Γ(x)` for `x > 0` (Lanczos approximation, g = 7, 9 terms; relative error below 1e-14).
-pub fn gamma(x: f64) -> f64 {
-    const G: [f64; 9] = [
-        0.999_999_999_999_809_9,
-        676.520_368_121_885_1,
-        -1_259.139_216_722_402_8,
-        771.323_428_777_653_1,
-        -176.615_029_162_140_6,
-        12.507_343_278_686_905,
-        -0.138_571_095_265_720_12,
-        9.984_369_578_019_572e-6,
-        1.505_632_735_149_311_6e-7,
-    ];
-    if x < 0.5 {
-        std::f64::consts::PI / ((std::f64::consts::PI * x).sin() * gamma(1.0 - x))
-    } else {
-        let x = x - 1.0;
-        let mut a = G[0];
-        let t = x + 7.5;
-        for (i, g) in G.iter().enumerate().skip(1) {
-            a += g / (x + i as f64);
-        }
-        (2.0 * std::f64::consts::PI).sqrt() * t.powf(x + 0.5) * (-t).exp() * a
-    }
-}
-
 /// Weibull shape `k` and scale `λ` with mean `mean` and coefficient of variation `cv`:
 /// `CV² = Γ(1+2/k)/Γ(1+1/k)² − 1`, `λ = mean/Γ(1+1/k)`.
 pub fn weibull_parameters(mean: f64, cv: f64) -> (f64, f64) {
+    let gamma = libm::tgamma;
     let cv_of = |k: f64| (gamma(1.0 + 2.0 / k) / gamma(1.0 + 1.0 / k).powi(2) - 1.0).sqrt();
     // CV decreases monotonically with k; bisect on log k.
     let (mut lo, mut hi) = (0.05f64.ln(), 200f64.ln());
@@ -72,80 +61,126 @@ pub fn weibull_parameters(mean: f64, cv: f64) -> (f64, f64) {
     (k, mean / gamma(1.0 + 1.0 / k))
 }
 
-/// A scalar random field with a Weibull marginal: independent values on a grid of spacing
-/// `correlation_length`, trilinearly interpolated between grid points; correlation length 0
-/// gives independent values at each query in query order.
+/// How the values of a random field are correlated in space (deck `material.correlation`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Correlation {
+    /// One value per cubic cell of side `L_corr` (the paper's field).
+    #[default]
+    Cells,
+    /// Standard normals at the cell corners, interpolated and renormalised, mapped to Weibull.
+    Smooth,
+}
+
+/// The SplitMix64 finaliser: a bijection of `u64` whose output bits each depend on every input
+/// bit (Steele, Lea and Flood, "Fast splittable pseudorandom number generators", 2014).
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// A uniform number in (0, 1], a function of `(seed, stream, key)` alone: the 53 high bits of
+/// a chain of [`mix`] over the seed, the stream and the three integer coordinates of the key.
+pub fn unit_uniform(seed: u64, stream: Stream, key: [i64; 3]) -> f64 {
+    let mut h = mix(seed ^ 0x9e37_79b9_7f4a_7c15);
+    h = mix(h ^ (stream as u64).wrapping_mul(0xd1b5_4a32_d192_ed03));
+    for k in key {
+        h = mix(h ^ (k as u64).wrapping_add(0x9e37_79b9_7f4a_7c15));
+    }
+    ((h >> 11) + 1) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// A standard normal number, a function of `(seed, stream, key)` alone (Box–Muller on two
+/// [`unit_uniform`]s of the key, the second with its last coordinate complemented).
+fn unit_normal(seed: u64, stream: Stream, key: [i64; 3]) -> f64 {
+    let u1 = unit_uniform(seed, stream, key);
+    let u2 = unit_uniform(seed, stream, [key[0], key[1], !key[2]]);
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// A scalar random field with an exact Weibull marginal of mean `mean` and CV `cv`.
+#[derive(Clone, Debug)]
 pub struct WeibullField {
     mean: f64,
+    /// Weibull shape `k` and scale `λ`; `None` for a deterministic field (CV 0).
+    shape_scale: Option<(f64, f64)>,
+    correlation: Correlation,
+    correlation_length: f64,
     origin: [f64; 3],
-    spacing: f64,
-    dims: [usize; 3],
-    values: Vec<f64>,
-    sampler: Option<(Weibull<f64>, Pcg64)>,
+    seed: u64,
+    stream: Stream,
 }
 
 impl WeibullField {
-    /// A field of mean `mean` and CV `cv` over the box `bounds`.
+    /// A field of mean `mean` and CV `cv` whose cells start at `origin` (the lattice's
+    /// bounding-box corner); `stream` and `seed` choose its values.
     pub fn new(
         mean: f64,
         cv: f64,
+        correlation: Correlation,
         correlation_length: f64,
-        bounds: [[f64; 3]; 2],
-        mut rng: Pcg64,
+        origin: [f64; 3],
+        seed: u64,
+        stream: Stream,
     ) -> Self {
-        let mut f = WeibullField {
+        WeibullField {
             mean,
-            origin: bounds[0],
-            spacing: correlation_length,
-            dims: [0; 3],
-            values: Vec::new(),
-            sampler: None,
-        };
-        if cv == 0.0 {
-            return f;
+            shape_scale: (cv > 0.0).then(|| weibull_parameters(mean, cv)),
+            correlation,
+            correlation_length,
+            origin,
+            seed,
+            stream,
         }
-        let (k, lambda) = weibull_parameters(mean, cv);
-        let dist = Weibull::new(lambda, k).expect("valid Weibull parameters");
-        if correlation_length > 0.0 {
-            for (i, d) in f.dims.iter_mut().enumerate() {
-                *d = ((bounds[1][i] - bounds[0][i]) / correlation_length).ceil() as usize + 2;
-            }
-            let n = f.dims[0] * f.dims[1] * f.dims[2];
-            f.values = (0..n).map(|_| dist.sample(&mut rng)).collect();
-        } else {
-            f.sampler = Some((dist, rng));
-        }
-        f
     }
 
-    /// The field's value at `p` (call in a fixed order when the correlation length is 0).
-    pub fn value(&mut self, p: [f64; 3]) -> f64 {
-        if let Some((dist, rng)) = &mut self.sampler {
-            return dist.sample(rng);
+    /// The Weibull quantile `λ·(−ln q)^(1/k)` of the upper-tail probability `q` in (0, 1].
+    fn quantile(&self, q: f64) -> f64 {
+        match self.shape_scale {
+            Some((k, lambda)) => lambda * (-q.ln()).powf(1.0 / k),
+            None => self.mean,
         }
-        if self.values.is_empty() {
+    }
+
+    /// The field over the bars of `lattice`, in its bar order, at their ideal midpoints.
+    pub fn bar_values(&self, lattice: &Lattice) -> Vec<f64> {
+        (0..lattice.bars.len())
+            .map(|b| self.value(b, lattice.bar_midpoint(b)))
+            .collect()
+    }
+
+    /// The value for the bar with index `bar` and midpoint `mid` (the ideal, unperturbed one).
+    pub fn value(&self, bar: usize, mid: [f64; 3]) -> f64 {
+        if self.shape_scale.is_none() {
             return self.mean;
         }
-        let mut idx = [0usize; 3];
-        let mut w = [0.0f64; 3];
-        for i in 0..3 {
-            let s = ((p[i] - self.origin[i]) / self.spacing).max(0.0);
-            let base = (s.floor() as usize).min(self.dims[i] - 2);
-            idx[i] = base;
-            w[i] = (s - base as f64).clamp(0.0, 1.0);
+        if self.correlation_length <= 0.0 {
+            return self.quantile(unit_uniform(self.seed, self.stream, [bar as i64, -1, -1]));
         }
-        let at = |i: usize, j: usize, k: usize| {
-            self.values[((idx[0] + i) * self.dims[1] + idx[1] + j) * self.dims[2] + idx[2] + k]
-        };
-        let mut v = 0.0;
-        for c in 0..8 {
-            let (i, j, k) = (c & 1, (c >> 1) & 1, c >> 2);
-            let wt = (if i == 1 { w[0] } else { 1.0 - w[0] })
-                * (if j == 1 { w[1] } else { 1.0 - w[1] })
-                * (if k == 1 { w[2] } else { 1.0 - w[2] });
-            v += wt * at(i, j, k);
+        let s: [f64; 3] =
+            std::array::from_fn(|i| (mid[i] - self.origin[i]) / self.correlation_length);
+        let cell = s.map(|v| v.floor() as i64);
+        match self.correlation {
+            Correlation::Cells => self.quantile(unit_uniform(self.seed, self.stream, cell)),
+            Correlation::Smooth => {
+                let w: [f64; 3] = std::array::from_fn(|i| s[i] - cell[i] as f64);
+                let (mut z, mut w2) = (0.0, 0.0);
+                for c in 0..8usize {
+                    let d = [c & 1, (c >> 1) & 1, c >> 2];
+                    let wt: f64 = (0..3)
+                        .map(|i| if d[i] == 1 { w[i] } else { 1.0 - w[i] })
+                        .product();
+                    let key = std::array::from_fn(|i| cell[i] + d[i] as i64);
+                    z += wt * unit_normal(self.seed, self.stream, key);
+                    w2 += wt * wt;
+                }
+                let z = z / w2.sqrt();
+                // upper-tail probability of N(0, 1) at z, accurate far into both tails
+                let q = (0.5 * libm::erfc(z / std::f64::consts::SQRT_2)).max(f64::MIN_POSITIVE);
+                self.quantile(q)
+            }
         }
-        v
     }
 }
 
@@ -172,77 +207,115 @@ pub fn symmetric_uniform(rng: &mut Pcg64) -> f64 {
 mod tests {
     use super::*;
 
-    #[test]
-    fn gamma_matches_known_values() {
-        // Γ(5) = 24, Γ(½) = √π, Γ(1.5) = √π/2: to 1e-13 relative (Lanczos accuracy).
-        assert!((gamma(5.0) / 24.0 - 1.0).abs() < 1e-13);
-        assert!((gamma(0.5) / std::f64::consts::PI.sqrt() - 1.0).abs() < 1e-13);
-        assert!((gamma(1.5) / (0.5 * std::f64::consts::PI.sqrt()) - 1.0).abs() < 1e-13);
+    /// Sample mean and coefficient of variation.
+    fn mean_cv(s: &[f64]) -> (f64, f64) {
+        let n = s.len() as f64;
+        let mean = s.iter().sum::<f64>() / n;
+        let var = s.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        (mean, var.sqrt() / mean)
     }
 
-    /// 1e5 samples have the requested mean and CV within 2 % (CV 0.2, 0.6, 1.0). The standard
-    /// error of the mean is CV/√n ≤ 0.3 %, that of the sample CV below 1 % even for the long
-    /// tail of CV = 1 (an exponential distribution), so 2 % is about 2–6 σ.
+    /// Sample correlation of pairs.
+    fn correlation(v: &[(f64, f64)]) -> f64 {
+        let m = v.len() as f64;
+        let ma = v.iter().map(|x| x.0).sum::<f64>() / m;
+        let mb = v.iter().map(|x| x.1).sum::<f64>() / m;
+        let cov: f64 = v.iter().map(|x| (x.0 - ma) * (x.1 - mb)).sum();
+        let va: f64 = v.iter().map(|x| (x.0 - ma).powi(2)).sum();
+        let vb: f64 = v.iter().map(|x| (x.1 - mb).powi(2)).sum();
+        cov / (va * vb).sqrt()
+    }
+
+    /// 1e5 independent values (correlation length 0, one per bar index) have the requested
+    /// mean and CV within 2 % (CV 0.2, 0.6, 1.0). The standard error of the mean is
+    /// CV/√n ≤ 0.3 %, that of the sample CV below 1 % even for the long tail of CV = 1 (an
+    /// exponential distribution), so 2 % is about 2–6 σ. And CV = 1 is the exponential: k = 1.
     #[test]
-    fn weibull_samples_have_requested_mean_and_cv() {
+    fn independent_values_have_requested_mean_and_cv() {
         for (i, cv) in [0.2, 0.6, 1.0].into_iter().enumerate() {
-            let mut f = WeibullField::new(
+            let f = WeibullField::new(
                 90.0,
                 cv,
+                Correlation::Cells,
                 0.0,
-                [[0.0; 3], [1.0; 3]],
-                rng(7 + i as u64, Stream::FractureEnergy),
+                [0.0; 3],
+                7 + i as u64,
+                Stream::FractureEnergy,
             );
-            let n = 100_000;
-            let s: Vec<f64> = (0..n).map(|_| f.value([0.0; 3])).collect();
-            let mean = s.iter().sum::<f64>() / n as f64;
-            let var = s.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-            let got_cv = var.sqrt() / mean;
+            let s: Vec<f64> = (0..100_000).map(|b| f.value(b, [0.0; 3])).collect();
+            let (mean, got_cv) = mean_cv(&s);
             assert!((mean / 90.0 - 1.0).abs() < 0.02, "cv {cv}: mean {mean}");
             assert!((got_cv / cv - 1.0).abs() < 0.02, "cv {cv}: got {got_cv}");
         }
-        // CV = 1 is the exponential distribution: k = 1 (bisection to 1e-9).
         let (k, lambda) = weibull_parameters(2.0, 1.0);
         assert!((k - 1.0).abs() < 1e-9 && (lambda - 2.0).abs() < 1e-8);
     }
 
-    /// Points closer than the correlation length are correlated, points farther than twice it
-    /// are not. Over n = 4000 independent fields, the sample correlation of independent values
-    /// has standard deviation 1/√n ≈ 0.016; we call |r| > 4/√n correlated (false-alarm rate
-    /// 6e-5). Points 0.3·L_corr apart share most of their interpolation weights (expected r ≈ 0.5
-    /// for the trilinear field with offsets along one axis in a random position).
+    /// The cell field takes one value per cell: two points of one cell are equal for every
+    /// seed (correlation exactly 1), and points two cells apart are independent. Over n = 4000
+    /// seeds the sample correlation of independent values has standard deviation 1/√n ≈ 0.016;
+    /// |r| > 4/√n would be a correlation (false-alarm rate 6e-5).
     #[test]
-    fn correlation_within_and_beyond_the_correlation_length() {
-        let lc = 1.0;
+    fn cells_are_constant_inside_and_independent_apart() {
         let n = 4000;
-        let (mut near, mut far) = (Vec::new(), Vec::new());
-        for s in 0..n {
-            let mut f = WeibullField::new(
+        let (p, q, far) = ([3.1, 4.2, 5.3], [3.9, 4.05, 5.95], [5.2, 4.2, 5.3]);
+        let mut pairs = Vec::new();
+        for seed in 0..n {
+            let f = WeibullField::new(
                 1.0,
                 0.6,
-                lc,
-                [[0.0; 3], [10.0; 3]],
-                rng(s as u64, Stream::FractureEnergy),
+                Correlation::Cells,
+                1.0,
+                [0.0; 3],
+                seed,
+                Stream::FractureEnergy,
             );
-            let p = [3.37, 4.21, 5.55];
-            let a = f.value(p);
-            near.push((a, f.value([p[0] + 0.3 * lc, p[1], p[2]])));
-            far.push((a, f.value([p[0] + 2.1 * lc, p[1], p[2]])));
+            assert_eq!(f.value(0, p), f.value(1, q), "seed {seed}");
+            pairs.push((f.value(0, p), f.value(2, far)));
         }
-        let corr = |v: &[(f64, f64)]| {
-            let m = v.len() as f64;
-            let (ma, mb) = (
-                v.iter().map(|x| x.0).sum::<f64>() / m,
-                v.iter().map(|x| x.1).sum::<f64>() / m,
+        let r = correlation(&pairs);
+        assert!(
+            r.abs() < 4.0 / (n as f64).sqrt(),
+            "two cells apart: r = {r}"
+        );
+    }
+
+    /// The smooth field keeps the Weibull marginal exactly: at a point between grid nodes
+    /// (weights 0.3/0.7, 0.5/0.5, 0.9/0.1), over 20 000 seeds, its mean and CV are those asked
+    /// for within 2 % (2–6 standard errors, as above), and its probability of falling below the
+    /// Weibull median is ½ within 0.015 (4 standard errors of a proportion, 0.0035). Points
+    /// 0.3·L_corr apart are correlated (r > 4/√n), points 2.5·L_corr apart are not.
+    #[test]
+    fn smooth_field_keeps_the_weibull_marginal() {
+        let n = 20_000;
+        let cv = 0.6;
+        let (k, lambda) = weibull_parameters(1.0, cv);
+        let median = lambda * std::f64::consts::LN_2.powf(1.0 / k);
+        let p = [3.3, 4.5, 5.9];
+        let (mut s, mut near, mut far) = (Vec::new(), Vec::new(), Vec::new());
+        for seed in 0..n {
+            let f = WeibullField::new(
+                1.0,
+                cv,
+                Correlation::Smooth,
+                1.0,
+                [0.0; 3],
+                seed,
+                Stream::YoungModulus,
             );
-            let cov: f64 = v.iter().map(|x| (x.0 - ma) * (x.1 - mb)).sum();
-            let va: f64 = v.iter().map(|x| (x.0 - ma).powi(2)).sum();
-            let vb: f64 = v.iter().map(|x| (x.1 - mb).powi(2)).sum();
-            cov / (va * vb).sqrt()
-        };
+            let a = f.value(0, p);
+            s.push(a);
+            near.push((a, f.value(1, [p[0] + 0.3, p[1], p[2]])));
+            far.push((a, f.value(2, [p[0] + 2.5, p[1], p[2]])));
+        }
+        let (mean, got_cv) = mean_cv(&s);
+        assert!((mean - 1.0).abs() < 0.02, "mean {mean}");
+        assert!((got_cv / cv - 1.0).abs() < 0.02, "cv {got_cv}");
+        let below = s.iter().filter(|&&x| x < median).count() as f64 / n as f64;
+        assert!((below - 0.5).abs() < 0.015, "P(below median) {below}");
         let limit = 4.0 / (n as f64).sqrt();
-        let (rn, rf) = (corr(&near), corr(&far));
-        assert!(rn > limit, "near correlation {rn}");
-        assert!(rf.abs() < limit, "far correlation {rf}");
+        let (rn, rf) = (correlation(&near), correlation(&far));
+        assert!(rn > limit, "near: r = {rn}");
+        assert!(rf.abs() < limit, "far: r = {rf}");
     }
 }

@@ -1,6 +1,6 @@
 //! The run loop: steps the model, feeds the observers at their cadence (history, events,
 //! sensors, snapshots, peaks per channel), stops at the end, at failure or on interrupt, and
-//! writes `summary.json`. The folder layout is contract.md's.
+//! writes `summary.json`. The folder layout is docs/files.md's.
 
 use crate::derived::model_json;
 use crate::error::RunError;

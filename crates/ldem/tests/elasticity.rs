@@ -13,7 +13,7 @@ fn block_deck(n: [usize; 3], l: f64, extra: &str) -> String {
 /// Test 1: the elastic tensor `C_ijkl = (1/L³) Σ E·A·L_b·n_i n_j n_k n_l` over one module's
 /// share of bars (the 20 bars of a lone module, whose 12 edges carry ¼ of the area each, plus
 /// the 3 centre–centre bars a module owns in the bulk) equals the isotropic tensor at ν = 0.25
-/// to 1e-12 relative, and the closed form of physics.md §2 at ν = 0.2 and 0.3.
+/// to 1e-12 relative, and the closed form of theory.md §2 at ν = 0.2 and 0.3.
 #[test]
 fn elastic_tensor_of_the_lattice() {
     for nu in [0.25, 0.2, 0.3] {
@@ -124,7 +124,7 @@ time_step = "auto"
     let eps_z = (u2 - u1) / (z2 - z1);
     let e_eff = stress / eps_z;
     // Lateral strain between the outermost planes of centre nodes (x = ½L and x = 3.5L) at
-    // mid-height: the half-layer next to a free face is softer along its normal (physics.md §2),
+    // mid-height: the half-layer next to a free face is softer along its normal (theory.md §2),
     // so the faces themselves are not "away from" that effect.
     let (xa, xb) = (0.5 * l, (nx as f64 - 0.5) * l);
     let ux_minus = 0.5

@@ -51,7 +51,7 @@ fn fracture_energy_of_a_plane_is_gf_times_area() {
 /// 2 % of the external work, and:
 /// - the peak stress is 1.2–1.7 E·ε_p (an independent implementation gives about 1.4; here
 ///   1.42): the normal bars along the load soften first while the diagonals, strained a sixth as
-///   much, keep loading, so damage is diffuse until the peak (physics.md §4);
+///   much, keep loading, so damage is diffuse until the peak (theory.md §4);
 /// - the energy of the broken bars is at least f²·G_f·A (a crack must cut every bar of a plane,
 ///   Eqs. 5–8) and at most 1.6 G_f·A. With CV = 0 and a one-module band the crack here is
 ///   planar (109 broken bars against the 105 bars crossing one plane), so it gives 1.01 f²;

@@ -59,7 +59,7 @@ ramp = [[0.0, 0.0], [3e-3, 1.0], [1.0, 1.0]]
 /// Pure shear of a 10×10×2 plate by the affine edge motions of the shear-plate preset
 /// (u_y = g·(x − x0) on the x edges, u_x = g·(y − y0) on the y edges, normal motion free):
 /// the shear force on an edge divided by its area is `τ = G·γ = 2·G·g` with `G = E/(2(1+ν))`,
-/// within 5 % (the plate's corners and its soft surface half-layers, physics.md §2, take a few
+/// within 5 % (the plate's corners and its soft surface half-layers, theory.md §2, take a few
 /// per cent on a plate this small), and the interior strain is pure shear (ε_xx ≈ 0).
 #[test]
 fn affine_edge_motion_gives_pure_shear() {

@@ -1,4 +1,4 @@
-//! The run folder of contract.md, end to end through `ldem::run::run` on a tiny deck: every file
+//! The run folder of docs/files.md, end to end through `ldem::run::run` on a tiny deck: every file
 //! exists and parses, history has the columns of each boundary, summary.json has every key,
 //! VTU snapshots read back with the right numbers of points and cells, events match the
 //! summary's counts, and a run stopped early keeps its files with `completed: false`.

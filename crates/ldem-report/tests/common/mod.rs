@@ -1,5 +1,5 @@
 //! A synthetic run folder with physically plausible curves, written with the same file formats
-//! as `ldem run` (contract.md): a notched beam in three-point bending that softens after a peak,
+//! as `ldem run` (docs/files.md): a notched beam in three-point bending that softens after a peak,
 //! a crack that grows from the notch, AE bursts at the bar events, and an `ae/` folder.
 #![allow(dead_code)]
 

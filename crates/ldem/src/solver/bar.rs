@@ -1,4 +1,4 @@
-//! One bar at a time through the sweep: its strain, its force by the bilinear law (physics.md
+//! One bar at a time through the sweep: its strain, its force by the bilinear law (theory.md
 //! §4, Fig. 1c, via [`crate::material::bilinear_force`]), its largest strain, elastic and
 //! damage energy (§6), and its force into its two nodes.
 

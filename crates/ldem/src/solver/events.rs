@@ -1,4 +1,4 @@
-//! Bar events (physics.md §6): the states of a bar under the bilinear law (§4, Fig. 1c),
+//! Bar events (theory.md §6): the states of a bar under the bilinear law (§4, Fig. 1c),
 //! damage onset at `ε_p` and rupture at `ε_r`, and their collection after each step from the
 //! tiles the sweep flagged.
 

@@ -1,4 +1,4 @@
-//! Central differences with mass-proportional damping (Eq. 3, physics.md §3) for the nodes
+//! Central differences with mass-proportional damping (Eq. 3, theory.md §3) for the nodes
 //! the sweep has passed, with their damping dissipation and kinetic energy (§6).
 
 #[cfg(target_arch = "x86_64")]

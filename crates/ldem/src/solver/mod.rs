@@ -1,4 +1,4 @@
-//! Explicit central differences with mass-proportional damping (Eq. 3, physics.md §3) over the
+//! Explicit central differences with mass-proportional damping (Eq. 3, theory.md §3) over the
 //! bilinear bars (§4), and what each step measures (§6): reactions of prescribed components,
 //! energy terms, bar events and sensor accelerations.
 //!

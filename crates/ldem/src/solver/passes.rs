@@ -1,6 +1,6 @@
 //! The passes of the step around the sweep: the applied loads at `t_n`, the deferred nodes
 //! (halo forces summed in bar order, then Eq. 3), the prescribed components with their
-//! reactions and work, and the sensor accelerations from the forces (physics.md §3, §6).
+//! reactions and work, and the sensor accelerations from the forces (theory.md §3, §6).
 
 use super::integrate::integrate_masked;
 use super::{Solver, State, NODE_CHUNK};

@@ -1,5 +1,5 @@
 //! The bars two at a time with SSE2 (part of x86-64, so always there): the strain, elastic
-//! force and bilinear law (physics.md §4) of [`super::bar`] and the central differences of a
+//! force and bilinear law (theory.md §4) of [`super::bar`] and the central differences of a
 //! free node (Eq. 3) of [`super::integrate`], the same operations lane by lane.
 
 use super::integrate::Integrator;

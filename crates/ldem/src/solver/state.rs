@@ -1,5 +1,5 @@
 //! The changing state of a run (positions `x_n`, half-step velocities `v_{n−½}` of Eq. 3,
-//! the bar history of the bilinear law, physics.md §3–4) and what a step measures: reactions,
+//! the bar history of the bilinear law, theory.md §3–4) and what a step measures: reactions,
 //! applied loads, sensor accelerations and the energy balance (§6).
 
 use super::bar_state;

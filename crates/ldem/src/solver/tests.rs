@@ -1,6 +1,6 @@
 //! The sweep against itself: chunks partition the model, 1 and 2 threads agree bitwise,
 //! measuring energies does not change the motion, and snapshots see the sweep's bilinear
-//! law (physics.md §4).
+//! law (theory.md §4).
 
 use super::*;
 use crate::deck::Deck;
