@@ -187,6 +187,9 @@ pub fn run(args: CheckArgs) -> Result<()> {
         );
     }
     print_random_field(&j["random_field"]);
+    for w in j["warnings"].as_array().into_iter().flatten() {
+        println!("warning: {}", w.as_str().unwrap_or_default());
+    }
     println!();
     println!(
         "{:<44} {}",

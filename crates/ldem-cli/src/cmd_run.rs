@@ -42,9 +42,16 @@ pub fn default_out(deck: &Path) -> PathBuf {
     PathBuf::from("runs").join(stem)
 }
 
-/// Runs `ldem run`; returns whether the run was interrupted.
-pub fn execute(args: RunArgs) -> Result<bool> {
+/// Exit status of a run stopped by an instability.
+pub const EXIT_INSTABILITY: i32 = 3;
+
+/// Runs `ldem run`; returns the exit status: 0 when the run reached its end, 130 when it was
+/// interrupted, [`EXIT_INSTABILITY`] when it went numerically wrong.
+pub fn execute(args: RunArgs) -> Result<i32> {
     let model = load_model(&args.deck, &args.set)?;
+    for w in &model.warnings {
+        eprintln!("warning: {w}");
+    }
     let out = args.out.clone().unwrap_or_else(|| default_out(&args.deck));
     let interrupt = Arc::new(AtomicBool::new(false));
     {
@@ -112,6 +119,7 @@ pub fn execute(args: RunArgs) -> Result<bool> {
             match summary.stopped_by.as_str() {
                 "failure" => "failure",
                 "interrupt" => "interrupted",
+                "instability" => "STOPPED by an instability",
                 _ => "done",
             },
             summary.steps,
@@ -132,6 +140,9 @@ pub fn execute(args: RunArgs) -> Result<bool> {
             summary.bars_broken,
             100.0 * summary.energy.balance_error
         );
+    }
+    if let Some(i) = &summary.instability {
+        eprintln!("error: the run stopped ({}): {}", i.kind, i.message);
     }
     if !args.no_report {
         // The AE analysis of the run's sensors and bar events (RUN_DIR/ae/), whose figures the
@@ -158,5 +169,9 @@ pub fn execute(args: RunArgs) -> Result<bool> {
     if !args.quiet {
         eprintln!("run folder: {}", out.display());
     }
-    Ok(!summary.completed)
+    Ok(match summary.stopped_by.as_str() {
+        "instability" => EXIT_INSTABILITY,
+        _ if !summary.completed => 130,
+        _ => 0,
+    })
 }

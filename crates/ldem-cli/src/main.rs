@@ -82,7 +82,7 @@ fn main() {
     }));
     let cli = Cli::parse();
     let result: Result<i32> = match cli.command {
-        Command::Run(a) => cmd_run::execute(a).map(|interrupted| if interrupted { 130 } else { 0 }),
+        Command::Run(a) => cmd_run::execute(a),
         Command::Check(a) => cmd_check::run(a).map(|_| 0),
         Command::Preset { name } => preset(&name).map(|_| 0),
         Command::Report(a) => cmd_report::run(a).map(|_| 0),

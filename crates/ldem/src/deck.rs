@@ -370,6 +370,42 @@ impl Default for OutputDeck {
     }
 }
 
+/// The first number in `value` that is not finite (NaN or ±inf), with its key path.
+fn first_non_finite(value: &toml::Value, path: &str) -> Option<(String, f64)> {
+    match value {
+        toml::Value::Float(f) if !f.is_finite() => Some((path.to_string(), *f)),
+        toml::Value::Table(t) => t.iter().find_map(|(k, v)| {
+            let key = if path.is_empty() {
+                k.clone()
+            } else {
+                format!("{path}.{k}")
+            };
+            first_non_finite(v, &key)
+        }),
+        toml::Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .find_map(|(i, v)| first_non_finite(v, &format!("{path}[{i}]"))),
+        _ => None,
+    }
+}
+
+impl Deck {
+    /// Every number of the deck (positions, boxes, gradients, forces, pressures, directions,
+    /// tables) must be finite: the first NaN or infinity is refused, naming its key.
+    fn check_finite(&self) -> Result<(), ModelError> {
+        let value =
+            toml::Value::try_from(self).map_err(|e| ModelError::Parse(format!("deck: {e}")))?;
+        match first_non_finite(&value, "") {
+            Some((key, v)) => Err(ModelError::invalid(
+                key,
+                format!("must be a finite number, got {v}"),
+            )),
+            None => Ok(()),
+        }
+    }
+}
+
 /// Parses deck text into a TOML table, without interpreting it.
 pub fn parse_table(text: &str) -> Result<toml::Table, ModelError> {
     text.parse::<toml::Table>()
@@ -496,6 +532,7 @@ impl Deck {
 
     /// Range checks, each naming its key and the valid range.
     pub fn validate(&self) -> Result<(), ModelError> {
+        self.check_finite()?;
         let pos = |key: &str, v: f64| {
             if v.is_finite() && v > 0.0 {
                 Ok(())

@@ -40,6 +40,7 @@ pub fn model_json(model: &Model) -> Value {
         "time_step_s": model.time_step,
         "stable_time_step_s": model.stable_time_step,
         "gershgorin_time_step_s": model.gershgorin_time_step,
+        "power_iterations": model.power_iterations,
         // Δt in units of L/c_p with c_p = sqrt(E/ρ), the scale of theory.md §3
         "time_step_over_l_by_cp": model.time_step * c_p / l,
         // uniaxial-strain wave speed sqrt(C11/ρ), C11 = 2ΦE + 8δΦE/9 (theory.md §2)
@@ -71,6 +72,7 @@ pub fn model_json(model: &Model) -> Value {
             "diagonal": bar_json(BarType::Diagonal),
         },
         "random_field": random_field_json(model),
+        "warnings": model.warnings,
     })
 }
 

@@ -9,6 +9,12 @@ use crate::material::BarType;
 /// Relative tolerance of geometric selections, as a fraction of the module length (§5).
 pub const GEOMETRY_TOLERANCE: f64 = 1e-6;
 
+/// Keeps the items of `v` whose flag in `keep` is set, in their order.
+fn retain_flagged<T>(v: &mut Vec<T>, keep: &[bool]) {
+    let mut flags = keep.iter();
+    v.retain(|_| *flags.next().expect("one flag per item"));
+}
+
 /// Which of the two node families a node belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NodeKind {
@@ -348,7 +354,35 @@ impl Lattice {
         for cut in &deck.cut {
             lat.remove_bars_crossing(&cut.bounds);
         }
+        lat.remove_nodes_without_bars();
         lat
+    }
+
+    /// Removes the nodes that no bar joins (corner nodes inside a notch slot, which would keep
+    /// their mass and could be chosen as surface or sensor nodes) and renumbers the others in
+    /// their order.
+    pub fn remove_nodes_without_bars(&mut self) {
+        let mut new_id = vec![u32::MAX; self.nodes()];
+        for &[a, b] in &self.bars {
+            new_id[a as usize] = 0;
+            new_id[b as usize] = 0;
+        }
+        let mut next = 0u32;
+        for id in new_id.iter_mut().filter(|id| **id == 0) {
+            *id = next;
+            next += 1;
+        }
+        if next as usize == self.nodes() {
+            return;
+        }
+        let keep: Vec<bool> = new_id.iter().map(|&id| id != u32::MAX).collect();
+        retain_flagged(&mut self.positions, &keep);
+        retain_flagged(&mut self.node_kind, &keep);
+        retain_flagged(&mut self.mass_share, &keep);
+        retain_flagged(&mut self.surface_normal, &keep);
+        for bar in self.bars.iter_mut() {
+            *bar = bar.map(|n| new_id[n as usize]);
+        }
     }
 
     /// Removes every bar whose segment passes through the interior of the box (a notch).
@@ -366,12 +400,9 @@ impl Lattice {
                 )
             })
             .collect();
-        let mut it = keep.iter();
-        self.bars.retain(|_| *it.next().unwrap());
-        let mut it = keep.iter();
-        self.bar_type.retain(|_| *it.next().unwrap());
-        let mut it = keep.iter();
-        self.area_factor.retain(|_| *it.next().unwrap());
+        retain_flagged(&mut self.bars, &keep);
+        retain_flagged(&mut self.bar_type, &keep);
+        retain_flagged(&mut self.area_factor, &keep);
     }
 
     /// Number of nodes.

@@ -9,6 +9,7 @@ pub mod bench;
 pub mod deck;
 pub mod derived;
 pub mod error;
+pub mod health;
 pub mod lattice;
 pub mod material;
 pub mod model;

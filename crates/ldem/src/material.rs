@@ -238,17 +238,18 @@ mod tests {
             0.5 * er,
             -ep,
         ];
+        // The law from its corner points alone: the envelope through (0, 0), the peak
+        // (ε_p, E·A·ε_p) and the end (ε_r, 0), zero beyond; unloading on the secant to the
+        // origin from the envelope at the largest strain; compression elastic.
+        let envelope = [[0.0, 0.0], [ep, ea * ep], [er, 0.0]];
         let mut emax = 0.0f64;
         for &eps in &path {
             emax = emax.max(eps);
             let f = bilinear_force(eps, emax, ea, ep, er);
-            let expected = if eps <= 0.0 || emax <= ep {
+            let expected = if eps <= 0.0 {
                 ea * eps
-            } else if emax >= er {
-                0.0
             } else {
-                // secant through the envelope point (emax, ea·ep·(er−emax)/(er−ep))
-                ea * ep * (er - emax) / (er - ep) / emax * eps
+                crate::deck::interpolate(&envelope, emax) / emax * eps
             };
             assert!(
                 (f - expected).abs() <= 1e-12 * ea * ep,

@@ -33,6 +33,18 @@ impl TimeFunction {
             TimeFunction::Table(tab) => interpolate(tab, t),
         }
     }
+
+    /// The largest `|dh/dt|` over time (the steepest segment of a table), 1/s times the unit of `h`.
+    pub fn max_rate(&self) -> f64 {
+        match self {
+            TimeFunction::Linear(r) => r.abs(),
+            TimeFunction::Table(tab) => tab
+                .windows(2)
+                .map(|w| ((w[1][1] - w[0][1]) / (w[1][0] - w[0][0])).abs())
+                .filter(|r| r.is_finite())
+                .fold(0.0, f64::max),
+        }
+    }
 }
 
 /// One prescribed component of one node: `x_c(t) = x0_c + scale·h(t)`.
@@ -153,7 +165,83 @@ pub struct Model {
     pub gershgorin_time_step: f64,
     /// Number of steps of the run.
     pub steps: u64,
+    /// Power iterations the stable-step estimate took.
+    pub power_iterations: usize,
+    /// What `ldem check` and the run warn about (a sensor far from the point asked for, …).
+    pub warnings: Vec<String>,
 }
+
+/// Prescribed speeds above this fraction of `sqrt(E/ρ)` draw a warning: a quasi-static test
+/// loads at well under a thousandth of the P-wave speed (the presets at 1e-3 to 1e-2 m/s).
+pub const QUASI_STATIC_FRACTION_OF_CP: f64 = 0.01;
+
+/// Most steps a run may take: at 1e10 steps even a 100-bar model runs for days.
+pub const MAX_STEPS: f64 = 1e10;
+
+/// `round(duration/Δt)`; refused when the step is not a positive finite number no longer than
+/// the duration (a modulus or density out of all proportion makes it NaN or astronomically
+/// long) or the count exceeds [`MAX_STEPS`].
+fn step_count(duration: f64, dt: f64) -> Result<u64, ModelError> {
+    if !(dt.is_finite() && dt > 0.0 && dt <= duration) {
+        return Err(ModelError::Unstable(format!(
+            "the time step is {dt:e} s for a duration of {duration:e} s: check \
+             material.young_modulus, material.density and solver.time_step, which set it"
+        )));
+    }
+    let steps = (duration / dt).round().max(1.0);
+    if steps > MAX_STEPS {
+        return Err(ModelError::invalid(
+            "solver.duration",
+            format!(
+                "{duration:e} s at a step of {dt:.4e} s is {steps:.3e} steps, more than the \
+                 {MAX_STEPS:e} ldem runs: shorten the duration or coarsen the lattice"
+            ),
+        ));
+    }
+    Ok(steps as u64)
+}
+
+/// A sensor placed on the surface node nearest to `at`: a warning when that node lies farther
+/// than one module length from `at`, an error when farther than the specimen's size (the
+/// diagonal of its bounding box: a position in mm instead of m, say).
+fn sensor_distance_check(
+    lattice: &Lattice,
+    key: &str,
+    name: &str,
+    at: [f64; 3],
+    node: u32,
+) -> Result<Option<String>, ModelError> {
+    let p = lattice.positions[node as usize];
+    let dist = (0..3).map(|c| (p[c] - at[c]).powi(2)).sum::<f64>().sqrt();
+    let [lo, hi] = lattice.bounding_box();
+    let size = (0..3).map(|c| (hi[c] - lo[c]).powi(2)).sum::<f64>().sqrt();
+    let l = lattice.module_length;
+    if dist > size {
+        return Err(ModelError::invalid(
+            key,
+            format!(
+                "sensor {name} at {at:?} m is {dist:.4e} m from the nearest surface node, farther \
+                 than the specimen's size ({size:.4e} m); positions are in metres"
+            ),
+        ));
+    }
+    Ok((dist > l).then(|| {
+        format!(
+            "{key}: sensor {name} sits on the surface node at {p:?} m, {dist:.4e} m from the \
+             point asked for, more than one module length ({l:e} m)"
+        )
+    }))
+}
+
+/// Fewest power iterations of the stable-step estimate (the fixed count of earlier versions).
+pub const POWER_MIN_ITERATIONS: usize = 100;
+/// Most power iterations; past them the Gershgorin bound is used.
+pub const POWER_MAX_ITERATIONS: usize = 5000;
+/// Iterations over which the Rayleigh quotient's growth is measured.
+pub const POWER_WINDOW: usize = 20;
+/// Relative growth of the Rayleigh quotient over [`POWER_WINDOW`] iterations below which the
+/// estimate has converged: 1e-4, fifty times below the 5 % margin the step carries.
+pub const POWER_TOLERANCE: f64 = 1e-4;
 
 /// Fraction of the estimated stability limit taken by `time_step = "auto"`.
 pub const AUTO_STEP_FRACTION: f64 = 0.9;
@@ -176,6 +264,12 @@ impl Model {
             return Err(ModelError::invalid(
                 "lattice.shape",
                 "keeps no module of the block: check its centre and size against lattice.modules × module_length",
+            ));
+        }
+        if lattice.bars.is_empty() {
+            return Err(ModelError::invalid(
+                "lattice.cut",
+                "the cuts remove every bar of the lattice: check their boxes",
             ));
         }
         let m = &deck.material;
@@ -415,14 +509,14 @@ impl Model {
         }
         // Sensors on surface nodes.
         let mut sensors = Vec::new();
+        let mut warnings = Vec::new();
         for (si, sd) in deck.sensor.iter().enumerate() {
+            let key = format!("sensor[{si}].at");
             let node = nodeset::nearest(&lattice, sd.at, |n| lattice.surface_normal[n] != [0.0; 3])
-                .ok_or_else(|| {
-                    ModelError::invalid(
-                        format!("sensor[{si}].at"),
-                        "the lattice has no surface node",
-                    )
-                })?;
+                .ok_or_else(|| ModelError::invalid(&key, "the lattice has no surface node"))?;
+            if let Some(w) = sensor_distance_check(&lattice, &key, &sd.name, sd.at, node)? {
+                warnings.push(w);
+            }
             let direction = match &sd.direction {
                 DirectionDeck::Vector(v) => {
                     let n = v.iter().map(|x| x * x).sum::<f64>().sqrt();
@@ -462,8 +556,10 @@ impl Model {
             stable_time_step: 0.0,
             gershgorin_time_step: 0.0,
             steps: 0,
+            power_iterations: 0,
+            warnings,
         };
-        model.stable_time_step = model.estimate_stable_time_step(seed);
+        (model.stable_time_step, model.power_iterations) = model.estimate_stable_time_step(seed);
         model.gershgorin_time_step = model.gershgorin_bound();
         model.time_step = match deck.solver.time_step {
             TimeStepDeck::Value(dt) => {
@@ -479,11 +575,32 @@ impl Model {
             }
             TimeStepDeck::Keyword(_) => AUTO_STEP_FRACTION * model.stable_time_step,
         };
-        model.steps = (deck.solver.duration / model.time_step).round().max(1.0) as u64;
+        model.steps = step_count(deck.solver.duration, model.time_step)?;
+        let c_p = (e / m.density).sqrt();
+        let v = model.fastest_prescribed_speed();
+        if v > QUASI_STATIC_FRACTION_OF_CP * c_p {
+            model.warnings.push(format!(
+                "a prescribed motion reaches {v:.4e} m/s, {:.1} % of the P-wave speed \
+                 sqrt(E/ρ) = {c_p:.4e} m/s: an impact, not a quasi-static test",
+                100.0 * v / c_p
+            ));
+        }
         // Last, so that the random fields, the perturbation and the time step stay those drawn
         // in the lattice's own numbering; the sweep's numbering is applied to the finished model.
         model.renumber();
         Ok(model)
+    }
+
+    /// The fastest prescribed motion of any node component, m/s.
+    pub fn fastest_prescribed_speed(&self) -> f64 {
+        self.prescribed
+            .iter()
+            .flat_map(|p| &p.dofs)
+            .filter_map(|d| {
+                d.function
+                    .map(|f| d.scale.abs() * self.time_functions[f].max_rate())
+            })
+            .fold(0.0, f64::max)
     }
 
     /// Number of nodes.
@@ -522,9 +639,13 @@ impl Model {
         }
     }
 
-    /// Stability limit `2/√λ_max(M⁻¹K)` from 100 power iterations (Rayleigh quotient), with a
-    /// 5 % margin on `λ` for an estimate that converges from below.
-    fn estimate_stable_time_step(&self, seed: u64) -> f64 {
+    /// Stability limit `2/√λ_max(M⁻¹K)` from power iterations on `M⁻¹ᐟ²KM⁻¹ᐟ²`: at least
+    /// [`POWER_MIN_ITERATIONS`], then until the Rayleigh quotient grows by less than
+    /// [`POWER_TOLERANCE`] (relative) over [`POWER_WINDOW`] iterations, at most
+    /// [`POWER_MAX_ITERATIONS`]; with a 5 % margin on `λ` for an estimate that converges from
+    /// below. Unconverged, the safe Gershgorin bound is taken instead. Returns the limit and
+    /// the iterations done.
+    fn estimate_stable_time_step(&self, seed: u64) -> (f64, usize) {
         let n = self.nodes();
         let inv_sqrt_m: Vec<f64> = self.mass.iter().map(|m| 1.0 / m.sqrt()).collect();
         let mut r = rng(seed, Stream::PowerIteration);
@@ -538,8 +659,8 @@ impl Model {
             })
             .collect();
         let mut y = vec![[0.0; 3]; n];
-        let mut lambda = 0.0;
-        for _ in 0..100 {
+        let mut history = Vec::with_capacity(POWER_MAX_ITERATIONS);
+        for _ in 0..POWER_MAX_ITERATIONS {
             self.scaled_stiffness_product(&x, &mut y, &inv_sqrt_m);
             let xy: f64 = x
                 .iter()
@@ -554,13 +675,20 @@ impl Model {
                 .iter()
                 .map(|a| a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
                 .sum();
-            lambda = xy / xx;
+            history.push(xy / xx);
             let s = 1.0 / yy.sqrt();
             for (xi, yi) in x.iter_mut().zip(&y) {
                 *xi = [yi[0] * s, yi[1] * s, yi[2] * s];
             }
+            let k = history.len();
+            if k >= POWER_MIN_ITERATIONS
+                && history[k - 1] - history[k - 1 - POWER_WINDOW]
+                    <= POWER_TOLERANCE * history[k - 1]
+            {
+                return (2.0 / (1.05 * history[k - 1]).sqrt(), k);
+            }
         }
-        2.0 / (1.05 * lambda).sqrt()
+        (self.gershgorin_bound(), POWER_MAX_ITERATIONS)
     }
 
     /// Gershgorin bound: `λ_max ≤ max_i Σ_j |(M⁻¹K)_ij|` (safe, about 25 % low on the step).

@@ -4,6 +4,7 @@
 
 use crate::derived::model_json;
 use crate::error::RunError;
+use crate::health::{HealthMonitor, Instability};
 use crate::model::Model;
 use crate::output::{
     event_row, history_header, history_row, io_error, mean_displacement, renormalise_events,
@@ -106,12 +107,17 @@ pub struct Summary {
     pub energy: EnergySummary,
     /// Peaks per boundary and load.
     pub channels: BTreeMap<String, ChannelPeak>,
-    /// `duration`, `failure` or `interrupt`.
+    /// `duration`, `failure`, `interrupt` or `instability`.
     pub stopped_by: String,
+    /// What went wrong, when the run stopped by `instability`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub instability: Option<Instability>,
+    /// Warnings about the model (a sensor far from where it was asked for, …).
+    pub warnings: Vec<String>,
     /// Time of failure (the load fell below `failure_load_fraction` of its peak), s.
     pub failure_time_s: Option<f64>,
     /// What `t_norm` in `events.csv` divides by: `duration`, `failure` or `interrupt`
-    /// (the time reached).
+    /// (the time reached, also after an instability).
     pub t_norm_reference: String,
     /// Its value, s.
     pub t_norm_reference_s: f64,
@@ -193,6 +199,7 @@ fn run_in_pool(
         stopped_by: "interrupt".into(),
         t_norm_reference: "duration".into(),
         t_norm_reference_s: deck.solver.duration,
+        warnings: model.warnings.clone(),
         ..Default::default()
     };
     summary.write(out)?;
@@ -209,6 +216,7 @@ fn run_in_pool(
     };
     let mut state = State::new(model);
     let mut solver = Solver::new(model);
+    let mut health = HealthMonitor::new(model);
     let mut events = Vec::with_capacity(1024);
     // channels: boundaries then loads
     let mut names: Vec<String> = model.boundaries.iter().map(|b| b.name.clone()).collect();
@@ -319,6 +327,17 @@ fn run_in_pool(
             events_file.flush()?;
             sensors.flush()?;
         }
+        let sick = health.check_step(model, &state, m).or_else(|| {
+            measure
+                .then(|| health.check_row(model, &state, m))
+                .flatten()
+        });
+        if let Some(i) = sick {
+            summary.instability = Some(i);
+            completed = false;
+            stopped_by = "instability";
+            break;
+        }
         if let (Some(frac), Some(c)) = (deck.solver.failure_load_fraction, failure_channel) {
             let f = m
                 .boundary_force
@@ -373,7 +392,7 @@ fn run_in_pool(
     summary.completed = completed;
     let (reference, t_ref) = match (stopped_by, failure_time) {
         ("failure", Some(t)) => ("failure", t),
-        ("interrupt", _) => ("interrupt", state.time.max(model.time_step)),
+        ("interrupt" | "instability", _) => ("interrupt", state.time.max(model.time_step)),
         _ => ("duration", deck.solver.duration),
     };
     if reference != "duration" {

@@ -21,7 +21,7 @@ fn elastic_tensor_of_the_lattice() {
         let l = 0.01;
         let text = block_deck([1, 1, 1], l, "")
             .replace("poisson_ratio = 0.25", &format!("poisson_ratio = {nu}"))
-            + "[solver]\nduration = 1e-6\n";
+            + "[solver]\nduration = 1e-5\n";
         let m = model(&text);
         let mut c = [[[[0.0f64; 3]; 3]; 3]; 3];
         let mut add = |ea: f64, len: f64, n: [f64; 3]| {
@@ -308,14 +308,37 @@ fn total_mass() {
 /// undamped block stays bounded for 20 000 steps at the reported bound, and blows up at 1.15×
 /// the bound (the bound carries a 5 % margin on ω², 2.5 % on the step, so 15 % is past the
 /// true limit; if the estimate were far too low the first run would still pass but the second
-/// would not blow up).
+/// would not blow up). The same on a perturbed lattice (CV_p 7.5 %) with a random E of CV 1,
+/// one value per bar: an exponential E puts a few bars at several times the mean stiffness,
+/// whose local modes set the limit, and the power iteration must converge to them.
 #[test]
 fn stability_bound_is_tight() {
     let l = 0.01;
-    let base = block_deck([5, 4, 3], l, "") + "[solver]\nduration = 1.0\n";
-    let bound = model(&base).stable_time_step;
+    let plain = block_deck([5, 4, 3], l, "") + "[solver]\nduration = 1.0\n";
+    let random = block_deck(
+        [5, 4, 3],
+        l,
+        "young_modulus_cv = 1.0\nmesh_perturbation_cv = 0.075\n",
+    ) + "[solver]\nduration = 1.0\n";
+    for base in [plain, random] {
+        check_stability_bound(&base);
+    }
+}
+
+/// Energy growth at the model's stable step and 15 % above it (see [`stability_bound_is_tight`]).
+fn check_stability_bound(base: &str) {
+    let m = model(base);
+    let bound = m.stable_time_step;
+    println!(
+        "bound {bound:.4e} s after {} power iterations (Gershgorin {:.4e} s)",
+        m.power_iterations, m.gershgorin_time_step
+    );
+    assert!(
+        m.power_iterations < ldem::model::POWER_MAX_ITERATIONS,
+        "not converged"
+    );
     let energy_growth = |dt: f64| {
-        let mut m = model(&base);
+        let mut m = model(base);
         m.time_step = dt; // bypass the refusal to probe beyond the bound
         let mut solver = Solver::new(&m);
         let mut state = State::new(&m);

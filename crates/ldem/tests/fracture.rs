@@ -6,7 +6,7 @@ use ldem::solver::{EventKind, Solver, State};
 
 /// A 4×4×12 prism of the tests' concrete, G_f deterministic.
 fn prism() -> String {
-    block([4, 4, 12], 0.01) + "fracture_energy_cv = 0.0\n[solver]\nduration = 1e-6\n"
+    block([4, 4, 12], 0.01) + "fracture_energy_cv = 0.0\n[solver]\nduration = 1e-5\n"
 }
 
 /// Test 6a (Eqs. 5–8): the fracture energies `½·E·A·ε_p·ε_r·ℓ0` of the bars crossing a plane
@@ -64,7 +64,7 @@ fn direct_tension_to_separation() {
     let l = 0.01;
     let band = 0.9;
     let text = prism().replace(
-        "duration = 1e-6",
+        "duration = 1e-5",
         "duration = 3e-3\ndamping = 2e4\ntime_step = \"auto\"",
     ) + &format!(
         r#"
@@ -171,7 +171,7 @@ fn identical_with_one_and_two_threads() {
             "fracture_energy_cv = 0.6\ncorrelation_length = 0.02\nmesh_perturbation_cv = 0.05",
         )
         .replace(
-            "duration = 1e-6",
+            "duration = 1e-5",
             "duration = 1e-3\ndamping = 2e4\nseed = 42",
         )
         + &pulled_along_z("{ velocity = 0.05 }");

@@ -8,7 +8,9 @@ use ldem::solver::{Solver, State};
 /// A pressure of 2 MPa on the z+ face of a 6×6×12 prism, ramped over 3 ms and held, with the
 /// z− face sliding (u_z fixed): in the interior the strain is −p/E within 2 % (the lattice's
 /// surface layer makes a 6-module prism about 1 % soft, tests/elasticity.rs), and the reaction
-/// of the support balances the applied load within 1 % once the motion has died out.
+/// of the support balances the applied load within 1 % once the motion has died out. The energy
+/// balance closes: the work of the load equals the kinetic, elastic and damping energies within
+/// 1 % (central differences close it to second order in the step; damage is absent).
 #[test]
 fn face_pressure_compresses_by_p_over_e() {
     let l = 0.01;
@@ -54,13 +56,27 @@ ramp = [[0.0, 0.0], [3e-3, 1.0], [1.0, 1.0]]
         (reaction / (p * 0.06 * 0.06) - 1.0).abs() < 0.01,
         "reaction {reaction}"
     );
+    assert_balance_closes(&solver.measures.energies);
+}
+
+/// `|W − (K + U + D_damping + D_damage)| < 1 %` of `W`, with `W` well above zero.
+fn assert_balance_closes(e: &ldem::solver::Energies) {
+    println!("energies {e:?}");
+    assert!(e.external_work > 0.0 && e.elastic > 0.0, "{e:?}");
+    assert!(
+        e.balance_residual().abs() < 0.01 * e.external_work,
+        "balance {} of {}",
+        e.balance_residual(),
+        e.external_work
+    );
 }
 
 /// Pure shear of a 10×10×2 plate by the affine edge motions of the shear-plate preset
 /// (u_y = g·(x − x0) on the x edges, u_x = g·(y − y0) on the y edges, normal motion free):
 /// the shear force on an edge divided by its area is `τ = G·γ = 2·G·g` with `G = E/(2(1+ν))`,
 /// within 5 % (the plate's corners and its soft surface half-layers, theory.md §2, take a few
-/// per cent on a plate this small), and the interior strain is pure shear (ε_xx ≈ 0).
+/// per cent on a plate this small), and the interior strain is pure shear (ε_xx ≈ 0); the
+/// work of the edge reactions balances the energies within 1 %.
 #[test]
 fn affine_edge_motion_gives_pure_shear() {
     let l = 0.01;
@@ -115,4 +131,5 @@ fn affine_edge_motion_gives_pure_shear() {
     println!("du_y/dx {duy_dx:.4e} (g = {g:e}), du_x/dx {dux_dx:.3e}");
     assert!((duy_dx / g - 1.0).abs() < 0.05, "du_y/dx {duy_dx}");
     assert!(dux_dx.abs() < 0.05 * g, "du_x/dx {dux_dx}");
+    assert_balance_closes(&solver.measures.energies);
 }

@@ -1,0 +1,208 @@
+//! Run health: what the run loop checks so that a run that goes numerically wrong stops at
+//! once and says what, when and where, instead of writing NaN or a flying cloud of fragments
+//! (docs/files.md, `summary.json` `instability`).
+//!
+//! Three signs of a run gone wrong, each impossible in a sound quasi-static test:
+//! - **non-finite** numbers: a position, velocity, reaction, sensor reading or energy that is
+//!   NaN or infinite;
+//! - **runaway**: a free node faster than [`HealthMonitor::speed_limit`]. The particle velocity
+//!   of an elastic wave is `v = ε·c_p`, so a node at 5 % of the P-wave speed `c_p = sqrt(E/ρ)`
+//!   would need a strain of 5 % in the wave, some 300 times the critical strain of concrete,
+//!   while fragments of a quasi-static fracture fly at metres per second. The limit is raised
+//!   to 10 times the fastest prescribed motion for decks that drive the body fast;
+//! - **energy from nowhere**: a kinetic energy above 1.5 times the largest external work done
+//!   so far, and above the energy `μ(G_f)·L²` of a crack across one module face. The balance
+//!   `W = K + U + D_damping + D_damage` with every term on the right non-negative bounds `K` by
+//!   `W`; the 50 % allows for the balance error of a coarse step, and the floor for the rounding
+//!   noise of a lattice at rest (some 1e-23 J), far below any energy that matters.
+
+use crate::model::Model;
+use crate::solver::{State, StepMeasures};
+use serde::Serialize;
+
+/// Fraction of the P-wave speed a free node may reach (see the module doc).
+pub const SPEED_FRACTION_OF_CP: f64 = 0.05;
+/// Multiple of the fastest prescribed motion a free node may reach.
+pub const SPEED_FACTOR_OF_MOTION: f64 = 10.0;
+/// Kinetic energy allowed as a multiple of the largest external work so far.
+pub const KINETIC_FACTOR_OF_WORK: f64 = 1.5;
+
+/// What went wrong, where and when (`summary.json` `instability`).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Instability {
+    /// `non_finite`, `runaway` or `energy`.
+    pub kind: String,
+    /// Time `t_n` of the state in which it was seen, s.
+    pub time_s: f64,
+    /// Step at which it was seen.
+    pub step: u64,
+    /// The node, if one is to blame.
+    pub node: Option<usize>,
+    /// Its initial position, m.
+    pub position_m: Option<[f64; 3]>,
+    /// What was measured (a speed in m/s, an energy in J; NaN or ±inf for `non_finite`).
+    pub value: f64,
+    /// The limit it broke (m/s or J; 0 for `non_finite`).
+    pub limit: f64,
+    /// What happened and what to do, in words.
+    pub message: String,
+}
+
+/// The run's health checks and their limits.
+#[derive(Clone, Debug)]
+pub struct HealthMonitor {
+    /// Largest speed of a free node, m/s.
+    pub speed_limit: f64,
+    largest_work: f64,
+    energy_floor: f64,
+    has_loads: bool,
+}
+
+impl HealthMonitor {
+    /// The limits of `model` (see the module doc).
+    pub fn new(model: &Model) -> Self {
+        let m = &model.deck.material;
+        let c_p = (m.young_modulus / m.density).sqrt();
+        let motion = model.fastest_prescribed_speed();
+        HealthMonitor {
+            speed_limit: (SPEED_FRACTION_OF_CP * c_p).max(SPEED_FACTOR_OF_MOTION * motion),
+            largest_work: 0.0,
+            energy_floor: m.fracture_energy * model.lattice.module_length.powi(2),
+            has_loads: !model.loads.is_empty(),
+        }
+    }
+
+    /// The checks that cost nothing, for every step: the reactions, load forces and sensor
+    /// readings of the step are finite.
+    pub fn check_step(
+        &self,
+        model: &Model,
+        state: &State,
+        m: &StepMeasures,
+    ) -> Option<Instability> {
+        let forces = m.boundary_force.iter().chain(&m.load_force).flatten();
+        let bad = forces
+            .chain(&m.sensor_acceleration)
+            .find(|v| !v.is_finite())?;
+        Some(self.non_finite(
+            model,
+            state,
+            None,
+            *bad,
+            "a reaction, load or sensor reading",
+        ))
+    }
+
+    /// The full checks, for a step that measured its energies: every node's position and
+    /// velocity finite, no free node faster than the limit, the energies finite and the kinetic
+    /// energy within the work done.
+    pub fn check_row(
+        &mut self,
+        model: &Model,
+        state: &State,
+        m: &StepMeasures,
+    ) -> Option<Instability> {
+        let mut fastest = (0.0f64, None);
+        for n in 0..model.nodes() {
+            let (x, v) = (state.x[n], state.v[n]);
+            if let Some(bad) = x.iter().chain(&v).find(|c| !c.is_finite()) {
+                return Some(self.non_finite(
+                    model,
+                    state,
+                    Some(n),
+                    *bad,
+                    "the position or velocity",
+                ));
+            }
+            let free = !model.constrained[n];
+            let speed2: f64 = (0..3)
+                .filter(|c| free & (1 << c) != 0)
+                .map(|c| v[c] * v[c])
+                .sum();
+            if speed2 > fastest.0 {
+                fastest = (speed2, Some(n));
+            }
+        }
+        if let (speed2, Some(n)) = fastest {
+            if speed2.sqrt() > self.speed_limit {
+                return Some(self.runaway(model, state, n, speed2.sqrt()));
+            }
+        }
+        let e = &m.energies;
+        let terms = [e.external_work, e.kinetic, e.elastic, e.damping, e.damage];
+        if let Some(bad) = terms.iter().find(|t| !t.is_finite()) {
+            return Some(self.non_finite(model, state, None, *bad, "an energy term"));
+        }
+        self.largest_work = self.largest_work.max(e.external_work.abs());
+        let limit = (KINETIC_FACTOR_OF_WORK * self.largest_work).max(self.energy_floor);
+        (e.kinetic > limit).then(|| Instability {
+            kind: "energy".into(),
+            time_s: m.time,
+            step: state.step - 1,
+            node: None,
+            position_m: None,
+            value: e.kinetic,
+            limit,
+            message: format!(
+                "the kinetic energy {:.4e} J is more than {KINETIC_FACTOR_OF_WORK} times the \
+                 largest work done on the body so far ({:.4e} J): energy is being created, so \
+                 the integration is unstable; lower solver.time_step or use \"auto\"",
+                e.kinetic, self.largest_work
+            ),
+        })
+    }
+
+    fn non_finite(
+        &self,
+        model: &Model,
+        state: &State,
+        node: Option<usize>,
+        value: f64,
+        what: &str,
+    ) -> Instability {
+        let at = node.map_or(String::new(), |n| {
+            format!(" of node {n} (initially at {:?} m)", model.x0[n])
+        });
+        Instability {
+            kind: "non_finite".into(),
+            time_s: state.time,
+            step: state.step,
+            node,
+            position_m: node.map(|n| model.x0[n]),
+            value,
+            limit: 0.0,
+            message: format!(
+                "{what}{at} became {value} at t = {:.4e} s (step {}): the run has lost its \
+                 numbers; check the deck's magnitudes (moduli, loads, velocities) with ldem check",
+                state.time, state.step
+            ),
+        }
+    }
+
+    fn runaway(&self, model: &Model, state: &State, node: usize, speed: f64) -> Instability {
+        let d = state.displacement(model, node);
+        let dist = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let cause = if self.has_loads {
+            " Nodal [[load]] forces keep pushing nodes that have lost their bars, which then fly \
+             off: apply such a load (a pre-compression) through a platen, a rigid plate under a \
+             prescribed force, or as a prescribed displacement of the edge ([[boundary]])."
+        } else {
+            " Check the prescribed motions and the time step."
+        };
+        Instability {
+            kind: "runaway".into(),
+            time_s: state.time,
+            step: state.step,
+            node: Some(node),
+            position_m: Some(model.x0[node]),
+            value: speed,
+            limit: self.speed_limit,
+            message: format!(
+                "node {node} (initially at {:?} m) moves at {speed:.4e} m/s at t = {:.4e} s \
+                 (step {}), faster than the {:.4e} m/s a quasi-static test allows, and lies \
+                 {dist:.4e} m from where it started.{cause}",
+                model.x0[node], state.time, state.step, self.speed_limit
+            ),
+        }
+    }
+}
