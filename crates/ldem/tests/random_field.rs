@@ -53,6 +53,7 @@ fn marginal_has_the_requested_mean_and_cv() {
                 }
                 let (m, c) = mean_cv(&all);
                 let what = format!("{correlation:?} L_corr {lc} {stream:?} CV {cv}");
+                println!("{what}: mean/asked {:.4}, CV {c:.4}", m / mean);
                 assert!((m / mean - 1.0).abs() < 0.03, "{what}: mean {m}");
                 assert!((c / cv - 1.0).abs() < 0.03, "{what}: CV {c}");
             }
@@ -108,6 +109,10 @@ fn one_value_per_cell_and_independent_cells_apart() {
     let va: f64 = pairs.iter().map(|p| (p.0 - ma).powi(2)).sum();
     let vb: f64 = pairs.iter().map(|p| (p.1 - mb).powi(2)).sum();
     let r = cov / (va * vb).sqrt();
+    println!(
+        "{} cells; two cells apart: r = {r:.4} over {n} pairs",
+        by_cell.len()
+    );
     assert!(by_cell.len() > 800, "{} cells", by_cell.len());
     assert!(r.abs() < 4.0 / n.sqrt(), "r = {r} over {n} pairs");
 }
