@@ -54,6 +54,13 @@ pub fn model_json(model: &Model) -> Value {
             "name": b.name, "nodes": b.nodes.len(), "motion_direction": b.motion_direction,
         })).collect::<Vec<_>>(),
         "loads": model.loads.iter().map(|l| json!({"name": l.name, "nodes": l.nodes.len()})).collect::<Vec<_>>(),
+        "platens": model.platens.iter().map(|p| json!({
+            "name": p.name, "drive": p.drive_name(), "normal": p.normal,
+            "candidate_nodes": p.candidates.len(), "initial_gap_m": p.initial_gap, "seating_m": p.seating, "reach_m": p.reach,
+            "mass_kg": match p.drive { crate::platen::Drive::Force { mass, .. } => Some(mass), _ => None },
+            "servo_gain_per_s": match p.drive { crate::platen::Drive::Servo { gain, .. } => Some(gain), _ => None },
+        })).collect::<Vec<_>>(),
+        "gauges": model.gauges.iter().map(|g| json!({"name": g.name, "nodes": g.nodes().len()})).collect::<Vec<_>>(),
         "sensors": model.sensors.iter().map(|s| json!({
             "name": s.name, "node": s.node,
             "position_m": model.x0[s.node as usize], "direction": s.direction,

@@ -80,7 +80,17 @@ impl HealthMonitor {
         state: &State,
         m: &StepMeasures,
     ) -> Option<Instability> {
-        let forces = m.boundary_force.iter().chain(&m.load_force).flatten();
+        for (p, u) in model.platens.iter().zip(&m.platen_u) {
+            if u.abs() > p.reach - model.lattice.module_length {
+                return Some(self.platen_travel(state, p, *u));
+            }
+        }
+        let forces = m
+            .boundary_force
+            .iter()
+            .chain(&m.load_force)
+            .chain(&m.platen_force)
+            .flatten();
         let bad = forces
             .chain(&m.sensor_acceleration)
             .find(|v| !v.is_finite())?;
@@ -175,6 +185,25 @@ impl HealthMonitor {
                 "{what}{at} became {value} at t = {:.4e} s (step {}): the run has lost its \
                  numbers; check the deck's magnitudes (moduli, loads, velocities) with ldem check",
                 state.time, state.step
+            ),
+        }
+    }
+
+    fn platen_travel(&self, state: &State, p: &crate::platen::Platen, u: f64) -> Instability {
+        Instability {
+            kind: "platen_travel".into(),
+            time_s: state.time,
+            step: state.step,
+            node: None,
+            position_m: None,
+            value: u,
+            limit: p.reach,
+            message: format!(
+                "platen {} has moved {u:.4e} m along its normal at t = {:.4e} s (step {}), \
+                 beyond the {:.4e} m its contact nodes were chosen for: the specimen has given \
+                 way under it (or its force or servo drives it too far); lower the load, or \
+                 prescribe its motion",
+                p.name, state.time, state.step, p.reach
             ),
         }
     }

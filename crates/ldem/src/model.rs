@@ -6,9 +6,11 @@
 
 use crate::deck::{interpolate, Axis, Deck, DirectionDeck, MotionDeck, NodeSetDeck, TimeStepDeck};
 use crate::error::ModelError;
+use crate::gauge::Gauge;
 use crate::lattice::{in_box, Lattice, GEOMETRY_TOLERANCE};
 use crate::material::{BarType, MaterialParams};
 use crate::nodeset;
+use crate::platen::Platen;
 use crate::random::{perturb, rng, symmetric_uniform, Stream, WeibullField};
 use std::sync::Arc;
 
@@ -155,6 +157,10 @@ pub struct Model {
     pub loads: Vec<AppliedLoad>,
     /// Sensors.
     pub sensors: Vec<Sensor>,
+    /// Platens, rollers and jaws.
+    pub platens: Vec<Platen>,
+    /// Gauges.
+    pub gauges: Vec<Gauge>,
     /// Damping `D_f`, 1/s.
     pub damping: f64,
     /// Time step, s.
@@ -530,6 +536,16 @@ impl Model {
                 direction,
             });
         }
+        let gauges = deck
+            .gauge
+            .iter()
+            .enumerate()
+            .map(|(i, g)| Gauge::build(i, g, &lattice))
+            .collect::<Result<Vec<_>, _>>()?;
+        let gauge_names: Vec<String> = gauges.iter().map(|g| g.name.clone()).collect();
+        let platens = (0..deck.platen.len())
+            .map(|i| Platen::build(i, deck, &lattice, &x0, &mass, &gauge_names))
+            .collect::<Result<Vec<_>, _>>()?;
         let bar_nodes = lattice.bars.clone();
         let mut model = Model {
             deck: deck.clone(),
@@ -551,6 +567,8 @@ impl Model {
             boundaries,
             loads,
             sensors,
+            platens,
+            gauges,
             damping: deck.solver.damping,
             time_step: 0.0,
             stable_time_step: 0.0,
@@ -794,6 +812,12 @@ impl Model {
         }
         for s in &mut self.sensors {
             map(&mut s.node);
+        }
+        for p in &mut self.platens {
+            p.renumber(&old_to_new);
+        }
+        for g in &mut self.gauges {
+            g.renumber(&old_to_new);
         }
         // Bars: lower node first, sorted by (first, second).
         for b in self.bar_nodes.iter_mut() {

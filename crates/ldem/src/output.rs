@@ -78,6 +78,14 @@ pub fn history_header(model: &Model) -> Vec<String> {
             h.push(format!("{n}_{s}"));
         }
     }
+    for p in &model.platens {
+        for s in ["ux", "uy", "uz", "fx", "fy", "fz", "u", "f", "contacts"] {
+            h.push(format!("{}_{s}", p.name));
+        }
+    }
+    for g in &model.gauges {
+        h.extend(g.columns());
+    }
     for s in [
         "kinetic_j",
         "elastic_j",
@@ -126,6 +134,18 @@ pub fn history_row(
         row.extend(mean_displacement(model, state, &l.nodes));
         row.extend(f);
     }
+    for (j, p) in model.platens.iter().enumerate() {
+        let (u, f) = (m.platen_u[j], m.platen_force[j]);
+        row.extend(p.normal.map(|e| e * u));
+        row.extend(f);
+        row.extend([u, platen_resistance(p, f), m.platen_contacts[j] as f64]);
+    }
+    for (g, v) in model.gauges.iter().zip(&m.gauge) {
+        if g.columns().len() == 4 {
+            row.push(g.scalar(*v));
+        }
+        row.extend(v);
+    }
     let e = &m.energies;
     row.extend([
         e.kinetic,
@@ -137,6 +157,16 @@ pub fn history_row(
         broken as f64,
     ]);
     row
+}
+
+/// The force a platen applies along its normal (its resistance to its motion), or the
+/// magnitude of its force for a roller given no direction, N.
+pub fn platen_resistance(p: &crate::platen::Platen, f: [f64; 3]) -> f64 {
+    if p.normal == [0.0; 3] {
+        (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt()
+    } else {
+        f[0] * p.normal[0] + f[1] * p.normal[1] + f[2] * p.normal[2]
+    }
 }
 
 /// Columns of `events.csv`.

@@ -218,14 +218,16 @@ fn run_in_pool(
     let mut solver = Solver::new(model);
     let mut health = HealthMonitor::new(model);
     let mut events = Vec::with_capacity(1024);
-    // channels: boundaries then loads
+    // channels: boundaries, loads, then platens
     let mut names: Vec<String> = model.boundaries.iter().map(|b| b.name.clone()).collect();
     names.extend(model.loads.iter().map(|l| l.name.clone()));
+    names.extend(model.platens.iter().map(|p| p.name.clone()));
     let directions: Vec<[f64; 3]> = model
         .boundaries
         .iter()
         .map(|b| b.motion_direction)
         .chain(model.loads.iter().map(|_| [0.0; 3]))
+        .chain(model.platens.iter().map(|p| p.normal))
         .collect();
     let channel_nodes: Vec<&[u32]> = model
         .boundaries
@@ -244,6 +246,14 @@ fn run_in_pool(
                 .boundaries
                 .iter()
                 .position(|b| b.motion_direction != [0.0; 3])
+        })
+        .or_else(|| {
+            let first = model.boundaries.len() + model.loads.len();
+            model
+                .platens
+                .iter()
+                .position(|p| p.moves())
+                .map(|j| first + j)
         });
     let loaded_channel = failure_channel.unwrap_or(0);
     let steps = model.steps;
@@ -298,15 +308,25 @@ fn run_in_pool(
             sensors.numbers(&sensor_row)?;
         }
         // peaks, at t_n (mean_displacement steps back from the x_{n+1} the state holds)
-        let forces = m.boundary_force.iter().chain(&m.load_force);
+        let forces = m
+            .boundary_force
+            .iter()
+            .chain(&m.load_force)
+            .chain(&m.platen_force);
         for (c, f) in forces.enumerate() {
             let r = resistance(*f, directions[c]);
             if r > peaks[c].peak_force_n {
-                let d = mean_displacement(model, &state, channel_nodes[c]);
+                let displacement = match channel_nodes.get(c) {
+                    Some(nodes) => {
+                        let d = mean_displacement(model, &state, nodes);
+                        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+                    }
+                    None => m.platen_u[c - channel_nodes.len()].abs(),
+                };
                 peaks[c] = ChannelPeak {
                     peak_force_n: r,
                     peak_time_s: m.time,
-                    displacement_at_peak_m: (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt(),
+                    displacement_at_peak_m: displacement,
                 };
             }
         }
@@ -343,6 +363,7 @@ fn run_in_pool(
                 .boundary_force
                 .iter()
                 .chain(&m.load_force)
+                .chain(&m.platen_force)
                 .nth(c)
                 .copied()
                 .unwrap_or_default();

@@ -5,6 +5,9 @@
 use crate::error::ModelError;
 use serde::{Deserialize, Serialize};
 
+pub mod platen;
+pub use platen::{GaugeDeck, PlatenDeck, PlatenMotionDeck, PlatenShapeDeck, ServoDeck};
+
 /// A coordinate axis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -50,6 +53,12 @@ pub struct Deck {
     /// Virtual AE sensors.
     #[serde(default)]
     pub sensor: Vec<SensorDeck>,
+    /// Rigid platens, rollers and jaws in contact with the specimen.
+    #[serde(default)]
+    pub platen: Vec<PlatenDeck>,
+    /// Gauges: relative displacements (CMOD, LVDT) written to `history.csv`.
+    #[serde(default)]
+    pub gauge: Vec<GaugeDeck>,
     /// Output cadence.
     #[serde(default)]
     pub output: OutputDeck,
@@ -657,16 +666,17 @@ impl Deck {
             }
         }
         if let Some(b) = &s.failure_boundary {
-            if !self.boundary.iter().any(|x| &x.name == b) {
+            if !self.boundary_names().contains(b) {
                 return Err(ModelError::invalid(
                     "solver.failure_boundary",
                     format!(
-                        "no boundary is named \"{b}\"; boundaries: {}",
+                        "no boundary or platen is named \"{b}\"; they are: {}",
                         self.boundary_names().join(", ")
                     ),
                 ));
             }
         }
+        platen::validate(&self.platen, &self.gauge)?;
         let mut names = std::collections::HashSet::new();
         for (i, b) in self.boundary.iter().enumerate() {
             let key = format!("boundary[{i}]");
@@ -739,6 +749,24 @@ impl Deck {
                 check_table(&format!("{key}.ramp"), r)?;
             }
         }
+        for (kind, list) in [
+            (
+                "platen",
+                self.platen.iter().map(|p| &p.name).collect::<Vec<_>>(),
+            ),
+            ("gauge", self.gauge.iter().map(|g| &g.name).collect()),
+        ] {
+            for (i, n) in list.into_iter().enumerate() {
+                if names.contains(n) {
+                    return Err(ModelError::invalid(
+                        format!("{kind}[{i}].name"),
+                        format!(
+                            "\"{n}\" is also the name of a boundary or load; names must be unique"
+                        ),
+                    ));
+                }
+            }
+        }
         let mut sensor_names = std::collections::HashSet::new();
         for (i, s) in self.sensor.iter().enumerate() {
             check_name(&format!("sensor[{i}].name"), &s.name)?;
@@ -781,9 +809,14 @@ impl Deck {
         Ok(())
     }
 
-    /// Names of the boundaries, in deck order.
+    /// Names of the boundaries and then the platens, in deck order.
     pub fn boundary_names(&self) -> Vec<String> {
-        self.boundary.iter().map(|b| b.name.clone()).collect()
+        let platens = self.platen.iter().map(|p| p.name.clone());
+        self.boundary
+            .iter()
+            .map(|b| b.name.clone())
+            .chain(platens)
+            .collect()
     }
 }
 

@@ -4,6 +4,7 @@
 //! loads and sensors. No equation of the paper; it fixes the order of summation (bitwise
 //! the same for any number of threads).
 
+use super::contact;
 use super::sweep::ChunkSums;
 use super::{Solver, StepMeasures, BAND_FACTOR, BAR_CHUNK, BATCH, DEFERRED, NODE_CHUNK, TILE};
 use crate::model::Model;
@@ -129,6 +130,11 @@ impl<'m> Solver<'m> {
                 node_flags[n as usize] |= DEFERRED;
             }
         }
+        for p in &model.platens {
+            for &n in &p.candidates {
+                node_flags[n as usize] |= DEFERRED;
+            }
+        }
         let deferred: Vec<u32> = (0..nn as u32)
             .filter(|&n| node_flags[n as usize] & DEFERRED != 0)
             .collect();
@@ -181,6 +187,26 @@ impl<'m> Solver<'m> {
         }
         let nd = deferred.len();
         let nchunks_built = chunks.len();
+        // a node near two platens touches the first only
+        let mut slot_platen = vec![contact::NO_PLATEN; nd];
+        let platen_slots: Vec<Vec<u32>> = model
+            .platens
+            .iter()
+            .enumerate()
+            .map(|(j, p)| {
+                p.candidates
+                    .iter()
+                    .map(|&n| slot_of[n as usize])
+                    .filter(|&d| {
+                        let free = slot_platen[d as usize] == contact::NO_PLATEN;
+                        if free {
+                            slot_platen[d as usize] = j as u16;
+                        }
+                        free
+                    })
+                    .collect()
+            })
+            .collect();
         Solver {
             model,
             chunk_sums: vec![ChunkSums::default(); chunks.len()],
@@ -226,10 +252,26 @@ impl<'m> Solver<'m> {
                 .collect(),
             deferred,
             function_values: vec![0.0; model.time_functions.len()],
+            contact_views: model
+                .platens
+                .iter()
+                .map(|p| contact::ContactView {
+                    surface: p.surface,
+                    offset: [0.0; 3],
+                    stick: p.stick,
+                })
+                .collect(),
+            platen_slots,
+            slot_platen,
+            contact_force: vec![[0.0; 3]; nd],
             measures: StepMeasures {
                 boundary_force: vec![[0.0; 3]; model.boundaries.len()],
                 load_force: vec![[0.0; 3]; model.loads.len()],
                 sensor_acceleration: vec![0.0; model.sensors.len()],
+                platen_u: vec![0.0; model.platens.len()],
+                platen_force: vec![[0.0; 3]; model.platens.len()],
+                platen_contacts: vec![0; model.platens.len()],
+                gauge: vec![[0.0; 3]; model.gauges.len()],
                 ..Default::default()
             },
         }

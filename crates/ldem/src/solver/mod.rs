@@ -23,6 +23,7 @@
 //! never changes the motion. docs/performance.md has the measurements.
 
 mod bar;
+mod contact;
 mod events;
 mod integrate;
 mod layout;
@@ -94,6 +95,14 @@ pub struct Solver<'m> {
     sensor_slot: Vec<u32>,
     load_slots: Vec<Vec<u32>>,
     function_values: Vec<f64>,
+    /// Each platen's surface at `t_{n+1}`, for the contact of the step.
+    contact_views: Vec<contact::ContactView>,
+    /// Deferred slots of each platen's candidate nodes, increasing.
+    platen_slots: Vec<Vec<u32>>,
+    /// Per deferred slot: the platen its node may touch ([`contact::NO_PLATEN`] for none).
+    slot_platen: Vec<u16>,
+    /// Per deferred slot: the force of its platen on the node in the last step, N.
+    contact_force: Vec<[f64; 3]>,
     /// Measures of the last step.
     pub measures: StepMeasures,
 }
@@ -152,12 +161,14 @@ impl<'m> Solver<'m> {
         self.apply_loads(state.time);
         let work_before = state.external_work;
         let damping_before = state.damping_energy;
+        let [w_platen, d_platen, k_platen] = self.platen_motion(state);
         if measure {
             self.sweep::<true>(state);
         } else {
             self.sweep::<false>(state);
         }
         self.deferred_pass(state, measure);
+        self.platen_forces();
         self.collect_events(state, events);
         let mut sums = ChunkSums::default();
         for c in &self.chunk_sums {
@@ -174,14 +185,14 @@ impl<'m> Solver<'m> {
         }
         let w_presc = self.prescribed_pass(state);
         self.sensor_pass(state);
-        state.external_work += w_free + w_presc;
-        state.damping_energy += sums.damping;
+        state.external_work += w_free + w_presc + w_platen;
+        state.damping_energy += sums.damping + d_platen;
         let e = &mut self.measures.energies;
         // The increments of this step are centred on t_n: half of each belongs before it.
         e.external_work = 0.5 * (work_before + state.external_work);
         e.damping = 0.5 * (damping_before + state.damping_energy);
         if measure {
-            e.kinetic = sums.kinetic;
+            e.kinetic = sums.kinetic + k_platen;
             e.elastic = sums.elastic;
             e.damage = sums.damage;
         } else {

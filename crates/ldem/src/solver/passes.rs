@@ -2,6 +2,7 @@
 //! (halo forces summed in bar order, then Eq. 3), the prescribed components with their
 //! reactions and work, and the sensor accelerations from the forces (theory.md §3, §6).
 
+use super::contact::{contact, NO_PLATEN};
 use super::integrate::integrate_masked;
 use super::{Solver, State, NODE_CHUNK};
 use rayon::prelude::*;
@@ -19,12 +20,14 @@ impl Solver<'_> {
             &self.deferred_ext,
         );
         let halo = &self.halo;
+        let (views, slot_platen) = (&self.contact_views, &self.slot_platen);
         let _ = shared.rings;
         self.deferred_force
             .par_chunks_mut(NODE_CHUNK)
+            .zip(self.contact_force.par_chunks_mut(NODE_CHUNK))
             .zip(self.deferred_sums.par_iter_mut())
             .enumerate()
-            .for_each(|(ci, (forces, sums))| {
+            .for_each(|(ci, ((forces, contacts), sums))| {
                 let sh = shared;
                 let base = ci * NODE_CHUNK;
                 let (mut work, mut diss, mut kin) = (0.0, 0.0, 0.0);
@@ -47,10 +50,29 @@ impl Solver<'_> {
                     let mass = m.mass[n];
                     let inv_m = 1.0 / mass;
                     let mask = m.constrained[n];
-                    let (vv, vk, v_mid) = integrate_masked(k, mask, x, v, fe, inv_m);
+                    let (x_old, v_old) = (*x, *v);
+                    let (mut vv, mut vk, mut v_mid) = integrate_masked(k, mask, x, v, fe, inv_m);
+                    let mut r = [0.0; 3];
+                    let platen = slot_platen[d];
+                    if platen != NO_PLATEN {
+                        if let Some(rc) =
+                            contact(&views[platen as usize], k, mask, mass, x, v, x_old)
+                        {
+                            r = rc;
+                            (vv, vk) = (0.0, 0.0);
+                            for c in 0..3 {
+                                if mask & (1 << c) == 0 {
+                                    v_mid[c] = 0.5 * (v_old[c] + v[c]);
+                                    vv += v_mid[c] * v_mid[c];
+                                    vk += v_old[c] * v[c];
+                                }
+                            }
+                        }
+                    }
+                    contacts[i] = r;
                     for c in 0..3 {
                         if mask & (1 << c) == 0 {
-                            work += p[c] * v_mid[c] * k.dt;
+                            work += (p[c] + r[c]) * v_mid[c] * k.dt;
                         }
                     }
                     diss += (k.damping * mass) * vv * k.dt;
@@ -129,12 +151,13 @@ impl Solver<'_> {
             let n = s.node as usize;
             let mut f = self.deferred_force[d as usize];
             let p = self.deferred_ext[d as usize];
+            let r = self.contact_force[d as usize];
             let mut a = 0.0;
             for k in 0..3 {
                 if m.constrained[n] & (1 << k) != 0 {
                     continue;
                 }
-                f[k] += p[k];
+                f[k] += p[k] + r[k];
                 // exact inverse of the update: a = (f/m − D_f v_{n+½}) / (1 − D_f Δt/2)
                 let acc = (f[k] / m.mass[n] - m.damping * state.v[n][k]) / (1.0 - c);
                 a += acc * s.direction[k];

@@ -25,6 +25,10 @@ pub struct State {
     pub external_work: f64,
     /// Energy dissipated by damping so far, J.
     pub damping_energy: f64,
+    /// Displacement of each platen along its normal at `t_n`, m.
+    pub platen_u: Vec<f64>,
+    /// Velocity of each platen along its normal at `t_{n−½}`, m/s.
+    pub platen_v: Vec<f64>,
 }
 
 impl State {
@@ -39,6 +43,8 @@ impl State {
             bar_state: vec![bar_state::INTACT; model.bars()],
             external_work: 0.0,
             damping_energy: 0.0,
+            platen_u: vec![0.0; model.platens.len()],
+            platen_v: vec![0.0; model.platens.len()],
         }
     }
 
@@ -118,6 +124,14 @@ pub struct StepMeasures {
     pub load_force: Vec<[f64; 3]>,
     /// Acceleration of each sensor along its direction, m/s².
     pub sensor_acceleration: Vec<f64>,
+    /// Each platen's displacement along its normal, m.
+    pub platen_u: Vec<f64>,
+    /// Total force each platen applies to the body, N.
+    pub platen_force: Vec<[f64; 3]>,
+    /// Nodes in contact with each platen.
+    pub platen_contacts: Vec<usize>,
+    /// Each gauge's vector reading, m.
+    pub gauge: Vec<[f64; 3]>,
     /// Energy terms (kinetic, elastic and damage only on measuring steps, else 0).
     pub energies: Energies,
 }

@@ -1,0 +1,443 @@
+//! Platens, rollers and jaws (deck `[[platen]]`): rigid bodies that load the specimen as a
+//! testing machine does, through unilateral contact with its nodes (theory.md §6, "Loading
+//! through contact"). This file owns their geometry — which side of its surface a point lies
+//! on and the shortest move that puts it back on the surface — the choice of candidate nodes,
+//! and how each platen is driven: a prescribed motion along its normal, a prescribed total
+//! force with the platen's own mass (Newton's law), or a servo that makes a gauge follow a rate.
+//! The solver applies the contact (`solver::contact`).
+
+use crate::deck::platen::unit;
+use crate::deck::{Deck, PlatenDeck, PlatenMotionDeck, PlatenShapeDeck};
+use crate::error::ModelError;
+use crate::lattice::Lattice;
+use crate::model::TimeFunction;
+use std::sync::Arc;
+
+/// The surface of a platen at rest; it moves by `u·normal`.
+#[derive(Clone, Copy, Debug)]
+pub enum Surface {
+    /// A flat face through `point` with the outward normal `normal` (into the specimen); a
+    /// strip when `strip` gives the width direction and half width.
+    Plane {
+        /// m
+        point: [f64; 3],
+        /// unit
+        normal: [f64; 3],
+        /// Width direction (unit) and half width (m).
+        strip: Option<([f64; 3], f64)>,
+    },
+    /// The outside of a cylinder (a roller).
+    Cylinder {
+        /// Axis 0, 1 or 2.
+        axis: usize,
+        /// A point of the axis, m.
+        center: [f64; 3],
+        /// m
+        radius: f64,
+    },
+    /// The inside of a cylinder over an arc (a curved jaw).
+    Jaw {
+        /// Axis 0, 1 or 2.
+        axis: usize,
+        /// A point of the axis, m.
+        center: [f64; 3],
+        /// m
+        radius: f64,
+        /// The direction from the centre to the middle of the arc (unit).
+        towards: [f64; 3],
+        /// The direction across the arc (unit) and half its chord, m.
+        lateral: ([f64; 3], f64),
+    },
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// `p − c` without its component along axis `axis`.
+fn across(p: [f64; 3], c: [f64; 3], axis: usize) -> [f64; 3] {
+    let mut r: [f64; 3] = std::array::from_fn(|i| p[i] - c[i]);
+    r[axis] = 0.0;
+    r
+}
+
+impl Surface {
+    /// The signed gap between point `x` and the surface moved by `offset`, m: positive where
+    /// the point is free, negative inside the platen; `+∞` beside a strip or outside a jaw's arc.
+    pub fn gap(&self, x: [f64; 3], offset: [f64; 3]) -> f64 {
+        let moved = |p: [f64; 3]| std::array::from_fn(|i| p[i] + offset[i]);
+        match self {
+            Surface::Plane {
+                point,
+                normal,
+                strip,
+            } => {
+                let p = moved(*point);
+                let r: [f64; 3] = std::array::from_fn(|i| x[i] - p[i]);
+                match strip {
+                    Some((w, hw)) if dot(r, *w).abs() > *hw => f64::INFINITY,
+                    _ => dot(r, *normal),
+                }
+            }
+            Surface::Cylinder {
+                axis,
+                center,
+                radius,
+            } => {
+                let r = across(x, moved(*center), *axis);
+                dot(r, r).sqrt() - radius
+            }
+            Surface::Jaw {
+                axis,
+                center,
+                radius,
+                towards,
+                lateral,
+            } => {
+                let r = across(x, moved(*center), *axis);
+                if dot(r, *towards) <= 0.0 || dot(r, lateral.0).abs() > lateral.1 {
+                    return f64::INFINITY;
+                }
+                radius - dot(r, r).sqrt()
+            }
+        }
+    }
+
+    /// The unit normal of the surface at (or nearest to) `x`, pointing out of the platen.
+    pub fn normal_at(&self, x: [f64; 3], offset: [f64; 3]) -> [f64; 3] {
+        let radial = |axis: usize, c: [f64; 3], sign: f64| {
+            let c: [f64; 3] = std::array::from_fn(|i| c[i] + offset[i]);
+            let r = across(x, c, axis);
+            let d = dot(r, r).sqrt().max(f64::MIN_POSITIVE);
+            r.map(|v| sign * v / d)
+        };
+        match self {
+            Surface::Plane { normal, .. } => *normal,
+            Surface::Cylinder { axis, center, .. } => radial(*axis, *center, 1.0),
+            Surface::Jaw { axis, center, .. } => radial(*axis, *center, -1.0),
+        }
+    }
+}
+
+/// How a platen moves along its normal.
+#[derive(Clone, Debug)]
+pub enum Drive {
+    /// `u(t)` prescribed: a time function, or none (fixed).
+    Prescribed(Option<TimeFunction>),
+    /// A total force `F(t)` (N) along the normal; the platen of mass `mass` moves by Newton's
+    /// law under `F` minus the contact forces, with the model's damping.
+    Force {
+        /// `[[t, F], …]`
+        table: Arc<Vec<[f64; 2]>>,
+        /// kg
+        mass: f64,
+    },
+    /// Velocity `gain·(rate·t − d(t))` with `d` the reading of gauge `gauge` since the start.
+    Servo {
+        /// Index in [`crate::model::Model::gauges`].
+        gauge: usize,
+        /// m/s
+        rate: f64,
+        /// 1/s
+        gain: f64,
+    },
+}
+
+/// A platen of the model.
+#[derive(Clone, Debug)]
+pub struct Platen {
+    /// Name (history columns, summary channel).
+    pub name: String,
+    /// Its surface at rest.
+    pub surface: Surface,
+    /// The unit direction it moves and pushes in (zero for a fixed roller given none).
+    pub normal: [f64; 3],
+    /// How it moves.
+    pub drive: Drive,
+    /// Nodes in contact do not slide along it.
+    pub stick: bool,
+    /// The nodes that may touch it: those within [`Platen::reach`] of its surface at rest.
+    pub candidates: Vec<u32>,
+    /// How far it may travel along its normal, m: its candidates cover this much indentation.
+    pub reach: f64,
+    /// Smallest gap between its surface and a node at rest, m (≥ 0: it touches or is clear).
+    pub initial_gap: f64,
+    /// How far it was moved back along its normal to seat on the specimen at rest, m.
+    pub seating: f64,
+}
+
+/// Seats a platen that cuts into the specimen at rest (the nodes of a perturbed mesh stand out
+/// of the ideal face by a few per cent of `L`): moves it back along its normal until its surface
+/// touches the outermost node, as a testing machine's platen is brought to bear before a test.
+/// Returns the surface and the distance it moved; a platen that would move more than one module
+/// length, or a fixed roller given no normal, is refused.
+fn seat(
+    mut surface: Surface,
+    normal: [f64; 3],
+    x0: &[[f64; 3]],
+    l: f64,
+    key: &str,
+) -> Result<(Surface, f64), ModelError> {
+    let mut moved = 0.0;
+    for _ in 0..50 {
+        let offset = normal.map(|e| -e * moved);
+        let gap = x0
+            .iter()
+            .map(|x| surface.gap(*x, offset))
+            .fold(f64::INFINITY, f64::min);
+        if gap >= -1e-9 * l {
+            break;
+        }
+        if normal == [0.0; 3] || moved - gap > l {
+            return Err(ModelError::invalid(
+                format!("{key}.shape"),
+                format!(
+                    "the platen cuts {:.4e} m into the specimen at rest: place its surface on \
+                     the specimen's face (ldem seats a platen that cuts in by less than one \
+                     module length, along its normal)",
+                    moved - gap
+                ),
+            ));
+        }
+        moved -= gap;
+    }
+    let shift = normal.map(|e| -e * moved);
+    match &mut surface {
+        Surface::Plane { point, .. } => (0..3).for_each(|c| point[c] += shift[c]),
+        Surface::Cylinder { center, .. } | Surface::Jaw { center, .. } => {
+            (0..3).for_each(|c| center[c] += shift[c])
+        }
+    }
+    Ok((surface, moved))
+}
+
+/// Travel allowed to a force- or servo-driven platen, as a fraction of the specimen's size.
+pub const FREE_TRAVEL_FRACTION: f64 = 0.02;
+
+/// The surface and direction of motion of a platen deck.
+fn surface_of(p: &PlatenDeck, key: &str) -> Result<(Surface, [f64; 3]), ModelError> {
+    let centre3 = |axis: usize, c: [f64; 2]| {
+        let mut v = [0.0; 3];
+        let others: Vec<usize> = (0..3).filter(|&i| i != axis).collect();
+        v[others[0]] = c[0];
+        v[others[1]] = c[1];
+        v
+    };
+    Ok(match &p.shape {
+        PlatenShapeDeck::Plane {
+            point,
+            normal,
+            half_width,
+            width_axis,
+        } => {
+            let n = unit(&format!("{key}.shape.plane.normal"), *normal)?;
+            let strip = match (half_width, width_axis) {
+                (Some(w), Some(a)) => {
+                    let mut d = [0.0; 3];
+                    d[a.index()] = 1.0;
+                    Some((d, *w))
+                }
+                _ => None,
+            };
+            (
+                Surface::Plane {
+                    point: *point,
+                    normal: n,
+                    strip,
+                },
+                n,
+            )
+        }
+        PlatenShapeDeck::Cylinder {
+            axis,
+            center,
+            radius,
+            normal,
+        } => {
+            let n = match normal {
+                Some(v) => unit(&format!("{key}.shape.cylinder.normal"), *v)?,
+                None => [0.0; 3],
+            };
+            let axis = axis.index();
+            (
+                Surface::Cylinder {
+                    axis,
+                    center: centre3(axis, *center),
+                    radius: *radius,
+                },
+                n,
+            )
+        }
+        PlatenShapeDeck::Jaw {
+            axis,
+            center,
+            radius,
+            normal,
+            half_width,
+        } => {
+            let n = unit(&format!("{key}.shape.jaw.normal"), *normal)?;
+            let a = axis.index();
+            let mut e = [0.0; 3];
+            e[a] = 1.0;
+            // lateral = axis × normal
+            let lat = [
+                e[1] * n[2] - e[2] * n[1],
+                e[2] * n[0] - e[0] * n[2],
+                e[0] * n[1] - e[1] * n[0],
+            ];
+            let towards = n.map(|v| -v);
+            let surface = Surface::Jaw {
+                axis: a,
+                center: centre3(a, *center),
+                radius: *radius,
+                towards,
+                lateral: (lat, *half_width),
+            };
+            (surface, n)
+        }
+    })
+}
+
+/// The largest `|u(t)|` of a prescribed motion over `[0, duration]`.
+fn largest_travel(f: &TimeFunction, duration: f64) -> f64 {
+    match f {
+        TimeFunction::Linear(r) => (r * duration).abs(),
+        TimeFunction::Table(t) => t
+            .iter()
+            .filter(|p| p[0] <= duration)
+            .map(|p| p[1].abs())
+            .fold(f.at(duration).abs(), f64::max),
+    }
+}
+
+impl Platen {
+    /// Builds platen `i` of `deck` on the model's lattice at its initial positions `x0`
+    /// (perturbed), with the nodal masses `mass` (kg) and `gauge_names` for servos.
+    pub fn build(
+        i: usize,
+        deck: &Deck,
+        lattice: &Lattice,
+        x0: &[[f64; 3]],
+        mass: &[f64],
+        gauge_names: &[String],
+    ) -> Result<Platen, ModelError> {
+        let p = &deck.platen[i];
+        let key = format!("platen[{i}] ({})", p.name);
+        let (surface, normal) = surface_of(p, &key)?;
+        let [lo, hi] = lattice.bounding_box();
+        let size = (0..3).map(|c| (hi[c] - lo[c]).powi(2)).sum::<f64>().sqrt();
+        let duration = deck.solver.duration;
+        let l = lattice.module_length;
+        let (drive, travel) = match &p.motion {
+            PlatenMotionDeck::Keyword(_) => (Drive::Prescribed(None), 0.0),
+            PlatenMotionDeck::Velocity { velocity } => {
+                let f = TimeFunction::Linear(*velocity);
+                let t = largest_travel(&f, duration);
+                (Drive::Prescribed(Some(f)), t)
+            }
+            PlatenMotionDeck::Table { table } => {
+                let f = TimeFunction::Table(Arc::new(table.clone()));
+                let t = largest_travel(&f, duration);
+                (Drive::Prescribed(Some(f)), t)
+            }
+            PlatenMotionDeck::Force { force } => (
+                Drive::Force {
+                    table: Arc::new(force.clone()),
+                    mass: p.mass.unwrap_or(0.0), // default set below, from the candidates
+                },
+                FREE_TRAVEL_FRACTION * size,
+            ),
+            PlatenMotionDeck::Servo { servo } => {
+                let gauge = gauge_names
+                    .iter()
+                    .position(|g| g == &servo.gauge)
+                    .expect("validated");
+                let m = &deck.material;
+                // the loop's time constant: 20 P-wave transits across the specimen
+                let transit = size / (m.young_modulus / m.density).sqrt();
+                let gain = servo.gain.unwrap_or(1.0 / (20.0 * transit));
+                (
+                    Drive::Servo {
+                        gauge,
+                        rate: servo.rate,
+                        gain,
+                    },
+                    FREE_TRAVEL_FRACTION * size,
+                )
+            }
+        };
+        let reach = travel + 2.0 * l;
+        let (surface, seating) = seat(surface, normal, x0, l, &key)?;
+        let gaps: Vec<(u32, f64)> = (0..x0.len() as u32)
+            .map(|n| (n, surface.gap(x0[n as usize], [0.0; 3])))
+            .filter(|&(_, g)| g <= reach + l)
+            .collect();
+        let initial_gap = gaps.iter().map(|g| g.1).fold(f64::INFINITY, f64::min);
+        if gaps.is_empty() {
+            return Err(ModelError::invalid(
+                format!("{key}.shape"),
+                format!(
+                    "no node lies within {:.4e} m of the platen: it would touch nothing",
+                    reach + l
+                ),
+            ));
+        }
+        let drive = match drive {
+            Drive::Force { table, mass: 0.0 } => Drive::Force {
+                table,
+                mass: gaps.iter().map(|g| mass[g.0 as usize]).sum(),
+            },
+            d => d,
+        };
+        Ok(Platen {
+            name: p.name.clone(),
+            surface,
+            normal,
+            drive,
+            stick: p.friction == "stick",
+            candidates: gaps.iter().map(|g| g.0).collect(),
+            reach,
+            initial_gap,
+            seating,
+        })
+    }
+
+    /// Whether it moves (anything but a fixed support).
+    pub fn moves(&self) -> bool {
+        !matches!(self.drive, Drive::Prescribed(None))
+    }
+
+    /// The drive as a word: `fixed`, `prescribed`, `force` or `servo`.
+    pub fn drive_name(&self) -> &'static str {
+        match self.drive {
+            Drive::Prescribed(None) => "fixed",
+            Drive::Prescribed(Some(_)) => "prescribed",
+            Drive::Force { .. } => "force",
+            Drive::Servo { .. } => "servo",
+        }
+    }
+
+    /// Its displacement `u(t)` along the normal when prescribed, m.
+    pub fn prescribed_u(&self, t: f64) -> Option<f64> {
+        match &self.drive {
+            Drive::Prescribed(f) => Some(f.as_ref().map_or(0.0, |f| f.at(t))),
+            _ => None,
+        }
+    }
+
+    /// The prescribed force at `t`, N (force control only).
+    pub fn force_at(&self, t: f64) -> Option<f64> {
+        match &self.drive {
+            Drive::Force { table, .. } => Some(crate::deck::interpolate(table, t)),
+            _ => None,
+        }
+    }
+
+    /// Renumbers its candidate nodes (`new_of[old]`), keeping them sorted.
+    pub fn renumber(&mut self, new_of: &[u32]) {
+        self.candidates
+            .iter_mut()
+            .for_each(|n| *n = new_of[*n as usize]);
+        self.candidates.sort_unstable();
+    }
+}

@@ -1,0 +1,130 @@
+//! Contact of the nodes with the platens (theory.md §6, "Loading through contact"), inside the
+//! step: before the sweep each platen moves to its position at `t_{n+1}` (prescribed, by
+//! Newton's law under its force, or by its servo); after a candidate node's central-difference
+//! update, a node that would cross the platen's surface is put back on it (and, with
+//! `friction = "stick"`, back to its tangential position), and the force that does so follows
+//! from the update itself: `R = m·(1 + D_f·Δt/2)·δ/Δt²` for a correction `δ`. The node then
+//! leaves the platen freely when the bars pull it away. Force and servo platens' own energy
+//! (the work of the prescribed force, their kinetic energy and damping) enters the balance here.
+
+use super::integrate::Integrator;
+use super::{Solver, State};
+use crate::platen::{Drive, Surface};
+
+/// What the contact of one step needs of a platen: its surface moved to `t_{n+1}`.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct ContactView {
+    pub(super) surface: Surface,
+    pub(super) offset: [f64; 3],
+    pub(super) stick: bool,
+}
+
+/// No platen for a deferred slot.
+pub(super) const NO_PLATEN: u16 = u16::MAX;
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Puts a node that crossed the platen's surface back on it; returns the force the platen
+/// applied over the step (N), or `None` when the node is free of it.
+#[inline]
+pub(super) fn contact(
+    view: &ContactView,
+    k: Integrator,
+    constrained: u8,
+    mass: f64,
+    x: &mut [f64; 3],
+    v: &mut [f64; 3],
+    x_old: [f64; 3],
+) -> Option<[f64; 3]> {
+    let g = view.surface.gap(*x, view.offset);
+    if g >= 0.0 || g.is_nan() {
+        return None;
+    }
+    let n = view.surface.normal_at(*x, view.offset);
+    let mut delta = n.map(|c| -g * c);
+    if view.stick {
+        let dx: [f64; 3] = std::array::from_fn(|c| x[c] - x_old[c]);
+        let dn = dot(dx, n);
+        for c in 0..3 {
+            delta[c] -= dx[c] - dn * n[c];
+        }
+    }
+    let scale = mass * (1.0 + 0.5 * k.damping * k.dt) / (k.dt * k.dt);
+    let mut r = [0.0; 3];
+    for c in 0..3 {
+        if constrained & (1 << c) == 0 {
+            x[c] += delta[c];
+            v[c] += delta[c] / k.dt;
+            r[c] = scale * delta[c];
+        }
+    }
+    Some(r)
+}
+
+impl Solver<'_> {
+    /// Moves every platen to `t_{n+1}` and reads the gauges at `t_n`; returns the work done on
+    /// force platens by their prescribed force net of the contact (J) and their damping
+    /// dissipation (J) over the step, and their kinetic energy at `t_n` (J).
+    pub(super) fn platen_motion(&mut self, state: &mut State) -> [f64; 3] {
+        let m = self.model;
+        let dt = m.time_step;
+        let x0 = &m.x0;
+        for (g, out) in m.gauges.iter().zip(self.measures.gauge.iter_mut()) {
+            *out = g.vector(|n| std::array::from_fn(|c| state.x[n][c] - x0[n][c]));
+        }
+        let c = 0.5 * m.damping * dt;
+        let mut sums = [0.0; 3];
+        for (j, p) in m.platens.iter().enumerate() {
+            let (u, v_old) = (state.platen_u[j], state.platen_v[j]);
+            self.measures.platen_u[j] = u;
+            let v_new = match &p.drive {
+                Drive::Prescribed(_) => {
+                    let t_next = (state.step + 1) as f64 * dt;
+                    (p.prescribed_u(t_next).unwrap_or(0.0) - u) / dt
+                }
+                Drive::Force { mass, .. } => {
+                    let f = p.force_at(state.time).unwrap_or(0.0);
+                    let r = dot(self.measures.platen_force[j], p.normal);
+                    let v_new = ((1.0 - c) * v_old + dt * (f - r) / mass) / (1.0 + c);
+                    let v_mid = 0.5 * (v_old + v_new);
+                    sums[0] += (f - r) * v_mid * dt;
+                    sums[1] += m.damping * mass * v_mid * v_mid * dt;
+                    sums[2] += 0.5 * mass * v_old * v_new;
+                    v_new
+                }
+                Drive::Servo { gauge, rate, gain } => {
+                    let reading = m.gauges[*gauge].scalar(self.measures.gauge[*gauge]);
+                    gain * (rate * state.time - reading)
+                }
+            };
+            state.platen_v[j] = v_new;
+            state.platen_u[j] = u + dt * v_new;
+            self.contact_views[j] = ContactView {
+                surface: p.surface,
+                offset: p.normal.map(|e| e * state.platen_u[j]),
+                stick: p.stick,
+            };
+        }
+        sums
+    }
+
+    /// Sums the contact forces of each platen, in the order of its candidates.
+    pub(super) fn platen_forces(&mut self) {
+        for (j, slots) in self.platen_slots.iter().enumerate() {
+            let (mut f, mut count) = ([0.0; 3], 0);
+            for &d in slots {
+                let r = self.contact_force[d as usize];
+                if r != [0.0; 3] {
+                    count += 1;
+                    for c in 0..3 {
+                        f[c] += r[c];
+                    }
+                }
+            }
+            self.measures.platen_force[j] = f;
+            self.measures.platen_contacts[j] = count;
+        }
+    }
+}
