@@ -216,6 +216,26 @@ pub fn run(args: CheckArgs) -> Result<()> {
             b["nodes"]
         );
     }
+    for p in j["platens"].as_array().into_iter().flatten() {
+        println!(
+            "platen   {:<16} {} along {}, {} candidate nodes, seated {:.4e} m back{}",
+            p["name"].as_str().unwrap_or(""),
+            p["drive"].as_str().unwrap_or(""),
+            p["normal"],
+            p["candidate_nodes"],
+            p["seating_m"].as_f64().unwrap_or(0.0),
+            p["mass_kg"]
+                .as_f64()
+                .map_or(String::new(), |m| format!(", mass {m:.4e} kg"))
+        );
+    }
+    for g in j["gauges"].as_array().into_iter().flatten() {
+        println!(
+            "gauge    {:<16} {} nodes",
+            g["name"].as_str().unwrap_or(""),
+            g["nodes"]
+        );
+    }
     for s in j["sensors"].as_array().into_iter().flatten() {
         println!(
             "sensor   {:<16} node {} at {} along {}",

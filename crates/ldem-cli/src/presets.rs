@@ -12,14 +12,43 @@ pub struct Preset {
 }
 
 const SHEAR_PLATE: &str = include_str!("../../../examples/shear-plate.toml");
+const NOTCHED_BEAM: &str = include_str!("../../../examples/notched-beam.toml");
 
-/// The shear plate with `mpa` MPa of equal biaxial pre-compression.
+/// The notched beam under crack-mouth-opening control, as Carpinteri's experiment was run: the
+/// load roller's velocity is set by a servo so that the clip gauge opens at 5 mm/s, which
+/// takes the notch mouth to 0.4 mm in the 0.08 s of the run (the load-point preset reaches
+/// about that opening), 2 µm of opening per P-wave transit of the beam: quasi-static for the
+/// global response, as the load-point preset is.
+fn notched_beam_cmod() -> String {
+    let start = NOTCHED_BEAM
+        .find("# 10 mm/s, reached in steps")
+        .expect("the beam preset has its load motion");
+    let end = start
+        + NOTCHED_BEAM[start..]
+            .find("\n\n")
+            .expect("a blank line follows");
+    format!(
+        "{}# crack-mouth-opening control: the servo follows the gauge cmod at 5 mm/s\nmotion = {{ servo = {{ gauge = \"cmod\", rate = 5e-3 }} }}{}",
+        &NOTCHED_BEAM[..start],
+        &NOTCHED_BEAM[end..]
+    )
+    .replace(
+        "title = \"Notched beam, three-point bending\"",
+        "title = \"Notched beam, three-point bending, CMOD control\"",
+    )
+}
+
+/// The shear plate with `mpa` MPa of equal biaxial pre-compression: the force of each edge's
+/// platen is the pressure times the edge's area, 0.5 m × 0.04 m.
 fn shear_plate(mpa: f64) -> String {
     if mpa == 0.0 {
         return SHEAR_PLATE.to_string();
     }
     SHEAR_PLATE
-        .replace("pressure = 0.0", &format!("pressure = {:.1}e6", mpa))
+        .replace(
+            "[1e-3, 0.0], [1.0, 0.0]",
+            &format!("[1e-3, {0:.1}e3], [1.0, {0:.1}e3]", 20.0 * mpa),
+        )
         .replace(
             "title = \"Shear plate, 0 MPa pre-compression\"",
             &format!("title = \"Shear plate, {mpa} MPa pre-compression\""),
@@ -42,7 +71,12 @@ pub fn all() -> Vec<Preset> {
         Preset {
             name: "notched-beam",
             about: "notched concrete beam in three-point bending, 168x20x20 modules",
-            text: include_str!("../../../examples/notched-beam.toml").to_string(),
+            text: NOTCHED_BEAM.to_string(),
+        },
+        Preset {
+            name: "notched-beam-cmod",
+            about: "the notched beam under crack-mouth-opening (CMOD) control, as the experiment",
+            text: notched_beam_cmod(),
         },
         Preset {
             name: "shear-plate",

@@ -211,8 +211,17 @@ fn seat(
     Ok((surface, moved))
 }
 
+/// The default servo's time constant in P-wave transits across the specimen (the diagonal of
+/// its bounding box over `sqrt(E/ρ)`): the gauge answers the platen after at most about one
+/// transit, and a proportional loop with a delay `T` is stable for `gain·r·T` below π/2, with
+/// `r` the gauge's opening per unit of platen travel. At `gain = 1/transit` that holds for
+/// `r < 1.57`; a notched beam's CMOD opens at 0.26 of the deflection while it is elastic and at
+/// about half of it once it has cracked, so the loop's time constant `1/(gain·r)` is 2–4
+/// transits (1–1.5 ms on the beam preset, against a test of 80 ms).
+pub const SERVO_TRANSITS: f64 = 1.0;
+
 /// Travel allowed to a force- or servo-driven platen, as a fraction of the specimen's size.
-pub const FREE_TRAVEL_FRACTION: f64 = 0.02;
+pub const FREE_TRAVEL_FRACTION: f64 = 0.005;
 
 /// The surface and direction of motion of a platen deck.
 fn surface_of(p: &PlatenDeck, key: &str) -> Result<(Surface, [f64; 3]), ModelError> {
@@ -353,9 +362,9 @@ impl Platen {
                     .position(|g| g == &servo.gauge)
                     .expect("validated");
                 let m = &deck.material;
-                // the loop's time constant: 20 P-wave transits across the specimen
+                // the loop's gain from the P-wave transit across the specimen (SERVO_TRANSITS)
                 let transit = size / (m.young_modulus / m.density).sqrt();
-                let gain = servo.gain.unwrap_or(1.0 / (20.0 * transit));
+                let gain = servo.gain.unwrap_or(1.0 / (SERVO_TRANSITS * transit));
                 (
                     Drive::Servo {
                         gauge,

@@ -402,7 +402,11 @@ fn run_in_pool(
     summary.bar_updates_per_second = model.bars() as f64 * state.step as f64 / wall.max(1e-9);
     summary.bars_damaged = damaged;
     summary.bars_broken = broken;
-    summary.energy.balance_error = if max_work > 0.0 {
+    // Work below a billionth of one module's crack energy is the rounding noise of a lattice
+    // at rest, against which no balance is worth a ratio.
+    let l = deck.lattice.module_length;
+    let work_floor = 1e-9 * deck.material.fracture_energy * l * l;
+    summary.energy.balance_error = if max_work > work_floor {
         worst_residual / max_work
     } else {
         0.0

@@ -159,6 +159,10 @@ fn nodal_precompression_of_a_cracking_plate_is_stopped() {
         "boundary.2.nodes={ box = [[0.0, 0.0, 0.0], [0.1, 0.0, 0.008]] }".into(),
         "boundary.3.nodes={ box = [[0.0, 0.1, 0.0], [0.1, 0.1, 0.008]] }".into(),
         "sensor=[]".into(),
+        // the preset's pre-compression platens and capped edges give way to the nodal loads
+        // of earlier versions
+        "platen=[]".into(),
+        "material.region=[]".into(),
     ];
     for b in 0..4 {
         set.push(format!("boundary.{b}.affine.origin=[0.05, 0.05, 0.0]"));
@@ -177,9 +181,15 @@ fn nodal_precompression_of_a_cracking_plate_is_stopped() {
         "{:?}",
         s.instability
     );
-    for l in 0..4 {
-        set.push(format!("load.{l}.pressure=3e6"));
-    }
+    let loads: Vec<String> = [("xm", "x-"), ("xp", "x+"), ("ym", "y-"), ("yp", "y+")]
+        .iter()
+        .map(|(name, f)| {
+            format!(
+                "{{ name = \"pre_{name}\", nodes = {{ face = \"{f}\" }}, pressure = 3e6, ramp = [[0.0, 0.0], [1e-3, 1.0], [1.0, 1.0]] }}"
+            )
+        })
+        .collect();
+    set.push(format!("load=[{}]", loads.join(", ")));
     let loaded = Model::build(&Deck::parse(SHEAR_PLATE, &set).unwrap()).unwrap();
     let out = dir.join("3mpa");
     let s = run(&loaded, &out, &RunOptions::default(), &mut |_| {}).unwrap();

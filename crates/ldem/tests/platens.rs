@@ -1,0 +1,227 @@
+//! Platens, rollers and jaws in contact, and gauges (theory.md §6, "Loading through contact"):
+//! against elasticity, Newton's law and the energy balance.
+
+use ldem::run::{run, RunOptions, Summary};
+use ldem::solver::{Solver, State};
+use ldem::{Deck, Model};
+
+const PRESS: &str = include_str!("decks/platen_press.toml");
+const PLATE: &str = include_str!("decks/plate_force_platens.toml");
+const ROLLERS: &str = include_str!("decks/roller_beam.toml");
+const DEMO: &str = include_str!("../../../examples/demo.toml");
+
+fn model(text: &str, set: &[String]) -> Model {
+    Model::build(&Deck::parse(text, set).expect("deck")).expect("model")
+}
+
+/// Runs a deck into a scratch folder and returns its summary and `history.csv` as columns.
+fn run_deck(name: &str, text: &str, set: &[String]) -> (Summary, Vec<String>, Vec<Vec<f64>>) {
+    let m = model(text, set);
+    let dir = std::env::temp_dir().join(format!("ldem-platens-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let s = run(&m, &dir, &RunOptions::default(), &mut |_| {}).expect("run");
+    let text = std::fs::read_to_string(dir.join("history.csv")).expect("history");
+    let mut lines = text.lines();
+    let names: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    std::fs::remove_dir_all(&dir).ok();
+    (s, names, rows)
+}
+
+fn col(names: &[String], name: &str) -> usize {
+    names
+        .iter()
+        .position(|n| n == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+}
+
+/// Test 1. A rigid platen presses a 6×6×12 prism (60 × 60 × 120 mm, E = 30 GPa) on a sliding
+/// support by 10 µm and holds: the stress `F/A` over the strain an extensometer reads over the
+/// middle 60 mm is E within 2 % (the lattice of a 6-module prism is 1–2 % soft,
+/// tests/elasticity.rs), every node of the top face is in contact, and the support's reaction
+/// balances the platen's force within 0.1 %. The platen's own force over its travel is `E·A/h`
+/// less the compliance of the two soft end half-layers (printed). When the platen withdraws
+/// past the face, its force falls to zero and no node touches it.
+#[test]
+fn a_platen_pressing_a_prism_measures_e() {
+    let (s, names, rows) = run_deck("press", PRESS, &[]);
+    assert!(s.completed, "{:?}", s.instability);
+    let held = rows
+        .iter()
+        .min_by(|a, b| (a[0] - 4.5e-3).abs().total_cmp(&(b[0] - 4.5e-3).abs()))
+        .unwrap();
+    let (f, u, d) = (
+        held[col(&names, "top_f")],
+        held[col(&names, "top_u")],
+        held[col(&names, "ext_d")],
+    );
+    let (a, e) = (0.06 * 0.06, 30e9);
+    let e_measured = (f / a) / (-d / 0.06);
+    println!(
+        "F {f:.4e} N at u {u:.4e} m: E from the extensometer {:.4}·E, platen stiffness {:.4}·E·A/h",
+        e_measured / e,
+        (f / u) / (e * a / 0.12)
+    );
+    assert!((e_measured / e - 1.0).abs() < 0.02, "E {e_measured}");
+    assert_eq!(
+        held[col(&names, "top_contacts")],
+        49.0,
+        "7 × 7 corner nodes of the face"
+    );
+    let reaction = held[col(&names, "bottom_fz")];
+    assert!(
+        (reaction / f - 1.0).abs() < 1e-3,
+        "reaction {reaction} against {f}"
+    );
+    let last = rows.last().unwrap();
+    assert_eq!(last[col(&names, "top_f")], 0.0);
+    assert_eq!(last[col(&names, "top_contacts")], 0.0);
+    assert!(
+        s.energy.balance_error < 0.01,
+        "balance {}",
+        s.energy.balance_error
+    );
+}
+
+/// Test 2. Four force-controlled platens hold a 100 × 100 × 8 mm plate at 3 MPa (2 400 N on
+/// each edge, ramped over 1 ms) while its edges are sheared until 2 000 and more bars have
+/// broken. A rigid platen under Newton's law feels the contact of every node that touches or
+/// leaves it, so its force fluctuates from step to step; its momentum stays bounded, so over the
+/// hold the mean force equals the prescribed one: within 0.5 %, and every 0.5 ms mean within 5 %
+/// (the force of a history row scatters by about 8 % about the mean, so a 0.5 ms mean of its ~55
+/// rows has a standard error near 1 %: 5 % is some 4.5 of them).
+/// No fragment outruns the run's speed limit (the run completes, where nodal loads on the same
+/// plate fly apart: tests/health.rs), the kinetic energy stays below the damage energy, and the
+/// energy balance (the platens' work, kinetic energy and damping included) closes within 1 %.
+#[test]
+fn force_platens_hold_their_force_while_the_plate_cracks() {
+    let (s, names, rows) = run_deck("plate", PLATE, &[]);
+    assert!(
+        s.completed && s.instability.is_none(),
+        "{:?}",
+        s.instability
+    );
+    assert!(s.bars_broken > 1000, "{} bars broken", s.bars_broken);
+    for p in ["pxm", "pxp", "pym", "pyp"] {
+        let c = col(&names, &format!("{p}_f"));
+        let hold: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| r[0] > 1.2e-3)
+            .map(|r| (r[0], r[c]))
+            .collect();
+        let mean = hold.iter().map(|h| h.1).sum::<f64>() / hold.len() as f64;
+        println!("{p}: mean force over the hold {mean:.2} N (prescribed 2400)");
+        assert!((mean / 2400.0 - 1.0).abs() < 0.005, "{p}: mean {mean}");
+        for w in 3..12 {
+            let win: Vec<f64> = hold
+                .iter()
+                .filter(|h| (h.0 / 5e-4) as usize == w)
+                .map(|h| h.1)
+                .collect();
+            if !win.is_empty() {
+                let m = win.iter().sum::<f64>() / win.len() as f64;
+                assert!((m / 2400.0 - 1.0).abs() < 0.05, "{p}: window {w}: {m}");
+            }
+        }
+    }
+    assert!(s.energy.kinetic_j < s.energy.damage_j, "{:?}", s.energy);
+    assert!(
+        s.energy.balance_error < 0.01,
+        "balance {}",
+        s.energy.balance_error
+    );
+}
+
+/// Every candidate node of every platen, at every step, lies on or outside its surface
+/// (unilateral contact holds, to 1e-9 of the module length), and some lie on it.
+fn no_node_crosses_a_platen(m: &Model, steps: usize) -> Vec<usize> {
+    let mut solver = Solver::new(m);
+    let mut state = State::new(m);
+    let mut touching = vec![0; m.platens.len()];
+    let tol = 1e-9 * m.lattice.module_length;
+    for _ in 0..steps {
+        solver.step(&mut state, false, &mut Vec::new());
+        for (j, p) in m.platens.iter().enumerate() {
+            let offset = p.normal.map(|e| e * state.platen_u[j]);
+            touching[j] = 0;
+            for &n in &p.candidates {
+                let g = p.surface.gap(state.x[n as usize], offset);
+                assert!(g >= -tol, "platen {}: node {n} is {g:e} m inside", p.name);
+                touching[j] += (g < tol) as usize;
+            }
+        }
+    }
+    touching
+}
+
+/// Test 4 (the part that holds). Rollers under and on a beam, and jaws on the demo's disk, on
+/// the ideal lattice and one rotated by 30°: no node ever crosses a platen and each platen bears
+/// on some nodes; on the ideal beam the two supports carry the load within 1 % (equilibrium)
+/// and the balance closes within 1 % for rollers and jaws.
+#[test]
+fn rollers_and_jaws_bear_on_the_nodes_that_touch_them() {
+    for deg in ["0", "30"] {
+        let set = vec![format!("lattice.rotation_deg={deg}")];
+        let m = model(ROLLERS, &set);
+        let touching = no_node_crosses_a_platen(&m, m.steps as usize);
+        println!("rollers at {deg}°: nodes on each roller {touching:?}");
+        assert!(touching.iter().all(|&t| t > 0), "{touching:?}");
+        let (s, names, rows) = run_deck(&format!("rollers{deg}"), ROLLERS, &set);
+        assert!(
+            s.energy.balance_error < 0.01,
+            "balance {}",
+            s.energy.balance_error
+        );
+        let last = rows.last().unwrap();
+        let (load, left, right) = (
+            last[col(&names, "load_f")],
+            last[col(&names, "left_f")],
+            last[col(&names, "right_f")],
+        );
+        println!("  load {load:.4e} N, supports {left:.4e} + {right:.4e} N");
+        if deg == "0" {
+            assert!(
+                ((left + right) / load - 1.0).abs() < 0.01,
+                "{load} vs {left} + {right}"
+            );
+        }
+    }
+    let jaws = jaw_demo(&[]);
+    for deg in ["0", "30"] {
+        let set = [
+            format!("lattice.rotation_deg={deg}"),
+            "solver.duration=1e-3".to_string(),
+        ];
+        let m = model(&jaws, &set);
+        let touching = no_node_crosses_a_platen(&m, m.steps as usize);
+        println!("jaws at {deg}°: nodes on each jaw {touching:?}");
+        assert!(touching.iter().all(|&t| t > 0), "{touching:?}");
+        let (s, ..) = run_deck(&format!("jaws{deg}"), &jaws, &set);
+        assert!(
+            s.energy.balance_error < 0.01,
+            "balance {}",
+            s.energy.balance_error
+        );
+    }
+}
+
+/// The demo's disk loaded through two concave jaws of its own radius over the paper's loaded
+/// width (β = 0.225, half chord 16.875 mm), the top one at 10 mm/s, the bottom one fixed.
+fn jaw_demo(_: &[String]) -> String {
+    let a = DEMO.find("[[boundary]]").expect("the demo has boundaries");
+    let b = DEMO.find("[[sensor]]").expect("the demo has sensors");
+    let jaw = |name: &str, ny: f64, motion: &str| {
+        format!(
+            "[[platen]]\nname = \"{name}\"\nshape = {{ jaw = {{ axis = \"z\", center = [0.075, 0.075], radius = 0.075, normal = [0.0, {ny}, 0.0], half_width = 0.016875 }} }}\nmotion = {motion}\n\n"
+        )
+    };
+    format!(
+        "{}{}{}{}",
+        &DEMO[..a],
+        jaw("top", -1.0, "{ velocity = 0.01 }"),
+        jaw("bottom", 1.0, "\"fixed\""),
+        &DEMO[b..]
+    )
+}
