@@ -38,21 +38,48 @@ fn notched_beam_cmod() -> String {
     )
 }
 
-/// The shear plate with `mpa` MPa of equal biaxial pre-compression: the force of each edge's
-/// platen is the pressure times the edge's area, 0.5 m × 0.04 m.
+/// The shear plate with `mpa` MPa of equal biaxial pre-compression, applied as a laboratory
+/// applies it: four rigid platens (flat jacks) on the edges under a prescribed total force, the
+/// pressure times the edge's area (0.5 m × 0.04 m: 20 kN per MPa), ramped over the first 1 ms
+/// and then held.
 fn shear_plate(mpa: f64) -> String {
     if mpa == 0.0 {
         return SHEAR_PLATE.to_string();
     }
-    SHEAR_PLATE
-        .replace(
-            "[1e-3, 0.0], [1.0, 0.0]",
-            &format!("[1e-3, {0:.1}e3], [1.0, {0:.1}e3]", 20.0 * mpa),
-        )
-        .replace(
-            "title = \"Shear plate, 0 MPa pre-compression\"",
-            &format!("title = \"Shear plate, {mpa} MPa pre-compression\""),
-        )
+    let force = 20.0 * mpa;
+    let mut platens = format!(
+        "# Equal biaxial pre-compression of {mpa} MPa on the four edges (Fig. 8, right), as a \
+         laboratory applies it:\n# four rigid platens (flat jacks) under a prescribed total force \
+         ({force} kN: {mpa} MPa x 0.5 m x 0.04 m),\n# ramped over the first 1 ms and then held. A \
+         platen follows its edge and leaves a fragment that breaks off.\n"
+    );
+    for (name, point, normal) in [
+        ("pre_xm", "[0.0, 0.25, 0.02]", "[1.0, 0.0, 0.0]"),
+        ("pre_xp", "[0.5, 0.25, 0.02]", "[-1.0, 0.0, 0.0]"),
+        ("pre_ym", "[0.25, 0.0, 0.02]", "[0.0, 1.0, 0.0]"),
+        ("pre_yp", "[0.25, 0.5, 0.02]", "[0.0, -1.0, 0.0]"),
+    ] {
+        platens += &format!(
+            "[[platen]]\nname = \"{name}\"\nshape = {{ plane = {{ point = {point}, normal = {normal} }} }}\n\
+             motion = {{ force = [[0.0, 0.0], [1e-3, {force:.1}e3], [1.0, {force:.1}e3]] }}\n\n"
+        );
+    }
+    let sensors = SHEAR_PLATE
+        .find("# Virtual AE sensors")
+        .expect("the shear plate has sensors");
+    // The run ends once the plate has failed (its shear resistance down to 30 % of the peak):
+    // past that, a platen still pressing its force drives through the fragments.
+    let failure = "seed = 1\nfailure_load_fraction = 0.3\nfailure_boundary = \"edges_x\"";
+    format!(
+        "{}{platens}{}",
+        &SHEAR_PLATE[..sensors],
+        &SHEAR_PLATE[sensors..]
+    )
+    .replace(
+        "title = \"Shear plate, 0 MPa pre-compression\"",
+        &format!("title = \"Shear plate, {mpa} MPa pre-compression\""),
+    )
+    .replacen("seed = 1", failure, 1)
 }
 
 /// Every preset.

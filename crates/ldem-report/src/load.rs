@@ -215,6 +215,22 @@ pub fn boundaries(h: &Table) -> Vec<String> {
         .collect()
 }
 
+/// Platens of model.json that move (any drive but `fixed`): loaded channels, as boundaries with
+/// a prescribed motion are.
+fn moving_platens(run: &Run) -> Vec<String> {
+    run.model
+        .as_ref()
+        .and_then(|m| m.get("platens"))
+        .and_then(|p| p.as_array())
+        .map(|list| {
+            list.iter()
+                .filter(|p| p.get("drive").and_then(|d| d.as_str()) != Some("fixed"))
+                .filter_map(|p| p.get("name").and_then(|n| n.as_str()).map(String::from))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
 fn load_curve(
     run: &Run,
     channel_opt: Option<&str>,
@@ -246,8 +262,8 @@ fn load_curve(
             ));
         }
     }
-    // Boundaries with a prescribed motion (model.json: a non-zero motion_direction) are the
-    // loaded ones; a fixed support reacts with the same force but does not move.
+    // Boundaries with a prescribed motion (model.json: a non-zero motion_direction) and moving
+    // platens are the loaded ones; a fixed support reacts with the same force but does not move.
     let moving: Vec<String> = run
         .model
         .as_ref()
@@ -262,9 +278,16 @@ fn load_curve(
                 })
                 .filter_map(|b| b.get("name").and_then(|n| n.as_str()).map(String::from))
                 .filter(|n| names.contains(n))
-                .collect()
+                .collect::<Vec<_>>()
         })
-        .unwrap_or_default();
+        .unwrap_or_default()
+        .into_iter()
+        .chain(
+            moving_platens(run)
+                .into_iter()
+                .filter(|n| names.contains(n)),
+        )
+        .collect();
     if chosen.is_none() {
         if let Some(ch) = run
             .summary

@@ -122,6 +122,7 @@ pub fn history_row(
     model: &Model,
     state: &State,
     m: &StepMeasures,
+    cells: &LoadCells,
     damaged: usize,
     broken: usize,
 ) -> Vec<f64> {
@@ -135,7 +136,7 @@ pub fn history_row(
         row.extend(f);
     }
     for (j, p) in model.platens.iter().enumerate() {
-        let (u, f) = (m.platen_u[j], m.platen_force[j]);
+        let (u, f) = (m.platen_u[j], cells.mean[j]);
         row.extend(p.normal.map(|e| e * u));
         row.extend(f);
         row.extend([u, platen_resistance(p, f), m.platen_contacts[j] as f64]);
@@ -157,6 +158,49 @@ pub fn history_row(
         broken as f64,
     ]);
     row
+}
+
+/// The platens' forces as a load cell reads them: the mean over the steps since the last
+/// history row. The force of one step is the impulse that puts the nodes that touch a rigid
+/// platen back on it, which chatters from step to step as single nodes touch and leave; a load
+/// cell, like this mean, passes only the load's slow part.
+#[derive(Clone, Debug)]
+pub struct LoadCells {
+    sum: Vec<[f64; 3]>,
+    steps: u32,
+    /// The mean force of each platen over the last closed interval, N.
+    pub mean: Vec<[f64; 3]>,
+}
+
+impl LoadCells {
+    /// Load cells for `n` platens.
+    pub fn new(n: usize) -> Self {
+        LoadCells {
+            sum: vec![[0.0; 3]; n],
+            steps: 0,
+            mean: vec![[0.0; 3]; n],
+        }
+    }
+
+    /// Adds the forces of one step.
+    pub fn add(&mut self, forces: &[[f64; 3]]) {
+        for (s, f) in self.sum.iter_mut().zip(forces) {
+            for c in 0..3 {
+                s[c] += f[c];
+            }
+        }
+        self.steps += 1;
+    }
+
+    /// Closes the interval: `mean` becomes the mean since the last call.
+    pub fn close(&mut self) {
+        let k = self.steps.max(1) as f64;
+        for (m, s) in self.mean.iter_mut().zip(self.sum.iter_mut()) {
+            *m = s.map(|v| v / k);
+            *s = [0.0; 3];
+        }
+        self.steps = 0;
+    }
 }
 
 /// The force a platen applies along its normal (its resistance to its motion), or the

@@ -8,7 +8,7 @@ use crate::health::{HealthMonitor, Instability};
 use crate::model::Model;
 use crate::output::{
     event_row, history_header, history_row, io_error, mean_displacement, renormalise_events,
-    CsvFile, Snapshots, EVENTS_HEADER,
+    CsvFile, LoadCells, Snapshots, EVENTS_HEADER,
 };
 use crate::solver::{EventKind, Solver, State};
 use serde::Serialize;
@@ -217,6 +217,7 @@ fn run_in_pool(
     let mut state = State::new(model);
     let mut solver = Solver::new(model);
     let mut health = HealthMonitor::new(model);
+    let mut cells = LoadCells::new(model.platens.len());
     let mut events = Vec::with_capacity(1024);
     // channels: boundaries, loads, then platens
     let mut names: Vec<String> = model.boundaries.iter().map(|b| b.name.clone()).collect();
@@ -256,6 +257,13 @@ fn run_in_pool(
                 .map(|j| first + j)
         });
     let loaded_channel = failure_channel.unwrap_or(0);
+    // A load never larger than the force that takes one module's cross-section to its
+    // critical strain, E·ε_p·L², is not one the specimen has failed under: the noise of a
+    // specimen not yet loaded along that channel (a plate being pre-compressed before it is
+    // sheared) can fall below any fraction of its peak.
+    let failure_floor = deck.material.young_modulus
+        * model.material.critical_strain_mean
+        * deck.lattice.module_length.powi(2);
     let steps = model.steps;
     // snapshots at steps i·steps/N for i = 0..N−1, and the final state: N + 1 files
     let n_snap = deck.output.snapshots as u64;
@@ -308,11 +316,17 @@ fn run_in_pool(
             sensors.numbers(&sensor_row)?;
         }
         // peaks, at t_n (mean_displacement steps back from the x_{n+1} the state holds)
+        cells.add(&m.platen_force);
+        if measure {
+            cells.close();
+        }
+        // platens' forces as their load cells read them, at history rows
+        let platen_forces = cells.mean.iter().filter(|_| measure);
         let forces = m
             .boundary_force
             .iter()
             .chain(&m.load_force)
-            .chain(&m.platen_force);
+            .chain(platen_forces);
         for (c, f) in forces.enumerate() {
             let r = resistance(*f, directions[c]);
             if r > peaks[c].peak_force_n {
@@ -342,7 +356,7 @@ fn run_in_pool(
                 damage_j: e.damage,
                 balance_error: 0.0,
             };
-            history.numbers(&history_row(model, &state, m, damaged, broken))?;
+            history.numbers(&history_row(model, &state, m, &cells, damaged, broken))?;
             history.flush()?;
             events_file.flush()?;
             sensors.flush()?;
@@ -363,11 +377,14 @@ fn run_in_pool(
                 .boundary_force
                 .iter()
                 .chain(&m.load_force)
-                .chain(&m.platen_force)
+                .chain(&cells.mean)
                 .nth(c)
                 .copied()
                 .unwrap_or_default();
-            if broken > 0 && resistance(f, directions[c]) < frac * peaks[c].peak_force_n {
+            if broken > 0
+                && peaks[c].peak_force_n > failure_floor
+                && resistance(f, directions[c]) < frac * peaks[c].peak_force_n
+            {
                 failure_time = Some(m.time);
                 stopped_by = "failure";
                 break;
