@@ -476,6 +476,30 @@ struct SensorHit {
     class: rafa::CrackClass,
 }
 
+/// The files [`analyze_run`] writes into `RUN_DIR/ae/`.
+pub const OUTPUT_FILES: [&str; 5] = [
+    "hits.csv",
+    "bvalue_time.csv",
+    "cumulative.csv",
+    "catalogue_events.csv",
+    "ae_summary.json",
+];
+
+/// Removes from `run_dir/ae/` the files [`analyze_run`] writes (stale results of an earlier
+/// run), and the folder if nothing else is left in it; any other file stays.
+pub fn remove_outputs(run_dir: &Path) -> std::io::Result<()> {
+    let dir = run_dir.join("ae");
+    for f in OUTPUT_FILES {
+        match std::fs::remove_file(dir.join(f)) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
+            _ => {}
+        }
+    }
+    // fails harmlessly when the user keeps files there
+    let _ = std::fs::remove_dir(&dir);
+    Ok(())
+}
+
 /// Analyses the run folder `run_dir` with `opts` and writes `run_dir/ae/` (see the module doc).
 ///
 /// Errors: bad options, unreadable or malformed inputs (naming file, line and column), a folder
@@ -820,16 +844,7 @@ pub fn analyze_run(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSumma
         sensors: sensor_summaries,
         catalogue: catalogue_summary,
         missing_inputs: missing,
-        files: [
-            "hits.csv",
-            "bvalue_time.csv",
-            "cumulative.csv",
-            "catalogue_events.csv",
-            "ae_summary.json",
-        ]
-        .iter()
-        .map(|f| format!("ae/{f}"))
-        .collect(),
+        files: OUTPUT_FILES.iter().map(|f| format!("ae/{f}")).collect(),
     };
     let path = out.dir.join("ae_summary.json");
     let text = serde_json::to_string_pretty(&summary).map_err(|e| AeError::Io {

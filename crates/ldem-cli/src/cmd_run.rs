@@ -2,7 +2,7 @@
 //! not a terminal), stops cleanly on Ctrl-C, and draws the report of the run folder.
 
 use crate::load_model;
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use ldem::run::{run, Progress, RunOptions};
 use std::io::IsTerminal;
@@ -31,6 +31,39 @@ pub struct RunArgs {
     /// Do not draw the figures and report.html after the run.
     #[arg(long)]
     pub no_report: bool,
+    /// Write into a folder that is not empty and holds no earlier ldem run (ldem still removes
+    /// none of its files).
+    #[arg(long)]
+    pub overwrite: bool,
+}
+
+/// Refuses a run folder that is not empty and is not an ldem run folder (it has neither the
+/// `summary.json` nor the `model.json` of a run), unless `overwrite`; then removes the stale
+/// results of an earlier run that the new one might not overwrite — its figures and AE files,
+/// by their names — leaving every other file where it is.
+fn prepare_out(out: &Path, overwrite: bool) -> Result<()> {
+    let Ok(entries) = std::fs::read_dir(out) else {
+        return Ok(()); // absent (or unreadable: the run says so when it writes)
+    };
+    let empty = entries.flatten().next().is_none();
+    let ours = out.join("summary.json").is_file() || out.join("model.json").is_file();
+    if !empty && !ours && !overwrite {
+        bail!(
+            "--out {}: the folder is not empty and holds no ldem run (no summary.json or \
+             model.json); give another --out, or --overwrite to write beside its files (ldem \
+             removes none of them)",
+            out.display()
+        );
+    }
+    let plots = out.join("plots");
+    ldem_report::remove_figures(&plots);
+    let _ = std::fs::remove_dir(&plots); // only if nothing else is left in it
+    ldem_ae::analyze::remove_outputs(out).with_context(|| {
+        format!(
+            "removing the AE files of an earlier run in {}",
+            out.display()
+        )
+    })
 }
 
 /// The default run folder of a deck: `runs/<file stem>`.
@@ -53,6 +86,7 @@ pub fn execute(args: RunArgs) -> Result<i32> {
         eprintln!("warning: {w}");
     }
     let out = args.out.clone().unwrap_or_else(|| default_out(&args.deck));
+    prepare_out(&out, args.overwrite)?;
     let interrupt = Arc::new(AtomicBool::new(false));
     {
         let flag = interrupt.clone();

@@ -319,3 +319,69 @@ fn ctrl_c_ends_the_run_cleanly() {
     );
     assert!(out.join("report.html").exists());
 }
+
+/// `ldem run` keeps the user's files (issue 13, 1): into a folder that is not empty and holds no
+/// ldem run it refuses to write, with a message naming `--overwrite`; with `--overwrite` it
+/// writes beside the user's files and removes none; a second run into the same folder removes
+/// the first run's snapshots it would not overwrite (4 snapshots + the final state, then 2 + 1)
+/// and its figures and AE files by their names, but keeps a file of the user's in `plots/sub/`,
+/// `snapshots/` and `ae/`.
+#[test]
+fn run_keeps_the_users_files() {
+    let dir = tmp("keep");
+    let deck = write_deck(&dir, TINY);
+    let out = dir.join("out");
+    std::fs::create_dir_all(out.join("plots/sub")).unwrap();
+    std::fs::write(out.join("plots/sub/keep.png"), "mine").unwrap();
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "run",
+            deck.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ];
+        args.extend_from_slice(extra);
+        ldem(&args)
+    };
+    assert_refused(&run(&[]), &["not empty", "--overwrite"]);
+    let first = run(&["--overwrite"]);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let count = |sub: &str| std::fs::read_dir(out.join(sub)).map_or(0, |d| d.count());
+    assert_eq!(count("snapshots"), 5);
+    std::fs::write(out.join("snapshots/mine.vtu"), "mine").unwrap();
+    std::fs::write(out.join("ae/mine.csv"), "mine").unwrap();
+    let second = run(&["--set", "output.snapshots=2", "--no-report"]);
+    assert!(
+        second.status.success(),
+        "{}",
+        String::from_utf8_lossy(&second.stderr)
+    );
+    assert_eq!(
+        count("snapshots"),
+        3 + 1,
+        "two snapshots, the final state and the user's file"
+    );
+    for f in [
+        "plots/sub/keep.png",
+        "notes.txt",
+        "snapshots/mine.vtu",
+        "ae/mine.csv",
+    ] {
+        assert_eq!(std::fs::read_to_string(out.join(f)).unwrap(), "mine", "{f}");
+    }
+    assert!(
+        !out.join("plots/load_displacement.png").exists(),
+        "a stale figure"
+    );
+    assert!(
+        !out.join("ae/hits.csv").exists() && !out.join("report.html").exists(),
+        "stale AE or report"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -201,6 +201,21 @@ fn is_ours(stem: &str) -> bool {
     })
 }
 
+/// Removes from `plots` the figures a report draws ([`FIGURES`], PNG and SVG), and nothing
+/// else: stale figures of an earlier report or run.
+pub fn remove_figures(plots: &Path) {
+    if let Ok(rd) = std::fs::read_dir(plots) {
+        for e in rd.flatten() {
+            let p = e.path();
+            let ext = p.extension().and_then(|s| s.to_str()).unwrap_or("");
+            let stem = p.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+            if (ext == "png" || ext == "svg") && is_ours(stem) {
+                let _ = std::fs::remove_file(&p);
+            }
+        }
+    }
+}
+
 /// The PNG bytes of a rendered figure, or why it failed.
 type Rendered = Result<Vec<u8>, String>;
 
@@ -219,16 +234,7 @@ fn build(
         path: plots.clone(),
         source,
     })?;
-    if let Ok(rd) = std::fs::read_dir(&plots) {
-        for e in rd.flatten() {
-            let p = e.path();
-            let ext = p.extension().and_then(|s| s.to_str()).unwrap_or("");
-            let stem = p.file_stem().and_then(|s| s.to_str()).unwrap_or("");
-            if (ext == "png" || ext == "svg") && is_ours(stem) {
-                let _ = std::fs::remove_file(&p);
-            }
-        }
-    }
+    remove_figures(&plots);
     let has_ae = runs.iter().any(|r| r.ae.is_some());
     let mut builders: Vec<Builder> = vec![
         figures::load_displacement,

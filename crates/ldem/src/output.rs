@@ -160,6 +160,38 @@ pub fn history_row(
     row
 }
 
+/// Whether `name` is a snapshot file ldem writes: `snapshot_` and four or more digits, `.vtu`
+/// (also the temporary `.vtu.tmp` of one being written).
+pub fn is_snapshot_name(name: &str) -> bool {
+    let stem = name
+        .strip_suffix(".vtu")
+        .or_else(|| name.strip_suffix(".vtu.tmp"));
+    stem.and_then(|s| s.strip_prefix("snapshot_"))
+        .is_some_and(|d| d.len() >= 4 && d.chars().all(|c| c.is_ascii_digit()))
+}
+
+/// Removes from a run folder the files of an earlier run that a new one would not overwrite:
+/// its snapshots (`snapshots/snapshot_NNNN.vtu`, and the folder if nothing else is left in it),
+/// `snapshots.pvd` and `report.html`. Every other file stays, the user's included.
+pub fn remove_own_files(out: &Path) -> Result<(), RunError> {
+    let remove = |p: &Path| match std::fs::remove_file(p) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(io_error(p, e)),
+        _ => Ok(()),
+    };
+    let snaps = out.join("snapshots");
+    if let Ok(rd) = std::fs::read_dir(&snaps) {
+        for e in rd.flatten() {
+            if e.file_name().to_str().is_some_and(is_snapshot_name) {
+                remove(&e.path())?;
+            }
+        }
+        // fails harmlessly when the user keeps files there
+        let _ = std::fs::remove_dir(&snaps);
+    }
+    remove(&out.join("snapshots.pvd"))?;
+    remove(&out.join("report.html"))
+}
+
 /// The platens' forces as a load cell reads them: the mean over the steps since the last
 /// history row. The force of one step is the impulse that puts the nodes that touch a rigid
 /// platen back on it, which chatters from step to step as single nodes touch and leave; a load

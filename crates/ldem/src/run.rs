@@ -166,20 +166,9 @@ fn run_in_pool(
     progress: &mut (dyn FnMut(&Progress) + Send),
 ) -> Result<Summary, RunError> {
     std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
-    // A folder reused for a new run loses what an earlier run derived from its files, so that
-    // no stale snapshot, figure or AE analysis stands beside the new results.
-    for stale in ["snapshots", "plots", "ae"] {
-        let p = out.join(stale);
-        if p.is_dir() {
-            std::fs::remove_dir_all(&p).map_err(|e| io_error(&p, e))?;
-        }
-    }
-    for stale in ["report.html", "snapshots.pvd"] {
-        let p = out.join(stale);
-        if p.is_file() {
-            std::fs::remove_file(&p).map_err(|e| io_error(&p, e))?;
-        }
-    }
+    // A folder reused for a new run loses what an earlier run wrote beside the new results:
+    // its snapshots and report, by their names, and nothing else.
+    crate::output::remove_own_files(out)?;
     let deck = &model.deck;
     let write = |name: &str, text: String| {
         let p = out.join(name);

@@ -114,8 +114,8 @@ impl Solver<'_> {
     pub(super) fn platen_forces(&mut self) {
         for (j, slots) in self.platen_slots.iter().enumerate() {
             let (mut f, mut count) = ([0.0; 3], 0);
-            for &d in slots {
-                let r = self.contact_force[d as usize];
+            for &(d, kk) in slots {
+                let r = self.contact_force[d as usize][kk as usize];
                 if r != [0.0; 3] {
                     count += 1;
                     for c in 0..3 {

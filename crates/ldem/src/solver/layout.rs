@@ -187,22 +187,21 @@ impl<'m> Solver<'m> {
         }
         let nd = deferred.len();
         let nchunks_built = chunks.len();
-        // a node near two platens touches the first only
-        let mut slot_platen = vec![contact::NO_PLATEN; nd];
-        let platen_slots: Vec<Vec<u32>> = model
+        // a node near two platens (a corner) touches both; near more, the first two
+        let mut slot_platen = vec![[contact::NO_PLATEN; 2]; nd];
+        let platen_slots: Vec<Vec<(u32, u8)>> = model
             .platens
             .iter()
             .enumerate()
             .map(|(j, p)| {
                 p.candidates
                     .iter()
-                    .map(|&n| slot_of[n as usize])
-                    .filter(|&d| {
-                        let free = slot_platen[d as usize] == contact::NO_PLATEN;
-                        if free {
-                            slot_platen[d as usize] = j as u16;
-                        }
-                        free
+                    .filter_map(|&n| {
+                        let d = slot_of[n as usize];
+                        let slots = &mut slot_platen[d as usize];
+                        let kk = slots.iter().position(|&p| p == contact::NO_PLATEN)?;
+                        slots[kk] = j as u16;
+                        Some((d, kk as u8))
                     })
                     .collect()
             })
@@ -263,7 +262,7 @@ impl<'m> Solver<'m> {
                 .collect(),
             platen_slots,
             slot_platen,
-            contact_force: vec![[0.0; 3]; nd],
+            contact_force: vec![[[0.0; 3]; 2]; nd],
             measures: StepMeasures {
                 boundary_force: vec![[0.0; 3]; model.boundaries.len()],
                 load_force: vec![[0.0; 3]; model.loads.len()],

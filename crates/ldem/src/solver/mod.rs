@@ -98,11 +98,13 @@ pub struct Solver<'m> {
     /// Each platen's surface at `t_{n+1}`, for the contact of the step.
     contact_views: Vec<contact::ContactView>,
     /// Deferred slots of each platen's candidate nodes, increasing.
-    platen_slots: Vec<Vec<u32>>,
-    /// Per deferred slot: the platen its node may touch ([`contact::NO_PLATEN`] for none).
-    slot_platen: Vec<u16>,
+    /// (with the index of that platen among the slot's two).
+    platen_slots: Vec<Vec<(u32, u8)>>,
+    /// Per deferred slot: the platens its node may touch, two at most (a corner between two
+    /// platens; [`contact::NO_PLATEN`] for none), applied in this order.
+    slot_platen: Vec<[u16; 2]>,
     /// Per deferred slot: the force of its platen on the node in the last step, N.
-    contact_force: Vec<[f64; 3]>,
+    contact_force: Vec<[[f64; 3]; 2]>,
     /// Measures of the last step.
     pub measures: StepMeasures,
 }

@@ -53,23 +53,29 @@ impl Solver<'_> {
                     let (x_old, v_old) = (*x, *v);
                     let (mut vv, mut vk, mut v_mid) = integrate_masked(k, mask, x, v, fe, inv_m);
                     let mut r = [0.0; 3];
-                    let platen = slot_platen[d];
-                    if platen != NO_PLATEN {
-                        if let Some(rc) =
-                            contact(&views[platen as usize], k, mask, mass, x, v, x_old)
-                        {
-                            r = rc;
-                            (vv, vk) = (0.0, 0.0);
-                            for c in 0..3 {
-                                if mask & (1 << c) == 0 {
-                                    v_mid[c] = 0.5 * (v_old[c] + v[c]);
-                                    vv += v_mid[c] * v_mid[c];
-                                    vk += v_old[c] * v[c];
-                                }
+                    let mut touched = false;
+                    contacts[i] = [[0.0; 3]; 2];
+                    for (kk, &platen) in slot_platen[d].iter().enumerate() {
+                        if platen == NO_PLATEN {
+                            continue;
+                        }
+                        let view = &views[platen as usize];
+                        if let Some(rc) = contact(view, k, mask, mass, x, v, x_old) {
+                            contacts[i][kk] = rc;
+                            (0..3).for_each(|c| r[c] += rc[c]);
+                            touched = true;
+                        }
+                    }
+                    if touched {
+                        (vv, vk) = (0.0, 0.0);
+                        for c in 0..3 {
+                            if mask & (1 << c) == 0 {
+                                v_mid[c] = 0.5 * (v_old[c] + v[c]);
+                                vv += v_mid[c] * v_mid[c];
+                                vk += v_old[c] * v[c];
                             }
                         }
                     }
-                    contacts[i] = r;
                     for c in 0..3 {
                         if mask & (1 << c) == 0 {
                             work += (p[c] + r[c]) * v_mid[c] * k.dt;
@@ -151,7 +157,8 @@ impl Solver<'_> {
             let n = s.node as usize;
             let mut f = self.deferred_force[d as usize];
             let p = self.deferred_ext[d as usize];
-            let r = self.contact_force[d as usize];
+            let [ra, rb] = self.contact_force[d as usize];
+            let r: [f64; 3] = std::array::from_fn(|c| ra[c] + rb[c]);
             let mut a = 0.0;
             for k in 0..3 {
                 if m.constrained[n] & (1 << k) != 0 {
