@@ -214,11 +214,13 @@ fn seat(
 /// The default servo's time constant in P-wave transits across the specimen (the diagonal of
 /// its bounding box over `sqrt(E/ρ)`): the gauge answers the platen after at most about one
 /// transit, and a proportional loop with a delay `T` is stable for `gain·r·T` below π/2, with
-/// `r` the gauge's opening per unit of platen travel. At `gain = 1/transit` that holds for
-/// `r < 1.57`; a notched beam's CMOD opens at 0.26 of the deflection while it is elastic and at
-/// about half of it once it has cracked, so the loop's time constant `1/(gain·r)` is 2–4
-/// transits (1–1.5 ms on the beam preset, against a test of 80 ms).
-pub const SERVO_TRANSITS: f64 = 1.0;
+/// `r` the gauge's opening per unit of platen travel. At `gain = 1/(4·transit)` that holds with
+/// a margin of six for `r ≤ 1`, and the loop stays clear of the contact's own chatter: at one
+/// transit the notched beam's load swung by ±30 % about its mean while the CMOD rate held. A
+/// notched beam's CMOD opens at 0.26 of the deflection while it is elastic and about half of it
+/// once cracked, so the loop's time constant `1/(gain·r)` is 8–16 transits (3–6 ms on the beam
+/// preset, against a test of 80 ms).
+pub const SERVO_TRANSITS: f64 = 4.0;
 
 /// Travel allowed to a force- or servo-driven platen, as a fraction of the specimen's size.
 pub const FREE_TRAVEL_FRACTION: f64 = 0.005;
