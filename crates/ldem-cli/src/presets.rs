@@ -38,48 +38,76 @@ fn notched_beam_cmod() -> String {
     )
 }
 
+/// The regions that cap the pre-compressed plate's edges: their nodes keep the ideal lattice.
+const CAPPED_EDGES: &str = r#"# The edges under the platens are capped, as a laboratory grinds or caps a loaded face: the
+# nodes within one module of each edge keep their ideal positions, so that a flat platen bears
+# on the whole edge and not on the few nodes the perturbation pushes out of it.
+[[material.region]]
+box = [[-0.001, -0.001, -0.001], [0.0041, 0.501, 0.041]]
+critical_strain_factor = 1.0
+unperturbed = true
+
+[[material.region]]
+box = [[0.4959, -0.001, -0.001], [0.501, 0.501, 0.041]]
+critical_strain_factor = 1.0
+unperturbed = true
+
+[[material.region]]
+box = [[-0.001, -0.001, -0.001], [0.501, 0.0041, 0.041]]
+critical_strain_factor = 1.0
+unperturbed = true
+
+[[material.region]]
+box = [[-0.001, 0.4959, -0.001], [0.501, 0.501, 0.041]]
+critical_strain_factor = 1.0
+unperturbed = true
+
+"#;
+
 /// The shear plate with `mpa` MPa of equal biaxial pre-compression, applied as a laboratory
-/// applies it: four rigid platens (flat jacks) on the edges under a prescribed total force, the
-/// pressure times the edge's area (0.5 m × 0.04 m: 20 kN per MPa), ramped over the first 1 ms
-/// and then held.
+/// applies it: four rigid strips (flat jacks) 480 mm long on the edges under a prescribed total
+/// force, the pressure times the strip's area (0.48 m × 0.04 m: 19.2 kN per MPa), ramped over
+/// the first 1 ms and then held; failure is looked for once the shear has begun (1 ms).
 fn shear_plate(mpa: f64) -> String {
     if mpa == 0.0 {
         return SHEAR_PLATE.to_string();
     }
-    let force = 20.0 * mpa;
+    // strips 480 mm long, 10 mm short of each corner, where two platens would meet
+    let force = 19.2 * mpa;
     let mut platens = format!(
         "# Equal biaxial pre-compression of {mpa} MPa on the four edges (Fig. 8, right), as a \
          laboratory applies it:\n# four rigid platens (flat jacks) under a prescribed total force \
-         ({force} kN: {mpa} MPa x 0.5 m x 0.04 m),\n# ramped over the first 1 ms and then held. A \
-         platen follows its edge and leaves a fragment that breaks off.\n"
+         ({force:.1} kN: {mpa} MPa x 0.48 m x 0.04 m),\n# ramped over the first 1 ms and then held. Each \
+         is a strip 480 mm long centred on its edge, 10 mm short of the corners, where two \
+         platens would\n# meet and crush the corner between them. A platen follows its edge and \
+         leaves a fragment that breaks off.\n"
     );
-    for (name, point, normal) in [
-        ("pre_xm", "[0.0, 0.25, 0.02]", "[1.0, 0.0, 0.0]"),
-        ("pre_xp", "[0.5, 0.25, 0.02]", "[-1.0, 0.0, 0.0]"),
-        ("pre_ym", "[0.25, 0.0, 0.02]", "[0.0, 1.0, 0.0]"),
-        ("pre_yp", "[0.25, 0.5, 0.02]", "[0.0, -1.0, 0.0]"),
+    for (name, point, normal, along) in [
+        ("pre_xm", "[0.0, 0.25, 0.02]", "[1.0, 0.0, 0.0]", "y"),
+        ("pre_xp", "[0.5, 0.25, 0.02]", "[-1.0, 0.0, 0.0]", "y"),
+        ("pre_ym", "[0.25, 0.0, 0.02]", "[0.0, 1.0, 0.0]", "x"),
+        ("pre_yp", "[0.25, 0.5, 0.02]", "[0.0, -1.0, 0.0]", "x"),
     ] {
         platens += &format!(
-            "[[platen]]\nname = \"{name}\"\nshape = {{ plane = {{ point = {point}, normal = {normal} }} }}\n\
+            "[[platen]]\nname = \"{name}\"\nshape = {{ plane = {{ point = {point}, normal = {normal}, half_width = 0.24, width_axis = \"{along}\" }} }}\n\
              motion = {{ force = [[0.0, 0.0], [1e-3, {force:.1}e3], [1.0, {force:.1}e3]] }}\n\n"
         );
     }
-    let sensors = SHEAR_PLATE
+    // The edges under the platens are capped, one module deep (see CAPPED_EDGES).
+    let text = SHEAR_PLATE.replacen("[solver]", &format!("{CAPPED_EDGES}[solver]"), 1);
+    let sensors = text
         .find("# Virtual AE sensors")
         .expect("the shear plate has sensors");
     // The run ends once the plate has failed (its shear resistance down to 30 % of the peak):
     // past that, a platen still pressing its force drives through the fragments.
-    let failure = "seed = 1\nfailure_load_fraction = 0.3\nfailure_boundary = \"edges_x\"";
-    format!(
-        "{}{platens}{}",
-        &SHEAR_PLATE[..sensors],
-        &SHEAR_PLATE[sensors..]
-    )
-    .replace(
-        "title = \"Shear plate, 0 MPa pre-compression\"",
-        &format!("title = \"Shear plate, {mpa} MPa pre-compression\""),
-    )
-    .replacen("seed = 1", failure, 1)
+    let failure =
+        "seed = 1\nfailure_load_fraction = 0.3\nfailure_boundary = \"edges_x\"\nfailure_after = 1e-3";
+    format!("{}{platens}{}", &text[..sensors], &text[sensors..])
+        .replace(
+            "title = \"Shear plate, 0 MPa pre-compression\"",
+            &format!("title = \"Shear plate, {mpa} MPa pre-compression\""),
+        )
+        .replacen("seed = 1", failure, 1)
 }
 
 /// Every preset.

@@ -371,6 +371,7 @@ fn run_in_pool(
                 .copied()
                 .unwrap_or_default();
             if broken > 0
+                && m.time >= deck.solver.failure_after
                 && peaks[c].peak_force_n > failure_floor
                 && resistance(f, directions[c]) < frac * peaks[c].peak_force_n
             {

@@ -214,6 +214,10 @@ pub struct SolverDeck {
     /// The boundary whose force defines failure (default: the first with a non-fixed motion).
     #[serde(default)]
     pub failure_boundary: Option<String>,
+    /// Failure is looked for only after this time, s (a plate pre-compressed before it is
+    /// sheared does not fail during the pre-compression).
+    #[serde(default)]
+    pub failure_after: f64,
 }
 
 fn default_seed() -> u64 {
@@ -657,6 +661,7 @@ impl Deck {
                 ))
             }
         }
+        nonneg("solver.failure_after", s.failure_after)?;
         if let Some(f) = s.failure_load_fraction {
             if !(f > 0.0 && f < 1.0) {
                 return Err(ModelError::invalid(
