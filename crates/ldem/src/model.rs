@@ -181,6 +181,55 @@ pub struct Model {
 /// loads at well under a thousandth of the P-wave speed (the presets at 1e-3 to 1e-2 m/s).
 pub const QUASI_STATIC_FRACTION_OF_CP: f64 = 0.01;
 
+/// Bytes per bar and per node that building and running a model take at most: the model's and
+/// the state's arrays (see [`Model::memory_estimate_bytes`]) plus the lattice and the copies of
+/// the renumbering during the build.
+const BUILD_BYTES_PER_BAR: u128 = 150;
+const BUILD_BYTES_PER_NODE: u128 = 400;
+
+/// The memory the machine has free, bytes (`MemAvailable` of `/proc/meminfo`; `None` elsewhere).
+fn available_memory() -> Option<u128> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u128 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// Refuses, before anything is allocated, a lattice whose nodes or bars cannot be numbered in
+/// 32 bits or whose build would need more memory than the machine has free: the counts of the
+/// whole block of modules (an upper bound for any shape cut from it) in integer arithmetic that
+/// cannot overflow.
+fn check_size(deck: &Deck) -> Result<(), ModelError> {
+    let [nx, ny, nz] = deck.lattice.modules.map(|n| n as u128);
+    let modules = nx * ny * nz;
+    let nodes = (nx + 1) * (ny + 1) * (nz + 1) + modules;
+    let bars = 14 * modules + 3 * (nx + 1) * (ny + 1) * (nz + 1);
+    let need = bars * BUILD_BYTES_PER_BAR + nodes * BUILD_BYTES_PER_NODE;
+    let what = format!(
+        "{nx} x {ny} x {nz} modules: up to {nodes} nodes and {bars} bars, about {:.3e} bytes",
+        need as f64
+    );
+    if nodes >= u32::MAX as u128 || bars >= u32::MAX as u128 {
+        return Err(ModelError::invalid(
+            "lattice.modules",
+            format!("{what}; ldem numbers nodes and bars in 32 bits (at most 4.29e9): use fewer modules"),
+        ));
+    }
+    if let Some(free) = available_memory() {
+        if need > free {
+            return Err(ModelError::invalid(
+                "lattice.modules",
+                format!(
+                    "{what}, more than the {:.3e} bytes this machine has free: use fewer or \
+                     larger modules (memory grows with the cube of 1/module_length)",
+                    free as f64
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Most steps a run may take: at 1e10 steps even a 100-bar model runs for days.
 pub const MAX_STEPS: f64 = 1e10;
 
@@ -264,6 +313,7 @@ impl Model {
     /// sensor and load is renumbered with them, so all outputs use this one numbering.
     pub fn build(deck: &Deck) -> Result<Model, ModelError> {
         deck.validate()?;
+        check_size(deck)?;
         let lattice = Lattice::build(&deck.lattice);
         let l = deck.lattice.module_length;
         if lattice.modules == 0 {
