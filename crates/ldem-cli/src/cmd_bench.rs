@@ -43,7 +43,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     if args.steps == 0 {
         bail!("--steps must be at least 1");
     }
-    let r = ldem::bench::run_bench(modules, args.steps, args.threads)?;
+    let r = ldem::bench::run_bench(modules, args.steps, crate::check_threads(args.threads)?)?;
     let reference = if args.reference {
         Some(ldem::bench::run_reference(modules, args.steps, r.threads)?)
     } else {

@@ -81,18 +81,25 @@ pub const EXIT_INSTABILITY: i32 = 3;
 /// Runs `ldem run`; returns the exit status: 0 when the run reached its end, 130 when it was
 /// interrupted, [`EXIT_INSTABILITY`] when it went numerically wrong.
 pub fn execute(args: RunArgs) -> Result<i32> {
+    crate::check_threads(args.threads)?;
+    // Ctrl-C, SIGTERM (kill, batch schedulers) and SIGHUP stop the run cleanly; set before the
+    // model is built, so that a signal then exits with 130 too.
+    let interrupt = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupt.clone();
+        // A second signal while the folder is being closed is ignored by the same handler.
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    }
     let model = load_model(&args.deck, &args.set)?;
+    if interrupt.load(Ordering::Relaxed) {
+        eprintln!("interrupted while the model was being built: nothing was written");
+        return Ok(130);
+    }
     for w in &model.warnings {
         eprintln!("warning: {w}");
     }
     let out = args.out.clone().unwrap_or_else(|| default_out(&args.deck));
     prepare_out(&out, args.overwrite)?;
-    let interrupt = Arc::new(AtomicBool::new(false));
-    {
-        let flag = interrupt.clone();
-        // A second Ctrl-C while the folder is being closed is ignored by the same handler.
-        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
-    }
     let opts = RunOptions {
         threads: args.threads,
         interrupt: Some(interrupt.clone()),

@@ -42,6 +42,22 @@ enum Command {
 }
 
 /// Reads a deck file, applies `--set` overrides and builds the model.
+/// Checks `--threads N`: 0 (all cores) or at most [`THREADS_PER_CORE`] per core of this machine,
+/// so that a typo cannot spawn a hundred thousand threads.
+pub fn check_threads(n: usize) -> Result<usize> {
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let most = THREADS_PER_CORE * cores;
+    if n > most {
+        anyhow::bail!(
+            "--threads {n}: at most {most} on this machine ({THREADS_PER_CORE} per core, {cores} cores); 0 uses every core"
+        );
+    }
+    Ok(n)
+}
+
+/// Most worker threads per core `--threads` accepts.
+pub const THREADS_PER_CORE: usize = 4;
+
 pub fn load_model(path: &Path, sets: &[String]) -> Result<Model> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read the deck file {}", path.display()))?;

@@ -270,12 +270,20 @@ fn bad_input_gives_one_clear_message() {
     assert_refused(&ldem(&["bench", "--modules", "3x3"]), &["--modules"]);
 }
 
-/// Ctrl-C (SIGINT) ends a run cleanly: exit code 130, every file written and closed, and
-/// `completed: false` in summary.json; the report of the cut-short run is still drawn.
+/// Ctrl-C (SIGINT), and SIGTERM and SIGHUP as `kill` and batch schedulers send them, end a run
+/// cleanly: exit 130, `summary.json` says it was interrupted, history ends on a full row, the
+/// report and the final snapshot are written (issue 13, 4).
 #[cfg(unix)]
 #[test]
-fn ctrl_c_ends_the_run_cleanly() {
-    let dir = tmp("sigint");
+fn signals_end_the_run_cleanly() {
+    for signal in ["INT", "TERM", "HUP"] {
+        a_signal_ends_the_run_cleanly(signal);
+    }
+}
+
+#[cfg(unix)]
+fn a_signal_ends_the_run_cleanly(signal: &str) {
+    let dir = tmp(&format!("sig{signal}"));
     // long enough to be still running when the signal comes (about 10 s of steps)
     let deck = write_deck(
         &dir,
@@ -301,12 +309,12 @@ fn ctrl_c_ends_the_run_cleanly() {
     }
     std::thread::sleep(std::time::Duration::from_millis(500));
     let killed = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([&format!("-{signal}"), &child.id().to_string()])
         .status()
         .unwrap();
     assert!(killed.success());
     let status = child.wait().unwrap();
-    assert_eq!(status.code(), Some(130));
+    assert_eq!(status.code(), Some(130), "{signal}");
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["completed"], false);
@@ -318,6 +326,12 @@ fn ctrl_c_ends_the_run_cleanly() {
         "history closed on a full line"
     );
     assert!(out.join("report.html").exists());
+    let snaps = std::fs::read_dir(out.join("snapshots")).unwrap().count();
+    assert!(
+        snaps >= 2,
+        "{signal}: the final snapshot is written ({snaps} files)"
+    );
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// `ldem run` keeps the user's files (issue 13, 1): into a folder that is not empty and holds no

@@ -126,10 +126,14 @@ pub struct Summary {
 }
 
 impl Summary {
+    /// Writes `summary.json` atomically: to a temporary file, then renamed over it, so that a
+    /// crash or a full disk leaves the previous summary whole, never a half-written one.
     fn write(&self, dir: &Path) -> Result<(), RunError> {
         let path = dir.join("summary.json");
+        let tmp = dir.join("summary.json.tmp");
         let text = serde_json::to_string_pretty(self).unwrap_or_default();
-        std::fs::write(&path, text).map_err(|e| io_error(&path, e))
+        std::fs::write(&tmp, text).map_err(|e| io_error(&tmp, e))?;
+        std::fs::rename(&tmp, &path).map_err(|e| io_error(&path, e))
     }
 }
 
@@ -394,10 +398,6 @@ fn run_in_pool(
             });
         }
     }
-    // the state at the end: one more snapshot
-    if let Some(snap) = snapshots.as_mut() {
-        snap.write(model, &state)?;
-    }
     history.flush()?;
     events_file.flush()?;
     sensors.flush()?;
@@ -432,6 +432,11 @@ fn run_in_pool(
     }
     summary.t_norm_reference = reference.into();
     summary.t_norm_reference_s = t_ref;
+    // the summary first, so that a failure writing the last snapshot cannot lose it
     summary.write(out)?;
+    // the state at the end: one more snapshot
+    if let Some(snap) = snapshots.as_mut() {
+        snap.write(model, &state)?;
+    }
     Ok(summary)
 }
