@@ -269,15 +269,19 @@ fn run_in_pool(
     let mut failure_time = None;
     let mut completed = true;
     let mut stopped_by = "duration";
+    // Once the run has decided to stop (interrupt, failure), it takes one more step that
+    // measures its energies, unless the step that decided was one: history.csv and the summary
+    // then end on the state the run stops in.
+    let mut finishing: Option<&str> = None;
     for s in 0..steps {
-        if options
-            .interrupt
-            .as_ref()
-            .is_some_and(|f| f.load(Ordering::Relaxed))
+        if finishing.is_none()
+            && options
+                .interrupt
+                .as_ref()
+                .is_some_and(|f| f.load(Ordering::Relaxed))
         {
             completed = false;
-            stopped_by = "interrupt";
-            break;
+            finishing = Some("interrupt");
         }
         if next_snap < n_snap && s == next_snap * steps / n_snap {
             next_snap += 1;
@@ -285,7 +289,8 @@ fn run_in_pool(
                 snap.write(model, &state)?;
             }
         }
-        let measure = s % deck.output.history_every as u64 == 0 || s + 1 == steps;
+        let measure =
+            s % deck.output.history_every as u64 == 0 || s + 1 == steps || finishing.is_some();
         events.clear();
         solver.step(&mut state, measure, &mut events);
         let m = &solver.measures;
@@ -365,6 +370,10 @@ fn run_in_pool(
             stopped_by = "instability";
             break;
         }
+        if let Some(reason) = finishing {
+            stopped_by = reason;
+            break;
+        }
         if let (Some(frac), Some(c)) = (deck.solver.failure_load_fraction, failure_channel) {
             let f = m
                 .boundary_force
@@ -381,7 +390,10 @@ fn run_in_pool(
             {
                 failure_time = Some(m.time);
                 stopped_by = "failure";
-                break;
+                if measure {
+                    break;
+                }
+                finishing = Some("failure");
             }
         }
         if last_progress.elapsed().as_secs_f64() > 0.5 {

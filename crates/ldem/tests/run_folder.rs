@@ -203,6 +203,8 @@ fn interrupted_run_keeps_its_files() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
+/// A run stopped at failure ends there, renormalises `t_norm` by the failure time, and its
+/// history's last row is its last step (issue 13, 6: it was up to `history_every` steps stale).
 #[test]
 fn failure_stops_the_run_and_renormalises_time() {
     let text = TINY.replace(
@@ -219,9 +221,25 @@ fn failure_stops_the_run_and_renormalises_time() {
     let ev = std::fs::read_to_string(out.join("events.csv")).unwrap();
     for l in ev.lines().skip(1) {
         let v: Vec<f64> = l.split(',').take(2).map(|x| x.parse().unwrap()).collect();
-        // t_norm = t / t_failure to the 7 digits written
+        // t_norm = t / t_failure to the 7 digits written; the last events come from the one
+        // step the run takes after it detects failure (to measure the state it stops in)
         assert!((v[1] - v[0] / tf).abs() < 1e-6, "{l}");
-        assert!(v[1] <= 1.0 + 1e-9);
+        assert!(v[0] <= tf + model.time_step * (1.0 + 1e-9), "{l}");
     }
+    // history ends on the last step: its last row is at the final state's t_n
+    let hist = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let last: f64 = hist
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (last - (s.steps - 1) as f64 * model.time_step).abs() < 1e-12,
+        "last row at {last}"
+    );
     let _ = std::fs::remove_dir_all(&out);
 }
