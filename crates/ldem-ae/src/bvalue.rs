@@ -156,6 +156,16 @@ fn selected(m: &[f64], mc: f64, delta_m: f64, what: &str) -> Result<(Vec<f64>, f
             need: 2,
         });
     }
+    if used.iter().all(|&x| x == used[0]) {
+        return Err(AeError::Undefined {
+            what: format!("{what} b-value"),
+            reason: format!(
+                "all {} magnitudes >= m_c are equal ({}): they have no distribution to fit",
+                used.len(),
+                used[0]
+            ),
+        });
+    }
     let mu = mean(&used);
     Ok((used, mu))
 }

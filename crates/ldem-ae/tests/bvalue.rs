@@ -163,3 +163,19 @@ fn undefined_estimates_are_errors() {
     assert!(bvalue::mc_max_curvature(&[1.0], 0.0, 0.0).is_err());
     assert!(bvalue::b_least_squares(&[1.0, 1.0], 1.0, 0.1).is_err()); // one bin only
 }
+
+/// Identical magnitudes have no distribution: every estimator refuses them, where Aki's once
+/// returned 8.69 ± 0 (log10(e) over the default binning offset).
+#[test]
+fn identical_magnitudes_have_no_b_value() {
+    let m = vec![1.0; 50];
+    for r in [
+        bvalue::b_aki(&m, 0.95),
+        bvalue::b_utsu(&m, 0.95, 0.1),
+        bvalue::b_tinti_mulargia(&m, 0.95, 0.1),
+        bvalue::b_least_squares(&m, 0.95, 0.1),
+    ] {
+        let e = r.expect_err("identical magnitudes");
+        assert!(e.to_string().contains("equal"), "{e}");
+    }
+}

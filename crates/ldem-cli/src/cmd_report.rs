@@ -101,6 +101,18 @@ pub fn run(args: ReportArgs) -> Result<()> {
             .out
             .clone()
             .unwrap_or_else(|| PathBuf::from(DEFAULT_COMPARE_DIR));
+        // a comparison drawn into a run folder would replace that run's own report
+        let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+            (Ok(x), Ok(y)) => x == y,
+            _ => a == b,
+        };
+        if let Some(d) = args.run_dirs.iter().find(|d| same(d, &out_dir)) {
+            anyhow::bail!(
+                "--out {}: that is one of the runs compared, whose report.html and plots/ the \
+                 comparison would replace; give another folder (default {DEFAULT_COMPARE_DIR})",
+                d.display()
+            );
+        }
         ldem_report::compare(&args.run_dirs, &out_dir, &opts)?
     } else {
         if args.run_dirs.len() > 1 {

@@ -399,3 +399,42 @@ fn run_keeps_the_users_files() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `ldem report --compare` refuses to draw into one of the runs it compares, whose own report it
+/// would replace (issue 13, 8).
+#[test]
+fn compare_does_not_overwrite_a_compared_run() {
+    let dir = tmp("compare");
+    let deck = write_deck(&dir, TINY);
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    for out in [&a, &b] {
+        let r = ldem(&[
+            "run",
+            deck.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--no-report",
+        ]);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    }
+    let (sa, sb) = (a.to_str().unwrap(), b.to_str().unwrap());
+    assert_refused(
+        &ldem(&["report", "--compare", sa, sb, "--out", sa]),
+        &["one of the runs compared"],
+    );
+    let ok = ldem(&[
+        "report",
+        "--compare",
+        sa,
+        sb,
+        "--out",
+        dir.join("cmp").to_str().unwrap(),
+    ]);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

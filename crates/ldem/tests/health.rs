@@ -43,6 +43,20 @@ fn non_finite_numbers_are_refused_naming_the_key() {
     }
 }
 
+/// A motion given two ways is refused, naming it, where the velocity used to win silently
+/// (issue 13, 8).
+#[test]
+fn a_motion_given_two_ways_is_refused() {
+    let msg = refusal(
+        TINY,
+        &["boundary.1.uz={ velocity = 0.05, table = [[0.0, 0.0], [1.0, 1e-3]] }"],
+    );
+    assert!(
+        msg.contains("boundary[1].uz") && msg.contains("velocity and table"),
+        "{msg}"
+    );
+}
+
 /// A model without bars, a step that is not a positive number and an absurd step count are
 /// refused with a message.
 #[test]

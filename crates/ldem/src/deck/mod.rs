@@ -419,6 +419,53 @@ impl Deck {
     }
 }
 
+/// The keys of a motion, of which a motion table holds exactly one.
+const MOTION_KEYS: [&str; 4] = ["velocity", "table", "force", "servo"];
+
+/// A motion given two ways (`{ velocity = V, table = … }`), which serde's untagged motions
+/// would read as the first and silently drop the second: the first such table, with its path.
+fn first_double_motion(value: &toml::Value, path: &str) -> Option<(String, Vec<&'static str>)> {
+    match value {
+        toml::Value::Table(t) => {
+            let given: Vec<&'static str> = MOTION_KEYS
+                .iter()
+                .copied()
+                .filter(|k| t.contains_key(*k))
+                .collect();
+            if given.len() > 1 {
+                return Some((path.to_string(), given));
+            }
+            t.iter().find_map(|(k, v)| {
+                let key = if path.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{path}.{k}")
+                };
+                first_double_motion(v, &key)
+            })
+        }
+        toml::Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .find_map(|(i, v)| first_double_motion(v, &format!("{path}[{i}]"))),
+        _ => None,
+    }
+}
+
+/// Refuses a motion given two ways, naming it.
+fn check_double_motion(table: &toml::Table) -> Result<(), ModelError> {
+    match first_double_motion(&toml::Value::Table(table.clone()), "") {
+        Some((key, given)) => Err(ModelError::invalid(
+            key,
+            format!(
+                "gives both {}: a motion is one of velocity, table, force or servo",
+                given.join(" and ")
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
 /// Parses deck text into a TOML table, without interpreting it.
 pub fn parse_table(text: &str) -> Result<toml::Table, ModelError> {
     text.parse::<toml::Table>()
@@ -509,6 +556,7 @@ impl Deck {
     /// Parses deck text, applies the `--set` overrides in order, and range-checks every value.
     pub fn parse(text: &str, overrides: &[String]) -> Result<Deck, ModelError> {
         if overrides.is_empty() {
+            check_double_motion(&parse_table(text)?)?;
             // Parsing the text directly keeps line and column in the message.
             let deck: Deck = toml::from_str(text)
                 .map_err(|e| ModelError::Parse(with_suggestion(&e.to_string())))?;
@@ -526,6 +574,7 @@ impl Deck {
     /// is written out and parsed again so that a message shows the line (with overrides
     /// applied) where the problem is.
     pub fn from_table(table: toml::Table) -> Result<Deck, ModelError> {
+        check_double_motion(&table)?;
         let text = toml::to_string(&table)
             .map_err(|e| ModelError::Parse(format!("deck with overrides: {e}")))?;
         let deck: Deck = toml::from_str(&text).map_err(|e| {
