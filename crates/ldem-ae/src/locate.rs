@@ -181,6 +181,35 @@ fn levenberg_marquardt<const D: usize>(
     (p, c, iterations)
 }
 
+/// The dimension of the space the sensors span (0 for one point, 1 collinear, 2 coplanar, …):
+/// Gram–Schmidt on their offsets from the first, an offset counting when its part outside the
+/// span so far exceeds 1e-9 of the array's size. Below `D` the location is ambiguous: a source
+/// and its mirror image across the sensors' line (or plane) give the same arrival times.
+pub fn sensor_span<const D: usize>(sensors: &[[f64; D]]) -> usize {
+    let Some(first) = sensors.first() else {
+        return 0;
+    };
+    let offsets: Vec<[f64; D]> = sensors
+        .iter()
+        .map(|p| std::array::from_fn(|i| p[i] - first[i]))
+        .collect();
+    let norm = |v: &[f64; D]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let size = offsets.iter().map(norm).fold(0.0, f64::max);
+    let mut basis: Vec<[f64; D]> = Vec::new();
+    for o in &offsets {
+        let mut r = *o;
+        for b in &basis {
+            let d: f64 = (0..D).map(|i| r[i] * b[i]).sum();
+            (0..D).for_each(|i| r[i] -= d * b[i]);
+        }
+        let n = norm(&r);
+        if n > 1e-9 * size {
+            basis.push(r.map(|x| x / n));
+        }
+    }
+    basis.len()
+}
+
 /// Locates the source of `times` (s, one per sensor) recorded at `sensors` (m) for the wave
 /// speed `speed` (m/s). Needs at least `max(4, D + 1)` sensors.
 pub fn locate<const D: usize>(

@@ -96,3 +96,36 @@ fn bad_inputs_are_errors() {
     assert!(locate(&s4, &[0.0; 4], 0.0).is_err()); // speed
     assert!(locate(&s4, &[0.0, f64::NAN, 0.0, 0.0], 1000.0).is_err());
 }
+
+/// The span of a sensor array: collinear sensors span 1 dimension, a square 2, a tetrahedron 3,
+/// a square in space 2 (coplanar); a point off the line by 1e-6 of the array's size counts.
+#[test]
+fn sensor_span_finds_collinear_and_coplanar_arrays() {
+    use ldem_ae::locate::sensor_span;
+    assert_eq!(
+        sensor_span(&[[0.0, 0.0], [0.1, 0.0], [0.3, 0.0], [0.2, 0.0]]),
+        1
+    );
+    assert_eq!(
+        sensor_span(&[[0.0, 0.0], [0.1, 0.0], [0.3, 0.0], [0.2, 3e-7]]),
+        2
+    );
+    assert_eq!(
+        sensor_span(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]),
+        2
+    );
+    let square: [[f64; 3]; 4] = [
+        [0.0, 0.0, 0.5],
+        [1.0, 0.0, 0.5],
+        [1.0, 1.0, 0.5],
+        [0.0, 1.0, 0.5],
+    ];
+    assert_eq!(sensor_span(&square), 2);
+    let tet: [[f64; 3]; 4] = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+    ];
+    assert_eq!(sensor_span(&tet), 3);
+}

@@ -442,10 +442,12 @@ pub fn run(cmd: AeCommand) -> Result<()> {
                     .iter()
                     .map(|r| [r.x_m, r.y_m, r.z_m.unwrap_or(0.0)])
                     .collect();
+                warn_if_flat(ldem_ae::locate::sensor_span(&s), 3);
                 let l = locate(&s, &times, speed)?;
                 (l.position.to_vec(), l.origin_time_s, l.residual_s)
             } else {
                 let s: Vec<[f64; 2]> = rows.iter().map(|r| [r.x_m, r.y_m]).collect();
+                warn_if_flat(ldem_ae::locate::sensor_span(&s), 2);
                 let l = locate(&s, &times, speed)?;
                 (l.position.to_vec(), l.origin_time_s, l.residual_s)
             };
@@ -542,4 +544,21 @@ pub fn run(cmd: AeCommand) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Warns when the sensors span fewer dimensions than the location has: the source is then
+/// found only up to its mirror image across their line (or plane).
+fn warn_if_flat(span: usize, dimensions: usize) {
+    if span < dimensions {
+        let shape = if span <= 1 {
+            "on one line"
+        } else {
+            "in one plane"
+        };
+        eprintln!(
+            "warning: the sensors lie {shape}: a {dimensions}-D location is ambiguous (the source \
+             and its mirror image across them give the same arrival times); place them so that \
+             they span {dimensions} dimensions"
+        );
+    }
 }

@@ -644,6 +644,13 @@ impl Model {
             TimeStepDeck::Keyword(_) => AUTO_STEP_FRACTION * model.stable_time_step,
         };
         model.steps = step_count(deck.solver.duration, model.time_step)?;
+        if deck.output.snapshots as u64 > model.steps {
+            model.warnings.push(format!(
+                "output.snapshots = {} is more than the run's {} steps: one snapshot is written \
+                 at every step",
+                deck.output.snapshots, model.steps
+            ));
+        }
         let c_p = (e / m.density).sqrt();
         let v = model.fastest_prescribed_speed();
         if v > QUASI_STATIC_FRACTION_OF_CP * c_p {

@@ -259,7 +259,8 @@ fn run_in_pool(
         * deck.lattice.module_length.powi(2);
     let steps = model.steps;
     // snapshots at steps i·steps/N for i = 0..N−1, and the final state: N + 1 files
-    let n_snap = deck.output.snapshots as u64;
+    // at most one snapshot a step (more than the steps used to leave all but two unwritten)
+    let n_snap = (deck.output.snapshots as u64).min(steps);
     let mut next_snap = 0u64;
     let (mut damaged, mut broken) = (0usize, 0usize);
     let (mut worst_residual, mut max_work) = (0.0f64, 0.0f64);

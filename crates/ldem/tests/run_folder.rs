@@ -243,3 +243,26 @@ fn failure_stops_the_run_and_renormalises_time() {
     );
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// More snapshots than steps: a warning, and one snapshot at every step plus the final state
+/// (issue 13, 8: only two files were written).
+#[test]
+fn more_snapshots_than_steps_writes_one_a_step() {
+    let text = TINY.replace("snapshots = 4", "snapshots = 1000");
+    let deck = Deck::parse(&text, &["solver.duration=1e-5".to_string()]).unwrap();
+    let model = Model::build(&deck).unwrap();
+    assert!(model.steps < 1000);
+    assert!(
+        model
+            .warnings
+            .iter()
+            .any(|w| w.contains("output.snapshots")),
+        "{:?}",
+        model.warnings
+    );
+    let out = tmp("snapshots");
+    run(&model, &out, &RunOptions::default(), &mut |_| {}).unwrap();
+    let n = std::fs::read_dir(out.join("snapshots")).unwrap().count() as u64;
+    assert_eq!(n, model.steps + 1);
+    let _ = std::fs::remove_dir_all(&out);
+}
