@@ -79,8 +79,8 @@ const VALUES: [&str; 28] = [
 
 /// 300 decks of one to three random overrides each (a fixed seed, so a failure reproduces):
 /// none panics, none takes a second, every refusal has a message. (400 such decks through
-/// `ldem check` found none either; `lattice.modules = [4294967296, …]` among them panicked before
-/// the size check.)
+/// `ldem check` found none either. The lattices of 2^32 modules a side that panicked before the
+/// size check are in `health::models_that_cannot_run_are_refused`.)
 #[test]
 fn random_decks_are_refused_or_built_without_panic() {
     let mut rng = Pcg64::seed_from_u64(2026);
