@@ -574,10 +574,7 @@ impl Model {
                 warnings.push(w);
             }
             let direction = match &sd.direction {
-                DirectionDeck::Vector(v) => {
-                    let n = v.iter().map(|x| x * x).sum::<f64>().sqrt();
-                    [v[0] / n, v[1] / n, v[2] / n]
-                }
+                DirectionDeck::Vector(v) => crate::deck::platen::unit(&key, *v)?,
                 DirectionDeck::Keyword(_) => lattice.surface_normal[node as usize],
             };
             sensors.push(Sensor {

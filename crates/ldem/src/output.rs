@@ -139,7 +139,7 @@ pub fn history_row(
         let (u, f) = (m.platen_u[j], cells.mean[j]);
         row.extend(p.normal.map(|e| e * u));
         row.extend(f);
-        row.extend([u, platen_resistance(p, f), m.platen_contacts[j] as f64]);
+        row.extend([u, resistance(f, p.normal), m.platen_contacts[j] as f64]);
     }
     for (g, v) in model.gauges.iter().zip(&m.gauge) {
         if g.columns().len() == 4 {
@@ -235,13 +235,14 @@ impl LoadCells {
     }
 }
 
-/// The force a platen applies along its normal (its resistance to its motion), or the
-/// magnitude of its force for a roller given no direction, N.
-pub fn platen_resistance(p: &crate::platen::Platen, f: [f64; 3]) -> f64 {
-    if p.normal == [0.0; 3] {
-        (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt()
+/// Resistance of a channel to its motion: the force component along the motion direction, or
+/// the magnitude of the force for a channel that does not move (a fixed boundary, a load, a
+/// fixed roller given no normal), N.
+pub fn resistance(force: [f64; 3], direction: [f64; 3]) -> f64 {
+    if direction == [0.0; 3] {
+        (force[0] * force[0] + force[1] * force[1] + force[2] * force[2]).sqrt()
     } else {
-        f[0] * p.normal[0] + f[1] * p.normal[1] + f[2] * p.normal[2]
+        force[0] * direction[0] + force[1] * direction[1] + force[2] * direction[2]
     }
 }
 

@@ -8,7 +8,7 @@ use crate::health::{HealthMonitor, Instability};
 use crate::model::Model;
 use crate::output::{
     event_row, history_header, history_row, io_error, mean_displacement, renormalise_events,
-    CsvFile, LoadCells, Snapshots, EVENTS_HEADER,
+    resistance, CsvFile, LoadCells, Snapshots, EVENTS_HEADER,
 };
 use crate::solver::{EventKind, Solver, State};
 use serde::Serialize;
@@ -134,16 +134,6 @@ impl Summary {
         let text = serde_json::to_string_pretty(self).unwrap_or_default();
         std::fs::write(&tmp, text).map_err(|e| io_error(&tmp, e))?;
         std::fs::rename(&tmp, &path).map_err(|e| io_error(&path, e))
-    }
-}
-
-/// Resistance of a channel to its motion: the force component along the motion direction, or
-/// the magnitude of the force for a fixed channel.
-fn resistance(force: [f64; 3], direction: [f64; 3]) -> f64 {
-    if direction == [0.0; 3] {
-        (force[0] * force[0] + force[1] * force[1] + force[2] * force[2]).sqrt()
-    } else {
-        force[0] * direction[0] + force[1] * direction[1] + force[2] * direction[2]
     }
 }
 

@@ -383,24 +383,39 @@ impl Default for OutputDeck {
     }
 }
 
-/// The first number in `value` that is not finite (NaN or ±inf), with its key path.
-fn first_non_finite(value: &toml::Value, path: &str) -> Option<(String, f64)> {
+/// The first value of the tree `value` (its key path in deck form, `load[0].force[1]`) for
+/// which `check` finds something, depth first in key order.
+fn find_in_tree<T>(
+    value: &toml::Value,
+    path: &str,
+    check: &impl Fn(&toml::Value) -> Option<T>,
+) -> Option<(String, T)> {
+    if let Some(found) = check(value) {
+        return Some((path.to_string(), found));
+    }
     match value {
-        toml::Value::Float(f) if !f.is_finite() => Some((path.to_string(), *f)),
         toml::Value::Table(t) => t.iter().find_map(|(k, v)| {
             let key = if path.is_empty() {
                 k.clone()
             } else {
                 format!("{path}.{k}")
             };
-            first_non_finite(v, &key)
+            find_in_tree(v, &key, check)
         }),
         toml::Value::Array(a) => a
             .iter()
             .enumerate()
-            .find_map(|(i, v)| first_non_finite(v, &format!("{path}[{i}]"))),
+            .find_map(|(i, v)| find_in_tree(v, &format!("{path}[{i}]"), check)),
         _ => None,
     }
+}
+
+/// The first number in `value` that is not finite (NaN or ±inf), with its key path.
+fn first_non_finite(value: &toml::Value) -> Option<(String, f64)> {
+    find_in_tree(value, "", &|v| match v {
+        toml::Value::Float(f) if !f.is_finite() => Some(*f),
+        _ => None,
+    })
 }
 
 impl Deck {
@@ -409,7 +424,7 @@ impl Deck {
     fn check_finite(&self) -> Result<(), ModelError> {
         let value =
             toml::Value::try_from(self).map_err(|e| ModelError::Parse(format!("deck: {e}")))?;
-        match first_non_finite(&value, "") {
+        match first_non_finite(&value) {
             Some((key, v)) => Err(ModelError::invalid(
                 key,
                 format!("must be a finite number, got {v}"),
@@ -423,38 +438,23 @@ impl Deck {
 const MOTION_KEYS: [&str; 4] = ["velocity", "table", "force", "servo"];
 
 /// A motion given two ways (`{ velocity = V, table = … }`), which serde's untagged motions
-/// would read as the first and silently drop the second: the first such table, with its path.
-fn first_double_motion(value: &toml::Value, path: &str) -> Option<(String, Vec<&'static str>)> {
-    match value {
-        toml::Value::Table(t) => {
-            let given: Vec<&'static str> = MOTION_KEYS
-                .iter()
-                .copied()
-                .filter(|k| t.contains_key(*k))
-                .collect();
-            if given.len() > 1 {
-                return Some((path.to_string(), given));
-            }
-            t.iter().find_map(|(k, v)| {
-                let key = if path.is_empty() {
-                    k.clone()
-                } else {
-                    format!("{path}.{k}")
-                };
-                first_double_motion(v, &key)
-            })
-        }
-        toml::Value::Array(a) => a
+/// would read as the first and silently drop the second: the first such table, with its path
+/// and the keys it gives.
+fn first_double_motion(value: &toml::Value) -> Option<(String, Vec<&'static str>)> {
+    find_in_tree(value, "", &|v| {
+        let t = v.as_table()?;
+        let given: Vec<&'static str> = MOTION_KEYS
             .iter()
-            .enumerate()
-            .find_map(|(i, v)| first_double_motion(v, &format!("{path}[{i}]"))),
-        _ => None,
-    }
+            .copied()
+            .filter(|k| t.contains_key(*k))
+            .collect();
+        (given.len() > 1).then_some(given)
+    })
 }
 
 /// Refuses a motion given two ways, naming it.
 fn check_double_motion(table: &toml::Table) -> Result<(), ModelError> {
-    match first_double_motion(&toml::Value::Table(table.clone()), "") {
+    match first_double_motion(&toml::Value::Table(table.clone())) {
         Some((key, given)) => Err(ModelError::invalid(
             key,
             format!(

@@ -9,7 +9,7 @@
 
 use super::integrate::Integrator;
 use super::{Solver, State};
-use crate::platen::{Drive, Surface};
+use crate::platen::{dot, Drive, Surface};
 
 /// What the contact of one step needs of a platen: its surface moved to `t_{n+1}`.
 #[derive(Clone, Copy, Debug)]
@@ -21,10 +21,6 @@ pub(super) struct ContactView {
 
 /// No platen for a deferred slot.
 pub(super) const NO_PLATEN: u16 = u16::MAX;
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
 
 /// Puts a node that crossed the platen's surface back on it; returns the force the platen
 /// applied over the step (N), or `None` when the node is free of it.
