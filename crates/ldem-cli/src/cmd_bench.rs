@@ -43,7 +43,13 @@ pub fn run(args: BenchArgs) -> Result<()> {
     if args.steps == 0 {
         bail!("--steps must be at least 1");
     }
-    let r = ldem::bench::run_bench(modules, args.steps, crate::check_threads(args.threads)?)?;
+    // `mpirun -n N ldem bench` (the `mpi` feature): every rank steps its part; rank 0 prints
+    let processes = crate::processes::Processes::start()?;
+    let threads = crate::check_threads(args.threads)?;
+    let r = ldem::bench::run_bench(modules, args.steps, threads, processes.ranks.clone())?;
+    if !processes.is_root() {
+        return Ok(());
+    }
     let reference = if args.reference {
         Some(ldem::bench::run_reference(modules, args.steps, r.threads)?)
     } else {
@@ -58,10 +64,11 @@ pub fn run(args: BenchArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&j)?);
     } else {
         println!(
-            "ldem      nodes {} bars {} steps {} threads {}: {:.3} s, {:.3e} bar updates/s, {:.0} bytes/bar/step ({:.1} GB/s), peak memory {:.1} MB ({:.0} bytes/bar), {} events",
+            "ldem      nodes {} bars {} steps {} processes {} threads {}: {:.3} s, {:.3e} bar updates/s, {:.0} bytes/bar/step ({:.1} GB/s), peak memory {:.1} MB ({:.0} bytes/bar), {} events, {} bytes sent per step",
             r.nodes,
             r.bars,
             r.steps,
+            r.processes,
             r.threads,
             r.wall_seconds,
             r.bar_updates_per_second,
@@ -69,7 +76,8 @@ pub fn run(args: BenchArgs) -> Result<()> {
             r.traffic_gb_per_s,
             r.peak_memory_bytes as f64 / 1e6,
             r.peak_memory_per_bar,
-            r.events
+            r.events,
+            r.bytes_sent_per_step
         );
         if let Some(rf) = &reference {
             println!(

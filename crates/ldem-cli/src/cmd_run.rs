@@ -92,6 +92,17 @@ pub const EXIT_REPORT: i32 = 4;
 /// reached its end but its report failed.
 pub fn execute(args: RunArgs) -> Result<i32> {
     crate::check_threads(args.threads)?;
+    // under `mpirun` (the `mpi` feature): every process builds the model, rank 0 writes
+    let processes = crate::processes::Processes::start()?;
+    let result = execute_on(args, &processes);
+    if result.is_err() {
+        processes.abort_others(1);
+    }
+    result
+}
+
+fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<i32> {
+    let root = processes.is_root();
     // Ctrl-C, SIGTERM (kill, batch schedulers) and SIGHUP stop the run cleanly; set before the
     // model is built, so that a signal then exits with 130 too.
     let interrupt = Arc::new(AtomicBool::new(false));
@@ -113,6 +124,9 @@ pub fn execute(args: RunArgs) -> Result<i32> {
         eprintln!("interrupted while the model was being built: nothing was written");
         return Ok(130);
     }
+    if !root {
+        return follow(&model, &out, &args, processes);
+    }
     for w in &model.warnings {
         eprintln!("warning: {w}");
     }
@@ -123,6 +137,7 @@ pub fn execute(args: RunArgs) -> Result<i32> {
         threads: args.threads,
         interrupt: Some(interrupt.clone()),
         resume: args.resume.is_some(),
+        ranks: processes.ranks.clone(),
     };
     let terminal = std::io::stderr().is_terminal();
     let bar = (!args.quiet && terminal).then(|| {
@@ -176,7 +191,7 @@ pub fn execute(args: RunArgs) -> Result<i32> {
     }
     if !args.quiet {
         eprintln!(
-            "{} after {} steps ({:.4e} s simulated) in {:.1} s: {:.3e} bar updates/s on {} threads",
+            "{} after {} steps ({:.4e} s simulated) in {:.1} s: {:.3e} bar updates/s on {}",
             match summary.stopped_by.as_str() {
                 "failure" => "failure",
                 "interrupt" => "interrupted",
@@ -187,7 +202,10 @@ pub fn execute(args: RunArgs) -> Result<i32> {
             summary.simulated_time_s,
             summary.wall_seconds,
             summary.bar_updates_per_second,
-            summary.threads
+            match summary.processes {
+                1 => format!("{} threads", summary.threads),
+                p => format!("{p} processes of {} threads", summary.threads),
+            }
         );
         for (name, c) in &summary.channels {
             eprintln!(
@@ -236,10 +254,33 @@ pub fn execute(args: RunArgs) -> Result<i32> {
     if !args.quiet {
         eprintln!("run folder: {}", out.display());
     }
-    Ok(match summary.stopped_by.as_str() {
+    Ok(exit_status(&summary, report_failed))
+}
+
+/// The exit status of a run that ended as `summary` says.
+fn exit_status(summary: &ldem::run::Summary, report_failed: bool) -> i32 {
+    match summary.stopped_by.as_str() {
         "instability" => EXIT_INSTABILITY,
         _ if !summary.completed => 130,
         _ if report_failed => EXIT_REPORT,
         _ => 0,
-    })
+    }
+}
+
+/// A rank other than 0: steps its part of the model and writes nothing; exits as rank 0 does
+/// (but for the report, which rank 0 draws).
+fn follow(
+    model: &ldem::Model,
+    out: &Path,
+    args: &RunArgs,
+    processes: &crate::processes::Processes,
+) -> Result<i32> {
+    let opts = RunOptions {
+        threads: args.threads,
+        interrupt: None,
+        resume: args.resume.is_some(),
+        ranks: processes.ranks.clone(),
+    };
+    let summary = run(model, out, &opts, &mut |_| {})?;
+    Ok(exit_status(&summary, false))
 }

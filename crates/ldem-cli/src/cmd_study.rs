@@ -401,6 +401,7 @@ fn one_run(
         threads,
         interrupt: Some(interrupt.clone()),
         resume: dir.join("checkpoint.bin").exists(),
+        ranks: None,
     };
     let s = run(&model, dir, &opts, &mut |_| {})?;
     if s.completed {

@@ -8,6 +8,7 @@ mod cmd_report;
 mod cmd_run;
 mod cmd_study;
 mod presets;
+mod processes;
 mod study_table;
 
 use anyhow::{Context, Result};

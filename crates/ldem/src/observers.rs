@@ -152,9 +152,14 @@ impl SnapshotSchedule {
         })
     }
 
+    /// Whether a snapshot is due before step `s`.
+    pub fn due(&self, model: &Model, s: u64) -> bool {
+        self.next < self.planned && s == self.next * model.steps / self.planned
+    }
+
     /// Writes the snapshot due before step `s`, if one is.
     pub fn before_step(&mut self, model: &Model, s: u64, state: &State) -> Result<(), RunError> {
-        if self.next < self.planned && s == self.next * model.steps / self.planned {
+        if self.due(model, s) {
             self.next += 1;
             if let Some(w) = self.writer.as_mut() {
                 w.write(model, state)?;

@@ -10,6 +10,7 @@ use crate::health::{HealthMonitor, Instability};
 use crate::model::Model;
 use crate::observers::{Events, Failure, History, Peaks, Sensors, SnapshotSchedule, Stop};
 use crate::output::{io_error, renormalise_events, LoadCells};
+use crate::ranks::{Control, Transport};
 use crate::solver::{Solver, State};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -28,6 +29,9 @@ pub struct RunOptions {
     /// Go on from the run folder's checkpoint instead of starting afresh (checkpoints are taken
     /// every `output.checkpoint_every` seconds of wall time and when interrupted).
     pub resume: bool,
+    /// The ranks of a run over several processes (`mpirun`), none for one process: rank 0
+    /// writes the run folder, the others step their part of the model ([`crate::follow`]).
+    pub ranks: Option<Arc<dyn Transport>>,
 }
 
 /// What the progress callback is told, about twice a second.
@@ -90,8 +94,10 @@ pub struct Summary {
     pub simulated_time_s: f64,
     /// s
     pub wall_seconds: f64,
-    /// Worker threads.
+    /// Worker threads (of each process).
     pub threads: usize,
+    /// Processes the run was spread over (MPI ranks).
+    pub processes: usize,
     /// Nodes.
     pub nodes: usize,
     /// Bars.
@@ -153,7 +159,10 @@ pub fn run(
         .build()
         .map_err(|e| io_error(out, std::io::Error::other(e.to_string())))?;
     let threads = pool.current_num_threads();
-    pool.install(|| run_in_pool(model, out, options, threads, progress))
+    match &options.ranks {
+        Some(r) if r.rank() != 0 => pool.install(|| crate::follow::follow(model, out, options)),
+        _ => pool.install(|| run_in_pool(model, out, options, threads, progress)),
+    }
 }
 
 fn run_in_pool(
@@ -188,6 +197,7 @@ fn run_in_pool(
         title: deck.title.clone(),
         time_step_s: model.time_step,
         threads,
+        processes: options.ranks.as_ref().map_or(1, |r| r.size()),
         nodes: model.nodes(),
         bars: model.bars(),
         stopped_by: "interrupt".into(),
@@ -221,7 +231,7 @@ fn run_in_pool(
     )?;
     let (mut state, mut peaks, mut solver) = match resumed {
         Some(c) => {
-            let mut solver = Solver::for_state(model, &c.state.platen_added);
+            let mut solver = Solver::on_ranks(model, &c.state.platen_added, options.ranks.clone());
             solver.measures.platen_force = c.platen_force;
             solver.measures.platen_moment = c.platen_moment;
             health.set_largest_work(c.largest_work);
@@ -231,7 +241,7 @@ fn run_in_pool(
         None => (
             State::new(model),
             Peaks::new(model, None, None),
-            Solver::new(model),
+            Solver::on_ranks(model, &[], options.ranks.clone()),
         ),
     };
     let failure = Failure::new(model, &peaks.names);
@@ -256,10 +266,21 @@ fn run_in_pool(
                 .is_some_and(|f| f.load(Ordering::Relaxed));
         // A checkpoint is of the state before step s, with every row before it on disk.
         let every = deck.output.checkpoint_every;
-        if every > 0.0
+        let checkpoint = every > 0.0
             && finishing.is_none()
-            && (interrupted || last_checkpoint.elapsed().as_secs_f64() >= every)
-        {
+            && (interrupted || last_checkpoint.elapsed().as_secs_f64() >= every);
+        if interrupted {
+            finishing = Some(Stop::Interrupt);
+        }
+        let measure =
+            s % deck.output.history_every as u64 == 0 || s + 1 == steps || finishing.is_some();
+        let gather = checkpoint || snapshots.due(model, s);
+        // rank 0 decides; the other ranks step and send it their part of the state
+        Control::step(measure, gather).send(&options.ranks);
+        if gather {
+            solver.gather_state(&mut state);
+        }
+        if checkpoint {
             for f in [&mut history.file, &mut events_out.file, &mut sensors.file] {
                 f.flush()?;
             }
@@ -279,14 +300,12 @@ fn run_in_pool(
             .write(model, out)?;
             last_checkpoint = Instant::now();
         }
-        if interrupted {
-            finishing = Some(Stop::Interrupt);
-        }
         snapshots.before_step(model, s, &state)?;
-        let measure =
-            s % deck.output.history_every as u64 == 0 || s + 1 == steps || finishing.is_some();
         events.clear();
         solver.step(&mut state, measure, &mut events);
+        if measure {
+            solver.gather_state(&mut state);
+        }
         let m = &solver.measures;
         events_out.record(model, &events)?;
         sensors.record(model, s, m)?;
@@ -338,6 +357,8 @@ fn run_in_pool(
             });
         }
     }
+    Control::stop(stop).send(&options.ranks);
+    solver.gather_state(&mut state);
     for f in [&mut history.file, &mut events_out.file, &mut sensors.file] {
         f.flush()?;
     }

@@ -13,9 +13,11 @@ pub mod reference;
 use crate::deck::Deck;
 use crate::error::ModelError;
 use crate::model::Model;
+use crate::ranks::Transport;
 use crate::solver::{Solver, State};
 use reference::ReferenceStep;
 use serde::Serialize;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// The result of one benchmark.
@@ -55,6 +57,10 @@ pub struct BenchResult {
     pub halo_bars: usize,
     /// Nodes integrated after the sweep.
     pub deferred_nodes: usize,
+    /// Processes (MPI ranks) the step was spread over.
+    pub processes: usize,
+    /// Bytes this rank sent to the others in one step's exchange (0 on one process).
+    pub bytes_sent_per_step: usize,
 }
 
 /// The initial state of the bench: the lattice stretched along y by [`BENCH_PRESTRAIN`] and
@@ -137,17 +143,21 @@ fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, ModelError> {
 }
 
 /// Builds the bench lattice and times `steps` steps on `threads` threads (0 = all cores),
-/// after 5 warm-up steps; energies are measured every 100 steps as in a run.
+/// after 5 warm-up steps; energies are measured every 100 steps as in a run. With `ranks`,
+/// this rank's part of the step (`mpirun -n N ldem bench`): every rank steps its chunks and
+/// exchanges the rest; the wall time is rank 0's.
 pub fn run_bench(
     modules: [usize; 3],
     steps: u64,
     threads: usize,
+    ranks: Option<Arc<dyn Transport>>,
 ) -> Result<BenchResult, ModelError> {
+    let processes = ranks.as_ref().map_or(1, |r| r.size());
     let model = Model::build(&bench_deck(modules))?;
     let pool = thread_pool(threads)?;
     let threads = pool.current_num_threads();
     Ok(pool.install(|| {
-        let mut solver = Solver::new(&model);
+        let mut solver = Solver::on_ranks(&model, &[], ranks);
         let mut state = State::new(&model);
         prestrain(&model, &mut state);
         let mut events = Vec::with_capacity(1 << 16);
@@ -181,6 +191,8 @@ pub fn run_bench(
             chunks: solver.chunks(),
             halo_bars: solver.halo_bars(),
             deferred_nodes: solver.deferred_nodes(),
+            processes,
+            bytes_sent_per_step: solver.bytes_sent_per_step(),
         }
     }))
 }

@@ -47,7 +47,7 @@ pub struct BarEvent {
 impl Solver<'_> {
     pub(super) fn collect_events(&mut self, state: &mut State, events: &mut Vec<BarEvent>) {
         let m = self.model;
-        for ch in &self.chunks {
+        for ch in &self.chunks[self.own.clone()] {
             let tiles = (ch.b1 - ch.b0).div_ceil(TILE);
             for t in 0..tiles {
                 let flag = &mut self.tile_flags[ch.tile0 + t];

@@ -8,6 +8,8 @@ use super::contact;
 use super::sweep::ChunkSums;
 use super::{Solver, StepMeasures, BAND_FACTOR, BAR_CHUNK, BATCH, DEFERRED, NODE_CHUNK, TILE};
 use crate::model::Model;
+use crate::ranks::Transport;
+use std::sync::Arc;
 
 /// One chunk of the sweep: nodes `n0..n1`, the bars whose first node is among them
 /// (`b0..b1`), their halo slots from `halo0`, their event tiles from `tile0`, their deferred
@@ -63,6 +65,17 @@ impl<'m> Solver<'m> {
     /// list per platen, [`State::platen_added`](super::State::platen_added)): a resumed run,
     /// or a refresh of the contact (`solver::refresh`).
     pub fn for_state(model: &'m Model, added: &[Vec<u32>]) -> Self {
+        Solver::on_ranks(model, added, None)
+    }
+
+    /// The same for rank `ranks.rank()` of a run over several ranks (none: one process),
+    /// which sweeps its own chunks ([`crate::ranks::owned_chunks`]) and exchanges the rest
+    /// (`solver::exchange`).
+    pub fn on_ranks(
+        model: &'m Model,
+        added: &[Vec<u32>],
+        ranks: Option<Arc<dyn Transport>>,
+    ) -> Self {
         let nn = model.nodes();
         let nb = model.bars();
         assert!(
@@ -149,6 +162,12 @@ impl<'m> Solver<'m> {
         for s in &model.sensors {
             node_flags[s.node as usize] |= DEFERRED;
         }
+        // gauges are read at every step, on every rank
+        for g in &model.gauges {
+            for n in g.nodes() {
+                node_flags[n as usize] |= DEFERRED;
+            }
+        }
         for l in &model.loads {
             for &n in &l.nodes {
                 node_flags[n as usize] |= DEFERRED;
@@ -230,8 +249,15 @@ impl<'m> Solver<'m> {
                     .collect()
             })
             .collect();
+        let own = ranks.as_ref().map_or(0..chunks.len(), |r| {
+            crate::ranks::owned_chunks(r.rank(), r.size(), chunks.len())
+        });
         Solver {
             model,
+            ranks,
+            own,
+            pack: Vec::new(),
+            unpack: Vec::new(),
             chunk_sums: vec![ChunkSums::default(); chunks.len()],
             chunks,
             node_flags,

@@ -27,6 +27,7 @@
 mod bar;
 mod contact;
 mod events;
+mod exchange;
 mod integrate;
 mod layout;
 mod passes;
@@ -43,8 +44,11 @@ pub use refresh::scan_interval;
 pub use state::{Energies, State, StepMeasures};
 
 use crate::model::Model;
+use crate::ranks::Transport;
 use layout::{Chunk, PrescribedSlot};
 use rayon::prelude::*;
+use std::ops::Range;
+use std::sync::Arc;
 use sweep::{sweep_chunk, ChunkSums};
 
 /// Fewest bars of a chunk of the sweep (a parallel work item with its own partial sums); a
@@ -69,6 +73,13 @@ const DEFERRED: u8 = 0x80;
 pub struct Solver<'m> {
     /// The model.
     pub model: &'m Model,
+    /// The ranks of a run over several processes (none: one process).
+    ranks: Option<Arc<dyn Transport>>,
+    /// The chunks this rank sweeps (all of them on one process).
+    own: Range<usize>,
+    /// What this rank sends in an exchange, and what it receives (`solver::exchange`).
+    pack: Vec<f64>,
+    unpack: Vec<f64>,
     chunks: Vec<Chunk>,
     /// Per node: bits 0–2 the constrained components ([`Model::constrained`]), [`DEFERRED`].
     node_flags: Vec<u8>,
@@ -178,9 +189,11 @@ impl<'m> Solver<'m> {
         } else {
             self.sweep::<false>(state);
         }
+        let first_event = events.len();
+        self.collect_events(state, events);
+        self.exchange(events, first_event);
         self.deferred_pass(state, measure);
         self.platen_forces(state);
-        self.collect_events(state, events);
         let mut sums = ChunkSums::default();
         for c in &self.chunk_sums {
             sums.damping += c.damping;
@@ -221,9 +234,10 @@ impl<'m> Solver<'m> {
         let k = self.integrator();
         let shared = self.shared(state);
         let flags = &self.node_flags;
-        self.chunk_sums
+        let own = self.own.clone();
+        self.chunk_sums[own.clone()]
             .par_iter_mut()
-            .zip(self.chunks.par_iter())
+            .zip(self.chunks[own].par_iter())
             .for_each(|(sums, ch)| {
                 // SAFETY: `Solver::new` checked the order of the bars and the lengths of the
                 // model's arrays, `step` those of the state; the chunks partition the nodes and

@@ -62,6 +62,14 @@ impl Solver<'_> {
         if self.model.platens.is_empty() || !state.contact_due.iter().any(|&d| d <= step) {
             return;
         }
+        if self.ranks.is_some() {
+            let nn = state.x.len();
+            let due: Vec<std::ops::Range<usize>> = (state.contact_due.iter().enumerate())
+                .filter(|&(_, &d)| d <= step)
+                .map(|(b, _)| b * SCAN_BLOCK..((b + 1) * SCAN_BLOCK).min(nn))
+                .collect();
+            self.share_blocks(state, &due);
+        }
         let mut added = false;
         for scan in self.scan_due_blocks(state) {
             state.contact_due[scan.block] = scan.due;
@@ -79,7 +87,7 @@ impl Solver<'_> {
                 .iter_mut()
                 .for_each(|a| a.sort_unstable());
             let measures = std::mem::take(&mut self.measures);
-            *self = Solver::for_state(self.model, &state.platen_added);
+            *self = Solver::on_ranks(self.model, &state.platen_added, self.ranks.clone());
             self.measures = measures;
         }
     }

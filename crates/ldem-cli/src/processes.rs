@@ -1,0 +1,154 @@
+//! The processes of `mpirun -n N ldem run` (the cargo feature `mpi`, off by default): MPI is
+//! started, each process learns its rank, and the run's collectives ([`Transport`]) go through
+//! MPI (docs/performance.md, "Several processes"). Without the feature, or with one process,
+//! the run is the single-process run.
+
+use ldem::ranks::Transport;
+use std::sync::Arc;
+
+/// The processes of this run: its ranks (none for one process) and, with MPI, the MPI
+/// environment, finalized when this is dropped.
+pub struct Processes {
+    /// The ranks, when there are several.
+    pub ranks: Option<Arc<dyn Transport>>,
+    #[cfg(feature = "mpi")]
+    universe: Option<mpi::environment::Universe>,
+}
+
+impl Processes {
+    /// Starts MPI (with the `mpi` feature) and finds the ranks.
+    pub fn start() -> anyhow::Result<Processes> {
+        #[cfg(feature = "mpi")]
+        {
+            use mpi::traits::Communicator;
+            let Some((universe, level)) =
+                mpi::initialize_with_threading(mpi::Threading::Serialized)
+            else {
+                anyhow::bail!("MPI could not be initialized");
+            };
+            if level < mpi::Threading::Serialized {
+                anyhow::bail!(
+                    "this MPI gives only the thread level {level:?}; ldem needs Serialized (its \
+                     collectives run on a worker thread)"
+                );
+            }
+            let world = universe.world();
+            let size = world.size() as usize;
+            let ranks = (size > 1)
+                .then(|| Arc::new(mpi_transport::MpiRanks::new(world)) as Arc<dyn Transport>);
+            Ok(Processes {
+                ranks,
+                universe: Some(universe),
+            })
+        }
+        #[cfg(not(feature = "mpi"))]
+        Ok(Processes { ranks: None })
+    }
+
+    /// Whether this is rank 0 (or the only process): the one that writes and prints.
+    pub fn is_root(&self) -> bool {
+        self.ranks.as_ref().is_none_or(|r| r.rank() == 0)
+    }
+
+    /// After an error on this process: stops every process of the run (the others would wait
+    /// for it forever), or nothing on one process.
+    pub fn abort_others(&self, code: i32) {
+        #[cfg(feature = "mpi")]
+        if self.ranks.is_some() {
+            if let Some(u) = &self.universe {
+                use mpi::traits::Communicator;
+                u.world().abort(code);
+            }
+        }
+        let _ = code;
+    }
+}
+
+#[cfg(feature = "mpi")]
+mod mpi_transport {
+    use ldem::ranks::Transport;
+    use mpi::datatype::PartitionMut;
+    use mpi::topology::SimpleCommunicator;
+    use mpi::traits::*;
+    use mpi::Count;
+
+    /// The world communicator.
+    pub struct MpiRanks {
+        world: SimpleCommunicator,
+        rank: usize,
+        size: usize,
+    }
+
+    // SAFETY: MPI was initialized with the thread level Serialized (checked in
+    // `Processes::start`), under which any thread may call MPI as long as no two do at once;
+    // the run calls its collectives from one thread at a time (the thread of its run loop).
+    unsafe impl Send for MpiRanks {}
+    unsafe impl Sync for MpiRanks {}
+
+    impl MpiRanks {
+        pub fn new(world: SimpleCommunicator) -> MpiRanks {
+            MpiRanks {
+                rank: world.rank() as usize,
+                size: world.size() as usize,
+                world,
+            }
+        }
+    }
+
+    /// The offsets of consecutive pieces of `counts` elements.
+    fn offsets(counts: &[Count]) -> Vec<Count> {
+        counts
+            .iter()
+            .scan(0, |acc, &c| {
+                let d = *acc;
+                *acc += c;
+                Some(d)
+            })
+            .collect()
+    }
+
+    fn count(n: usize) -> Count {
+        Count::try_from(n).expect("a message of more than 2^31 numbers")
+    }
+
+    impl Transport for MpiRanks {
+        fn rank(&self) -> usize {
+            self.rank
+        }
+
+        fn size(&self) -> usize {
+            self.size
+        }
+
+        fn all_gather(&self, mine: &[f64], all: &mut Vec<f64>) {
+            let mut counts = vec![0 as Count; self.size];
+            self.world
+                .all_gather_into(&count(mine.len()), &mut counts[..]);
+            let displs = offsets(&counts);
+            all.clear();
+            all.resize(counts.iter().map(|&c| c as usize).sum(), 0.0);
+            let mut part = PartitionMut::new(&mut all[..], counts, displs);
+            self.world.all_gather_varcount_into(mine, &mut part);
+        }
+
+        fn gather(&self, mine: &[f64], all: &mut Vec<f64>) {
+            let root = self.world.process_at_rank(0);
+            all.clear();
+            if self.rank == 0 {
+                let mut counts = vec![0 as Count; self.size];
+                root.gather_into_root(&count(mine.len()), &mut counts[..]);
+                let displs = offsets(&counts);
+                all.resize(counts.iter().map(|&c| c as usize).sum(), 0.0);
+                let mut part = PartitionMut::new(&mut all[..], counts, displs);
+                root.gather_varcount_into_root(mine, &mut part);
+            } else {
+                root.gather_into(&count(mine.len()));
+                root.gather_varcount_into(mine);
+            }
+        }
+
+        fn broadcast(&self, words: &mut [u64]) {
+            self.world.process_at_rank(0).broadcast_into(words);
+        }
+    }
+}

@@ -1,0 +1,55 @@
+//! The run loop of a rank other than 0 in a run over several processes (docs/performance.md,
+//! "Several processes"): it builds the same model and state as rank 0 (or reads them from the
+//! run folder's checkpoint), steps its part of the model as rank 0 tells it
+//! ([`Control`]), sends rank 0 its part of the state when asked, and writes nothing.
+
+use crate::checkpoint::Checkpoint;
+use crate::error::RunError;
+use crate::model::Model;
+use crate::observers::Peaks;
+use crate::ranks::Control;
+use crate::run::{RunOptions, Summary};
+use crate::solver::{Solver, State};
+use std::path::Path;
+
+/// Steps rank `options.ranks`' part of `model` until rank 0 stops the run; returns a summary
+/// that holds only why the run stopped (rank 0 writes the real one).
+pub fn follow(model: &Model, out: &Path, options: &RunOptions) -> Result<Summary, RunError> {
+    let ranks = options
+        .ranks
+        .clone()
+        .expect("follow is for a rank of a run over several processes");
+    let (mut state, mut solver) = if options.resume {
+        let c = Checkpoint::read(model, out, Peaks::names(model).len())?;
+        let mut solver = Solver::on_ranks(model, &c.state.platen_added, Some(ranks.clone()));
+        solver.measures.platen_force = c.platen_force;
+        solver.measures.platen_moment = c.platen_moment;
+        (c.state, solver)
+    } else {
+        let solver = Solver::on_ranks(model, &[], Some(ranks.clone()));
+        (State::new(model), solver)
+    };
+    let mut events = Vec::with_capacity(1024);
+    loop {
+        let c = Control::receive(ranks.as_ref());
+        if c.gather {
+            solver.gather_state(&mut state);
+        }
+        if let Some(stop) = c.stop {
+            return Ok(Summary {
+                stopped_by: stop.as_str().into(),
+                completed: matches!(
+                    stop,
+                    crate::observers::Stop::Duration | crate::observers::Stop::Failure
+                ),
+                processes: ranks.size(),
+                ..Default::default()
+            });
+        }
+        events.clear();
+        solver.step(&mut state, c.measure, &mut events);
+        if c.measure {
+            solver.gather_state(&mut state);
+        }
+    }
+}

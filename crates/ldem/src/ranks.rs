@@ -1,0 +1,223 @@
+//! The ranks one run is spread over, and the three collective operations the run needs from
+//! them (docs/performance.md, "Several processes"). No equation of the paper: it carries the
+//! fixed summation order of the threaded sweep across processes.
+//!
+//! Under `mpirun` the transport is MPI (the `mpi` feature of `ldem-cli`); [`LocalRanks`] stands
+//! in for it with threads of one process, so that the decomposition is tested without MPI.
+//! Every rank builds the same model; rank `r` of `N` owns the chunks `r·C/N .. (r+1)·C/N` of
+//! the sweep (`solver::Solver`), which is the same cut for any `N`, so that every sum is taken
+//! in the same order as on one process.
+
+use crate::observers::Stop;
+use std::sync::{Arc, Barrier, Mutex};
+
+/// The collective operations of a run over several ranks. Every rank calls each operation in
+/// the same order (they are collective: a rank that skips one blocks the others).
+pub trait Transport: Send + Sync {
+    /// This rank, `0..size()`.
+    fn rank(&self) -> usize;
+    /// Ranks of the run.
+    fn size(&self) -> usize;
+    /// Every rank's `mine`, concatenated in rank order, into `all` on every rank.
+    fn all_gather(&self, mine: &[f64], all: &mut Vec<f64>);
+    /// The same on rank 0 only; `all` is left empty on the other ranks.
+    fn gather(&self, mine: &[f64], all: &mut Vec<f64>);
+    /// Rank 0's `words` into `words` on every rank.
+    fn broadcast(&self, words: &mut [u64]);
+}
+
+impl std::fmt::Debug for dyn Transport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "rank {} of {}", self.rank(), self.size())
+    }
+}
+
+/// What rank 0 tells the other ranks before each step, and once when the run stops: whether
+/// the step measures its energies, whether they send it their part of the state before the
+/// step (for a snapshot or a checkpoint; after a measuring step they always do, for its
+/// history row), and why the run stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Control {
+    /// The step measures its energies.
+    pub measure: bool,
+    /// Every rank sends its part of the state to rank 0 before the step.
+    pub gather: bool,
+    /// The run stopped (no step follows; the state is gathered once more).
+    pub stop: Option<Stop>,
+}
+
+const STOPS: [Stop; 4] = [
+    Stop::Duration,
+    Stop::Failure,
+    Stop::Interrupt,
+    Stop::Instability,
+];
+
+impl Control {
+    /// Before a step.
+    pub fn step(measure: bool, gather: bool) -> Control {
+        Control {
+            measure,
+            gather,
+            stop: None,
+        }
+    }
+
+    /// When the run stopped for `reason`.
+    pub fn stop(reason: Stop) -> Control {
+        Control {
+            measure: false,
+            gather: true,
+            stop: Some(reason),
+        }
+    }
+
+    /// Rank 0 sends it to the other ranks (nothing on one process).
+    pub fn send(self, ranks: &Option<Arc<dyn Transport>>) {
+        if let Some(r) = ranks {
+            let stop = self
+                .stop
+                .and_then(|s| STOPS.iter().position(|&t| t == s))
+                .map_or(0, |i| i as u64 + 1);
+            r.broadcast(&mut [self.measure as u64 | (self.gather as u64) << 1, stop]);
+        }
+    }
+
+    /// What rank 0 sent.
+    pub fn receive(ranks: &dyn Transport) -> Control {
+        let mut w = [0u64; 2];
+        ranks.broadcast(&mut w);
+        Control {
+            measure: w[0] & 1 != 0,
+            gather: w[0] & 2 != 0,
+            stop: (w[1] > 0).then(|| STOPS[(w[1] as usize - 1).min(3)]),
+        }
+    }
+}
+
+/// The chunks of the sweep that rank `rank` of `size` owns: `rank·chunks/size ..
+/// (rank+1)·chunks/size` (empty for a rank beyond the chunks).
+pub fn owned_chunks(rank: usize, size: usize, chunks: usize) -> std::ops::Range<usize> {
+    rank * chunks / size..(rank + 1) * chunks / size
+}
+
+/// What the ranks of [`LocalRanks`] share: a slot per rank and a barrier.
+struct Board {
+    slots: Mutex<Vec<Vec<f64>>>,
+    words: Mutex<Vec<u64>>,
+    barrier: Barrier,
+}
+
+/// Ranks as threads of one process: one [`LocalRanks`] per thread, each calling the
+/// collectives in the same order, as MPI processes do.
+pub struct LocalRanks {
+    rank: usize,
+    size: usize,
+    board: Arc<Board>,
+}
+
+impl LocalRanks {
+    /// `size` ranks that talk to each other, one for each thread of the run.
+    pub fn group(size: usize) -> Vec<LocalRanks> {
+        let board = Arc::new(Board {
+            slots: Mutex::new(vec![Vec::new(); size]),
+            words: Mutex::new(Vec::new()),
+            barrier: Barrier::new(size),
+        });
+        (0..size)
+            .map(|rank| LocalRanks {
+                rank,
+                size,
+                board: board.clone(),
+            })
+            .collect()
+    }
+
+    fn slots(&self) -> std::sync::MutexGuard<'_, Vec<Vec<f64>>> {
+        self.board.slots.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn collect(&self, mine: &[f64], all: &mut Vec<f64>, here: bool) {
+        self.slots()[self.rank] = mine.to_vec();
+        self.board.barrier.wait();
+        all.clear();
+        if here {
+            for s in self.slots().iter() {
+                all.extend_from_slice(s);
+            }
+        }
+        self.board.barrier.wait();
+    }
+}
+
+impl Transport for LocalRanks {
+    fn rank(&self) -> usize {
+        self.rank
+    }
+
+    fn size(&self) -> usize {
+        self.size
+    }
+
+    fn all_gather(&self, mine: &[f64], all: &mut Vec<f64>) {
+        self.collect(mine, all, true);
+    }
+
+    fn gather(&self, mine: &[f64], all: &mut Vec<f64>) {
+        self.collect(mine, all, self.rank == 0);
+    }
+
+    fn broadcast(&self, words: &mut [u64]) {
+        let board = &self.board;
+        if self.rank == 0 {
+            *board.words.lock().unwrap_or_else(|e| e.into_inner()) = words.to_vec();
+        }
+        board.barrier.wait();
+        if self.rank != 0 {
+            let w = board.words.lock().unwrap_or_else(|e| e.into_inner());
+            words.copy_from_slice(&w[..words.len()]);
+        }
+        board.barrier.wait();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_chunks_of_the_ranks_partition_them_in_order() {
+        for size in 1..6 {
+            for chunks in [1, 3, 4, 16, 17] {
+                let mut next = 0;
+                for r in 0..size {
+                    let own = owned_chunks(r, size, chunks);
+                    assert_eq!(own.start, next);
+                    next = own.end;
+                }
+                assert_eq!(next, chunks);
+            }
+        }
+    }
+
+    #[test]
+    fn local_ranks_gather_in_rank_order_and_broadcast_rank_zero() {
+        let ranks = LocalRanks::group(3);
+        std::thread::scope(|s| {
+            for r in &ranks {
+                s.spawn(move || {
+                    let mine: Vec<f64> =
+                        (0..=r.rank()).map(|i| (10 * r.rank() + i) as f64).collect();
+                    let mut all = Vec::new();
+                    r.all_gather(&mine, &mut all);
+                    assert_eq!(all, [0.0, 10.0, 11.0, 20.0, 21.0, 22.0]);
+                    r.gather(&mine, &mut all);
+                    assert_eq!(all.len(), if r.rank() == 0 { 6 } else { 0 });
+                    let mut w = [r.rank() as u64 + 7; 2];
+                    r.broadcast(&mut w);
+                    assert_eq!(w, [7, 7]);
+                });
+            }
+        });
+    }
+}
