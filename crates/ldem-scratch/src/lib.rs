@@ -1,7 +1,11 @@
 //! Scratch folders for the workspace's tests: a fresh, empty folder under the system's
 //! temporary folder, with a name no other test (of this or another process) uses, removed with
 //! everything in it when the [`Scratch`] is dropped — at the end of the test, and also when the
-//! test fails, since a panic drops it as it unwinds. The tests leave nothing behind.
+//! test fails, since a panic drops it as it unwinds. The tests leave nothing behind. And
+//! [`assert_same_run_folders`], for the runs over several processes.
+
+mod compare;
+pub use compare::assert_same_run_folders;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
