@@ -130,6 +130,16 @@ fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<
     for w in &model.warnings {
         eprintln!("warning: {w}");
     }
+    if let Some(r) = &processes.ranks {
+        let chunks = ldem::solver::Solver::new(&model).chunks();
+        if r.size() > chunks {
+            eprintln!(
+                "warning: {} processes for the {chunks} chunks of this model's sweep: the \
+                 processes beyond {chunks} have no bars of their own and only slow the run",
+                r.size()
+            );
+        }
+    }
     if args.resume.is_none() {
         prepare_out(&out, args.overwrite)?;
     }

@@ -126,7 +126,10 @@ fn resume_under_mpirun_2_after_an_interrupt_equals_the_run_that_never_stopped() 
     let s = interrupt_ranks(job, cut.path());
     assert!(!s.success(), "the run was interrupted (exit {s:?})");
     let summary = std::fs::read_to_string(cut.join("summary.json")).expect("summary.json");
-    assert!(summary.contains("\"stopped_by\": \"interrupt\""), "{summary}");
+    assert!(
+        summary.contains("\"stopped_by\": \"interrupt\""),
+        "{summary}"
+    );
     assert!(
         ldem::checkpoint::Checkpoint::path(cut.path()).is_file(),
         "a checkpoint was left"

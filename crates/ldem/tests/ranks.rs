@@ -135,7 +135,7 @@ fn platen_gauge_and_sensor_on_a_subdomain_boundary_read_as_on_one_process() {
 }
 
 #[test]
-fn a_run_on_two_ranks_resumed_after_an_interrupt_equals_one_that_never_stopped() {
+fn a_run_on_two_ranks_resumed_on_three_after_an_interrupt_equals_one_that_never_stopped() {
     let m = tiny_disk();
     let one = Scratch::new("whole");
     run_on(&m, one.path(), 1, false);
@@ -147,7 +147,8 @@ fn a_run_on_two_ranks_resumed_after_an_interrupt_equals_one_that_never_stopped()
         "stopped halfway: {} steps",
         s.steps
     );
-    let r = run_on(&m, cut.path(), 2, true);
+    // the checkpoint holds the whole state: it resumes on another number of ranks too
+    let r = run_on(&m, cut.path(), 3, true);
     assert!(r.completed);
     assert_same_run_folders(one.path(), cut.path());
 }
