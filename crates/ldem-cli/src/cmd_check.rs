@@ -52,6 +52,8 @@ pub fn check_json(model: &Model, threads: usize) -> Value {
     let mut j = ldem::derived::model_json(model);
     let sps = seconds_per_step(model, threads);
     j["estimated_wall_seconds"] = (sps * model.steps as f64).into();
+    // a process of `mpirun -n N ldem run` sweeps whole chunks
+    j["sweep_chunks"] = Solver::new(model).chunks().into();
     j["estimate_threads"] = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -102,6 +104,10 @@ pub fn run(args: CheckArgs) -> Result<()> {
             ),
         ),
         ("Modules".into(), format!("{}", j["modules"])),
+        (
+            "Chunks of the sweep (most MPI processes)".into(),
+            format!("{}", j["sweep_chunks"]),
+        ),
         (
             "Basic module length".into(),
             format!("{:.5e} m", f("module_length_m")),

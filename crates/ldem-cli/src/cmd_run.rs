@@ -95,7 +95,13 @@ pub fn execute(args: RunArgs) -> Result<i32> {
     // under `mpirun` (the `mpi` feature): every process builds the model, rank 0 writes
     let processes = crate::processes::Processes::start()?;
     let result = execute_on(args, &processes);
-    if result.is_err() {
+    if let (Err(e), Some(r)) = (&result, &processes.ranks) {
+        // the other processes would wait for this one forever: say why, then stop them all
+        // (rank 0 first; another rank's message, a second later, only if rank 0 had none)
+        if r.rank() != 0 {
+            std::thread::sleep(std::time::Duration::from_secs(1));
+        }
+        eprintln!("error (process {} of {}): {e:#}", r.rank(), r.size());
         processes.abort_others(1);
     }
     result
@@ -129,16 +135,6 @@ fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<
     }
     for w in &model.warnings {
         eprintln!("warning: {w}");
-    }
-    if let Some(r) = &processes.ranks {
-        let chunks = ldem::solver::Solver::new(&model).chunks();
-        if r.size() > chunks {
-            eprintln!(
-                "warning: {} processes for the {chunks} chunks of this model's sweep: the \
-                 processes beyond {chunks} have no bars of their own and only slow the run",
-                r.size()
-            );
-        }
     }
     if args.resume.is_none() {
         prepare_out(&out, args.overwrite)?;

@@ -95,6 +95,31 @@ mod mpi_transport {
         }
     }
 
+    impl MpiRanks {
+        /// Sends `mine` to rank `to` and receives from rank `from` into `got` (a send that
+        /// does not wait, then the receive: no two ranks wait on each other).
+        fn shift(&self, mine: &[f64], to: Option<usize>, from: Option<usize>, got: &mut Vec<f64>) {
+            got.clear();
+            mpi::request::scope(|scope| {
+                let sent = to.map(|r| {
+                    self.world
+                        .process_at_rank(r as mpi::Rank)
+                        .immediate_send(scope, mine)
+                });
+                if let Some(r) = from {
+                    let (v, _) = self
+                        .world
+                        .process_at_rank(r as mpi::Rank)
+                        .receive_vec::<f64>();
+                    *got = v;
+                }
+                if let Some(s) = sent {
+                    s.wait();
+                }
+            });
+        }
+    }
+
     /// The offsets of consecutive pieces of `counts` elements.
     fn offsets(counts: &[Count]) -> Vec<Count> {
         counts
@@ -149,6 +174,16 @@ mod mpi_transport {
 
         fn broadcast(&self, words: &mut [u64]) {
             self.world.process_at_rank(0).broadcast_into(words);
+        }
+
+        fn shift_up(&self, to_next: &[f64], from_prev: &mut Vec<f64>) {
+            let next = (self.rank + 1 < self.size).then_some(self.rank + 1);
+            self.shift(to_next, next, self.rank.checked_sub(1), from_prev);
+        }
+
+        fn shift_down(&self, to_prev: &[f64], from_next: &mut Vec<f64>) {
+            let next = (self.rank + 1 < self.size).then_some(self.rank + 1);
+            self.shift(to_prev, self.rank.checked_sub(1), next, from_next);
         }
     }
 }

@@ -24,6 +24,12 @@ pub trait Transport: Send + Sync {
     fn gather(&self, mine: &[f64], all: &mut Vec<f64>);
     /// Rank 0's `words` into `words` on every rank.
     fn broadcast(&self, words: &mut [u64]);
+    /// Sends `to_next` to rank + 1 (nothing from the last rank) and receives into `from_prev`
+    /// what rank − 1 sent (left empty on rank 0).
+    fn shift_up(&self, to_next: &[f64], from_prev: &mut Vec<f64>);
+    /// Sends `to_prev` to rank − 1 (nothing from rank 0) and receives into `from_next` what
+    /// rank + 1 sent (left empty on the last rank).
+    fn shift_down(&self, to_prev: &[f64], from_next: &mut Vec<f64>);
 }
 
 impl std::fmt::Debug for dyn Transport {
@@ -137,6 +143,17 @@ impl LocalRanks {
         self.board.slots.lock().unwrap_or_else(|e| e.into_inner())
     }
 
+    /// Posts `mine` and takes what rank `from` posted (none: nothing).
+    fn swap(&self, mine: &[f64], from: Option<usize>, got: &mut Vec<f64>) {
+        self.slots()[self.rank] = mine.to_vec();
+        self.board.barrier.wait();
+        got.clear();
+        if let Some(r) = from {
+            got.extend_from_slice(&self.slots()[r]);
+        }
+        self.board.barrier.wait();
+    }
+
     fn collect(&self, mine: &[f64], all: &mut Vec<f64>, here: bool) {
         self.slots()[self.rank] = mine.to_vec();
         self.board.barrier.wait();
@@ -165,6 +182,15 @@ impl Transport for LocalRanks {
 
     fn gather(&self, mine: &[f64], all: &mut Vec<f64>) {
         self.collect(mine, all, self.rank == 0);
+    }
+
+    fn shift_up(&self, to_next: &[f64], from_prev: &mut Vec<f64>) {
+        self.swap(to_next, self.rank.checked_sub(1), from_prev);
+    }
+
+    fn shift_down(&self, to_prev: &[f64], from_next: &mut Vec<f64>) {
+        let next = (self.rank + 1 < self.size).then_some(self.rank + 1);
+        self.swap(to_prev, next, from_next);
     }
 
     fn broadcast(&self, words: &mut [u64]) {
@@ -201,7 +227,7 @@ mod tests {
     }
 
     #[test]
-    fn local_ranks_gather_in_rank_order_and_broadcast_rank_zero() {
+    fn local_ranks_gather_in_rank_order_broadcast_rank_zero_and_shift_to_neighbours() {
         let ranks = LocalRanks::group(3);
         std::thread::scope(|s| {
             for r in &ranks {
@@ -216,6 +242,20 @@ mod tests {
                     let mut w = [r.rank() as u64 + 7; 2];
                     r.broadcast(&mut w);
                     assert_eq!(w, [7, 7]);
+                    r.shift_up(&[r.rank() as f64], &mut all);
+                    let below: &[f64] = if r.rank() == 0 {
+                        &[]
+                    } else {
+                        &[r.rank() as f64 - 1.0]
+                    };
+                    assert_eq!(all, below);
+                    r.shift_down(&[r.rank() as f64], &mut all);
+                    let above: &[f64] = if r.rank() == 2 {
+                        &[]
+                    } else {
+                        &[r.rank() as f64 + 1.0]
+                    };
+                    assert_eq!(all, above);
                 });
             }
         });

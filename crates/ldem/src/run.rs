@@ -159,6 +159,9 @@ pub fn run(
         .build()
         .map_err(|e| io_error(out, std::io::Error::other(e.to_string())))?;
     let threads = pool.current_num_threads();
+    if let Some(r) = &options.ranks {
+        Solver::new(model).check_ranks(r.size())?;
+    }
     match &options.ranks {
         Some(r) if r.rank() != 0 => pool.install(|| crate::follow::follow(model, out, options)),
         _ => pool.install(|| run_in_pool(model, out, options, threads, progress)),

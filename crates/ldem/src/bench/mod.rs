@@ -154,6 +154,9 @@ pub fn run_bench(
 ) -> Result<BenchResult, ModelError> {
     let processes = ranks.as_ref().map_or(1, |r| r.size());
     let model = Model::build(&bench_deck(modules))?;
+    if let Some(r) = &ranks {
+        Solver::new(&model).check_ranks(r.size())?;
+    }
     let pool = thread_pool(threads)?;
     let threads = pool.current_num_threads();
     Ok(pool.install(|| {

@@ -2,18 +2,29 @@
 //! processes"); nothing on one process. No equation of the paper: it keeps every sum of the
 //! step in the order of one process, so that any number of ranks gives bitwise its results.
 //!
-//! Rank `r` sweeps its own chunks ([`crate::ranks::owned_chunks`]) and integrates their nodes
-//! but the deferred ones. Every step, each rank sends every other its chunks' partial sums, the
-//! bar events of its tiles, the in-chunk forces of its deferred nodes and its halo slots; then
-//! every rank runs the same deferred pass over all the deferred nodes (the prescribed, loaded,
-//! sensor, gauge and platen nodes and the upper nodes of halo bars), whose positions are thus
-//! the same on every rank. The sweep of a chunk reads only its own nodes and the upper nodes
-//! of its halo bars (deferred), so a rank never needs another's free nodes, but for the
-//! contact's scan of a block (`solver::refresh`: the positions of the due blocks go to every
-//! rank first) and for rank 0's output (`Solver::gather_state`: at history rows, snapshots,
-//! checkpoints and the end of the run).
+//! Rank `r` sweeps its own chunks ([`crate::ranks::owned_chunks`]) and integrates their nodes,
+//! the deferred ones too. A halo bar reaches into the next chunk only, so a rank's sweep reads
+//! positions of its own nodes and of the first nodes of the next rank, and writes halo slots
+//! for them. Every step:
+//! 1. after the sweep, rank `r` sends rank `r + 1` the halo slots of its last chunk
+//!    ([`Solver::send_halo_up`]), which the deferred pass of `r + 1` adds to its nodes;
+//! 2. after the deferred pass, rank `r + 1` sends rank `r` the positions and velocities of
+//!    those nodes, which `r`'s next sweep reads; and every rank sends every other its chunks'
+//!    partial sums, the bar events of its tiles and what the passes after the sweep read of its
+//!    *shared* nodes (prescribed, loaded, sensor, gauge and platen nodes: position, velocity,
+//!    bar force and contact forces), so that those passes run alike on every rank
+//!    ([`Solver::exchange`]).
+//!
+//! The bytes a rank sends per step are thus those of the bars across one plane of the cut
+//! plus its shared surface nodes, not of its volume. Free nodes of other ranks are read only
+//! by the contact's scan of a block (`solver::refresh`: the positions of the due blocks go to
+//! every rank first, [`Solver::share_blocks`]) and by rank 0's output
+//! ([`Solver::gather_state`]: at history rows, snapshots, checkpoints and the end).
 
-use super::{BarEvent, EventKind, Solver, State};
+use super::layout::Chunk;
+use super::{BarEvent, EventKind, Solver, State, SHARED};
+use crate::error::ModelError;
+use crate::ranks::Transport;
 use std::ops::Range;
 
 impl Solver<'_> {
@@ -31,74 +42,143 @@ impl Solver<'_> {
             return [0..0, 0..0, 0..0, 0..0];
         }
         let (first, last) = (&self.chunks[c.start], &self.chunks[c.end - 1]);
-        let next = self.chunks.get(c.end);
         [
             first.n0..last.n1,
             first.b0..last.b1,
-            first.deferred0..next.map_or(self.deferred.len(), |n| n.deferred0),
-            first.halo0..next.map_or(self.halo.len(), |n| n.halo0),
+            first.deferred0..last.deferred1,
+            first.halo0..last.halo1,
         ]
     }
 
-    /// Sends this rank's part of the step (see the module) and takes every rank's: after it,
-    /// `events[first..]` holds the step's events of every rank in tile order, and the chunk
-    /// sums, deferred forces and halo slots are those of one process.
-    pub(super) fn exchange(&mut self, events: &mut Vec<BarEvent>, first: usize) {
+    /// Step 1 of the module: sends the next rank the halo slots of this rank's last chunk and
+    /// takes the previous rank's.
+    pub(super) fn send_halo_up(&mut self) {
+        let Some(ranks) = self.ranks.clone() else {
+            return;
+        };
+        let mut mine = std::mem::take(&mut self.pack);
+        let mut got = std::mem::take(&mut self.unpack);
+        mine.clear();
+        mine.extend(self.halo[self.neighbours.up_slots.clone()].iter().flatten());
+        ranks.shift_up(&mine, &mut got);
+        let below = self.neighbours.below_slots.clone();
+        for (f, v) in self.halo[below].iter_mut().zip(got.chunks_exact(3)) {
+            *f = [v[0], v[1], v[2]];
+        }
+        self.pack = mine;
+        self.unpack = got;
+    }
+
+    /// Step 2 of the module: sends the previous rank the nodes its sweep reads, takes the next
+    /// rank's, then gives every rank every rank's part of the step. After it, `events[first..]`
+    /// holds the step's events of every rank in tile order, and the chunk sums, deferred sums
+    /// and the shared nodes are those of one process.
+    pub(super) fn exchange(&mut self, state: &mut State, events: &mut Vec<BarEvent>, first: usize) {
         let Some(ranks) = self.ranks.clone() else {
             return;
         };
         let mut mine = std::mem::take(&mut self.pack);
         let mut all = std::mem::take(&mut self.unpack);
         mine.clear();
-        mine.push((events.len() - first) as f64);
-        for e in &events[first..] {
-            let kind = (e.kind == EventKind::Rupture) as u8 as f64;
-            mine.extend([e.time, e.bar as f64, kind]);
+        for &n in &self.neighbours.down_nodes {
+            mine.extend(state.x[n as usize].iter().chain(&state.v[n as usize]));
         }
-        let [_, _, d, h] = self.extent(self.own.clone());
-        for s in &self.chunk_sums[self.own.clone()] {
-            mine.extend([s.damping, s.kinetic, s.elastic, s.damage]);
+        ranks.shift_down(&mine, &mut all);
+        for (&n, v) in self.neighbours.above_nodes.iter().zip(all.chunks_exact(6)) {
+            state.x[n as usize] = [v[0], v[1], v[2]];
+            state.v[n as usize] = [v[3], v[4], v[5]];
         }
-        mine.extend(self.deferred_force[d].iter().flatten());
-        mine.extend(self.halo[h].iter().flatten());
+        mine.clear();
+        self.pack_step(state, &events[first..], &mut mine);
         ranks.all_gather(&mine, &mut all);
         events.truncate(first);
         let mut k = 0;
         for r in 0..ranks.size() {
-            let n = all[k] as usize;
-            k += 1;
-            for e in all[k..k + 3 * n].chunks_exact(3) {
-                events.push(BarEvent {
-                    time: e[0],
-                    bar: e[1] as u32,
-                    kind: if e[2] == 0.0 {
-                        EventKind::Damage
-                    } else {
-                        EventKind::Rupture
-                    },
-                });
-            }
-            k += 3 * n;
-            let c = self.chunks_of(r);
-            let [_, _, d, h] = self.extent(c.clone());
-            for (s, v) in self.chunk_sums[c].iter_mut().zip(all[k..].chunks_exact(4)) {
-                [s.damping, s.kinetic, s.elastic, s.damage] = [v[0], v[1], v[2], v[3]];
-                k += 4;
-            }
-            for (f, v) in self.deferred_force[d]
-                .iter_mut()
-                .zip(all[k..].chunks_exact(3))
-            {
-                *f = [v[0], v[1], v[2]];
-                k += 3;
-            }
-            for (f, v) in self.halo[h].iter_mut().zip(all[k..].chunks_exact(3)) {
-                *f = [v[0], v[1], v[2]];
-                k += 3;
-            }
+            k = self.unpack_step(state, r, &all, k, events);
         }
         self.pack = mine;
         self.unpack = all;
+    }
+
+    /// This rank's part of step 2's all-gather: its events, chunk and deferred sums, and its
+    /// shared nodes' data.
+    fn pack_step(&self, state: &State, events: &[BarEvent], mine: &mut Vec<f64>) {
+        mine.push(events.len() as f64);
+        for e in events {
+            let kind = (e.kind == EventKind::Rupture) as u8 as f64;
+            mine.extend([e.time, e.bar as f64, kind]);
+        }
+        let own = self.own.clone();
+        for (s, d) in self.chunk_sums[own.clone()]
+            .iter()
+            .zip(&self.deferred_sums[own.clone()])
+        {
+            mine.extend([s.damping, s.kinetic, s.elastic, s.damage, d[0], d[1], d[2]]);
+        }
+        for &d in &self.neighbours.shared[self.shared_of(own)] {
+            let (d, n) = (d as usize, self.deferred[d as usize] as usize);
+            mine.extend(state.x[n].iter().chain(&state.v[n]));
+            mine.extend(&self.deferred_force[d]);
+            mine.extend(self.contact_force[d].iter().flatten());
+        }
+    }
+
+    /// Takes rank `r`'s part of step 2's all-gather from `all[k..]`; returns where the next
+    /// rank's begins.
+    fn unpack_step(
+        &mut self,
+        state: &mut State,
+        r: usize,
+        all: &[f64],
+        mut k: usize,
+        events: &mut Vec<BarEvent>,
+    ) -> usize {
+        let n = all[k] as usize;
+        k += 1;
+        for e in all[k..k + 3 * n].chunks_exact(3) {
+            let kind = if e[2] == 0.0 {
+                EventKind::Damage
+            } else {
+                EventKind::Rupture
+            };
+            events.push(BarEvent {
+                time: e[0],
+                bar: e[1] as u32,
+                kind,
+            });
+        }
+        k += 3 * n;
+        let c = self.chunks_of(r);
+        let sums = self.chunk_sums[c.clone()].iter_mut();
+        for ((s, d), v) in sums
+            .zip(&mut self.deferred_sums[c.clone()])
+            .zip(all[k..].chunks_exact(7))
+        {
+            [s.damping, s.kinetic, s.elastic, s.damage] = [v[0], v[1], v[2], v[3]];
+            *d = [v[4], v[5], v[6]];
+            k += 7;
+        }
+        let shared = self.shared_of(c);
+        for i in shared {
+            let d = self.neighbours.shared[i] as usize;
+            let n = self.deferred[d] as usize;
+            let v = &all[k..k + 18];
+            state.x[n] = [v[0], v[1], v[2]];
+            state.v[n] = [v[3], v[4], v[5]];
+            self.deferred_force[d] = [v[6], v[7], v[8]];
+            for (j, f) in self.contact_force[d].iter_mut().enumerate() {
+                *f = [v[9 + 3 * j], v[10 + 3 * j], v[11 + 3 * j]];
+            }
+            k += 18;
+        }
+        k
+    }
+
+    /// The indices into the shared nodes of those of the chunks `c`.
+    fn shared_of(&self, c: Range<usize>) -> Range<usize> {
+        let [_, _, d, _] = self.extent(c);
+        let s = &self.neighbours.shared;
+        s.partition_point(|&x| (x as usize) < d.start)..s.partition_point(|&x| (x as usize) < d.end)
     }
 
     /// Gives every rank the positions of the nodes of the blocks `due` (each rank sends those
@@ -185,8 +265,82 @@ impl Solver<'_> {
         }
     }
 
+    /// Whether this layout's sweep can be spread over `size` ranks: a chunk for each at
+    /// least, and halo bars that reach into the next chunk only (the exchange of the module).
+    pub fn check_ranks(&self, size: usize) -> Result<(), ModelError> {
+        let chunks = self.chunks.len();
+        if size > chunks {
+            return Err(ModelError::invalid(
+                "mpirun -n",
+                format!(
+                    "{size} processes for a model whose sweep is cut into {chunks} chunks: use \
+                     at most {chunks} (a process sweeps whole chunks)"
+                ),
+            ));
+        }
+        if size > 1 && !self.reach_next_only {
+            return Err(ModelError::invalid(
+                "mpirun -n",
+                "this model's sweep has a bar that reaches past the next chunk, which the \
+                 exchange between processes does not carry: run it on one process",
+            ));
+        }
+        Ok(())
+    }
+
     /// Whether this is rank 0 (or the only process): the rank that writes the run folder.
     pub fn is_root(&self) -> bool {
         self.ranks.as_ref().is_none_or(|r| r.rank() == 0)
+    }
+}
+
+/// What a rank exchanges with the ranks beside it, built with the layout.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Neighbours {
+    /// The halo slots of this rank's last chunk, whose nodes are the next rank's (sent up).
+    up_slots: Range<usize>,
+    /// Those of the previous rank, whose nodes are this rank's (received from below).
+    below_slots: Range<usize>,
+    /// The nodes of `below_slots`, whose positions and velocities go down, increasing.
+    down_nodes: Vec<u32>,
+    /// The nodes of `up_slots`, whose positions and velocities come from above, increasing.
+    above_nodes: Vec<u32>,
+    /// The deferred slots of the shared nodes of every rank, increasing.
+    shared: Vec<u32>,
+}
+
+impl Neighbours {
+    /// For rank `ranks.rank()` of a layout whose halo bars reach into the next chunk only,
+    /// with at least a chunk per rank; `halo_nodes` is the node of each halo slot.
+    pub(super) fn new(
+        chunks: &[Chunk],
+        halo_nodes: &[u32],
+        deferred: &[u32],
+        node_flags: &[u8],
+        ranks: &dyn Transport,
+    ) -> Neighbours {
+        let (r, size) = (ranks.rank(), ranks.size());
+        let last_slots = |rank: usize| {
+            let c = crate::ranks::owned_chunks(rank, size, chunks.len());
+            let ch = &chunks[c.end - 1];
+            ch.halo0..ch.halo1
+        };
+        let nodes_of = |slots: &Range<usize>| {
+            let mut n = halo_nodes[slots.clone()].to_vec();
+            n.sort_unstable();
+            n.dedup();
+            n
+        };
+        let up_slots = if r + 1 < size { last_slots(r) } else { 0..0 };
+        let below_slots = if r > 0 { last_slots(r - 1) } else { 0..0 };
+        Neighbours {
+            down_nodes: nodes_of(&below_slots),
+            above_nodes: nodes_of(&up_slots),
+            up_slots,
+            below_slots,
+            shared: (0..deferred.len() as u32)
+                .filter(|&d| node_flags[deferred[d as usize] as usize] & SHARED != 0)
+                .collect(),
+        }
     }
 }

@@ -5,15 +5,16 @@
 //! the same for any number of threads).
 
 use super::contact;
+use super::exchange;
 use super::sweep::ChunkSums;
-use super::{Solver, StepMeasures, BAND_FACTOR, BAR_CHUNK, BATCH, DEFERRED, NODE_CHUNK, TILE};
+use super::{Solver, StepMeasures, BAND_FACTOR, BAR_CHUNK, BATCH, DEFERRED, SHARED, TILE};
 use crate::model::Model;
 use crate::ranks::Transport;
 use std::sync::Arc;
 
 /// One chunk of the sweep: nodes `n0..n1`, the bars whose first node is among them
-/// (`b0..b1`), their halo slots from `halo0`, their event tiles from `tile0`, their deferred
-/// nodes from `deferred0` in the deferred list, and their force rings from `ring0`.
+/// (`b0..b1`), their halo slots `halo0..halo1`, their event tiles from `tile0`, their deferred
+/// nodes `deferred0..deferred1` in the deferred list, and their force rings from `ring0`.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Chunk {
     pub(super) n0: usize,
@@ -21,8 +22,10 @@ pub(super) struct Chunk {
     pub(super) b0: usize,
     pub(super) b1: usize,
     pub(super) halo0: usize,
+    pub(super) halo1: usize,
     pub(super) tile0: usize,
     pub(super) deferred0: usize,
+    pub(super) deferred1: usize,
     pub(super) ring0: usize,
 }
 
@@ -144,8 +147,10 @@ impl<'m> Solver<'m> {
                 b0,
                 b1,
                 halo0,
+                halo1: halo_nodes.len(),
                 tile0,
                 deferred0: 0,
+                deferred1: 0,
                 ring0: 0,
             });
             halo0 = halo_nodes.len();
@@ -156,26 +161,15 @@ impl<'m> Solver<'m> {
         for &c in &halo_nodes {
             node_flags[c as usize] |= DEFERRED;
         }
-        for p in &model.prescribed {
-            node_flags[p.node as usize] |= DEFERRED;
-        }
-        for s in &model.sensors {
-            node_flags[s.node as usize] |= DEFERRED;
-        }
-        // gauges are read at every step, on every rank
-        for g in &model.gauges {
-            for n in g.nodes() {
-                node_flags[n as usize] |= DEFERRED;
-            }
-        }
-        for l in &model.loads {
-            for &n in &l.nodes {
-                node_flags[n as usize] |= DEFERRED;
-            }
-        }
+        // the nodes the passes after the sweep read (gauges at every step), on every rank
         let candidates = platen_candidates(model, added);
-        for &(n, _) in candidates.iter().flatten() {
-            node_flags[n as usize] |= DEFERRED;
+        let shared = (model.prescribed.iter().map(|p| p.node))
+            .chain(model.sensors.iter().map(|s| s.node))
+            .chain(model.gauges.iter().flat_map(|g| g.nodes()))
+            .chain(model.loads.iter().flat_map(|l| l.nodes.iter().copied()))
+            .chain(candidates.iter().flatten().map(|c| c.0));
+        for n in shared {
+            node_flags[n as usize] |= DEFERRED | SHARED;
         }
         let deferred: Vec<u32> = (0..nn as u32)
             .filter(|&n| node_flags[n as usize] & DEFERRED != 0)
@@ -185,6 +179,7 @@ impl<'m> Solver<'m> {
         let mut span = 1usize;
         for ch in chunks.iter_mut() {
             ch.deferred0 = deferred.partition_point(|&d| (d as usize) < ch.n0);
+            ch.deferred1 = deferred.partition_point(|&d| (d as usize) < ch.n1);
             let mut next = ch.n0;
             let mut j = ch.b0;
             while j < ch.b1 {
@@ -252,12 +247,25 @@ impl<'m> Solver<'m> {
         let own = ranks.as_ref().map_or(0..chunks.len(), |r| {
             crate::ranks::owned_chunks(r.rank(), r.size(), chunks.len())
         });
+        let reach_next_only = chunks.windows(2).all(|w| {
+            halo_nodes[w[0].halo0..w[0].halo1]
+                .iter()
+                .all(|&c| (c as usize) < w[1].n1)
+        });
+        let neighbours = match &ranks {
+            Some(r) if r.size() > 1 && r.size() <= chunks.len() => {
+                exchange::Neighbours::new(&chunks, &halo_nodes, &deferred, &node_flags, r.as_ref())
+            }
+            _ => exchange::Neighbours::default(),
+        };
         Solver {
             model,
             ranks,
             own,
             pack: Vec::new(),
             unpack: Vec::new(),
+            neighbours,
+            reach_next_only,
             chunk_sums: vec![ChunkSums::default(); chunks.len()],
             chunks,
             node_flags,
@@ -274,7 +282,7 @@ impl<'m> Solver<'m> {
             deferred_halo,
             deferred_force: vec![[0.0; 3]; nd],
             deferred_ext: vec![[0.0; 3]; nd],
-            deferred_sums: vec![[0.0; 3]; nd.div_ceil(NODE_CHUNK)],
+            deferred_sums: vec![[0.0; 3]; nchunks_built],
             prescribed_dofs: model
                 .prescribed
                 .iter()

@@ -58,8 +58,6 @@ pub const BAR_CHUNK: usize = 4096;
 /// Chunks span at least this many times the bars of one band (the bars within the largest
 /// node distance of a bar).
 pub const BAND_FACTOR: usize = 16;
-/// Deferred nodes per parallel work item (and per partial sum).
-pub const NODE_CHUNK: usize = 1024;
 /// Bars per event flag: a bar that changes state marks its tile, and only marked tiles are
 /// scanned for events.
 pub const TILE: usize = 256;
@@ -67,6 +65,9 @@ pub const TILE: usize = 256;
 const BATCH: usize = 128;
 /// Flag of [`Solver`]'s node flags: integrated after the sweep.
 const DEFERRED: u8 = 0x80;
+/// Flag of [`Solver`]'s node flags (with [`DEFERRED`]): read by every rank of a run over
+/// several processes (a prescribed, loaded, sensor, gauge or platen node).
+const SHARED: u8 = 0x40;
 
 /// Scratch of the step: the chunks, halo slots and deferred nodes of the sweep, force
 /// accumulators, partial sums, event flags, applied forces. Allocated once.
@@ -80,6 +81,10 @@ pub struct Solver<'m> {
     /// What this rank sends in an exchange, and what it receives (`solver::exchange`).
     pack: Vec<f64>,
     unpack: Vec<f64>,
+    /// What this rank exchanges with the ranks beside it.
+    neighbours: exchange::Neighbours,
+    /// Every halo bar reaches into the next chunk only (needed for several ranks).
+    reach_next_only: bool,
     chunks: Vec<Chunk>,
     /// Per node: bits 0–2 the constrained components ([`Model::constrained`]), [`DEFERRED`].
     node_flags: Vec<u8>,
@@ -102,7 +107,8 @@ pub struct Solver<'m> {
     deferred_force: Vec<[f64; 3]>,
     /// Applied force on each deferred node, N.
     deferred_ext: Vec<[f64; 3]>,
-    /// Work of applied loads, damping dissipation, kinetic energy, per deferred chunk.
+    /// Work of applied loads, damping dissipation, kinetic energy of the deferred nodes, per
+    /// chunk of the sweep.
     deferred_sums: Vec<[f64; 3]>,
     /// Deferred index of each prescribed node, sensor, and load node.
     /// The prescribed components, flat, in the order of [`Model::prescribed`].
@@ -191,8 +197,9 @@ impl<'m> Solver<'m> {
         }
         let first_event = events.len();
         self.collect_events(state, events);
-        self.exchange(events, first_event);
+        self.send_halo_up();
         self.deferred_pass(state, measure);
+        self.exchange(state, events, first_event);
         self.platen_forces(state);
         let mut sums = ChunkSums::default();
         for c in &self.chunk_sums {

@@ -4,11 +4,12 @@
 
 use super::contact::{contact, NO_PLATEN, PLATENS_PER_NODE};
 use super::integrate::integrate_masked;
-use super::{Solver, State, NODE_CHUNK};
+use super::{Solver, State};
 use rayon::prelude::*;
 
 impl Solver<'_> {
-    /// Sums the halo slots into the deferred nodes and integrates them.
+    /// Sums the halo slots into the deferred nodes of this rank's chunks and integrates them,
+    /// with their contact; their work, damping and kinetic energy per chunk.
     pub(super) fn deferred_pass(&mut self, state: &mut State, measure: bool) {
         let m = self.model;
         let k = self.integrator();
@@ -22,22 +23,26 @@ impl Solver<'_> {
         let halo = &self.halo;
         let (views, slot_platen, slot_cap) =
             (&self.contact_views, &self.slot_platen, &self.slot_cap);
-        let _ = shared.rings;
-        self.deferred_force
-            .par_chunks_mut(NODE_CHUNK)
-            .zip(self.contact_force.par_chunks_mut(NODE_CHUNK))
-            .zip(self.deferred_sums.par_iter_mut())
-            .enumerate()
-            .for_each(|(ci, ((forces, contacts), sums))| {
-                let sh = shared;
-                let base = ci * NODE_CHUNK;
+        let own = self.own.clone();
+        self.deferred_sums[own.clone()]
+            .par_iter_mut()
+            .zip(self.chunks[own].par_iter())
+            .for_each(|(sums, ch)| {
+                let sh = shared; // the whole view, not its fields (closures capture fields)
                 let (mut work, mut diss, mut kin) = (0.0, 0.0, 0.0);
-                for (i, fd) in forces.iter_mut().enumerate() {
-                    let d = base + i;
+                for d in ch.deferred0..ch.deferred1 {
                     let n = deferred[d] as usize;
-                    // SAFETY: the deferred nodes are distinct, so each work item reads and
-                    // writes the position and velocity of its own nodes only.
-                    let (x, v) = unsafe { (&mut *sh.x.add(n), &mut *sh.v.add(n)) };
+                    // SAFETY: the deferred nodes are distinct and the chunks' deferred ranges
+                    // disjoint, so each work item reads and writes its own nodes' position and
+                    // velocity, and its own slots' forces.
+                    let (x, v, fd, contacts) = unsafe {
+                        (
+                            &mut *sh.x.add(n),
+                            &mut *sh.v.add(n),
+                            &mut *sh.deferred_force.add(d),
+                            &mut *sh.contact_force.add(d),
+                        )
+                    };
                     let mut f = *fd;
                     for &h in &slots[offsets[d] as usize..offsets[d + 1] as usize] {
                         let fh = halo[h as usize];
@@ -55,7 +60,7 @@ impl Solver<'_> {
                     let (mut vv, mut vk, mut v_mid) = integrate_masked(k, mask, x, v, fe, inv_m);
                     let mut r = [0.0; 3];
                     let mut touched = false;
-                    contacts[i] = [[0.0; 3]; PLATENS_PER_NODE];
+                    *contacts = [[0.0; 3]; PLATENS_PER_NODE];
                     for (kk, &platen) in slot_platen[d].iter().enumerate() {
                         if platen == NO_PLATEN {
                             continue;
@@ -63,7 +68,7 @@ impl Solver<'_> {
                         let view = &views[platen as usize];
                         let cap = slot_cap[d][kk];
                         if let Some(rc) = contact(view, cap, k, mask, mass, x, v, x_old) {
-                            contacts[i][kk] = rc;
+                            contacts[kk] = rc;
                             (0..3).for_each(|c| r[c] += rc[c]);
                             touched = true;
                         }

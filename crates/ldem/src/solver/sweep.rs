@@ -3,6 +3,7 @@
 //! shared arrays, the cursor of a chunk, and the loop over a chunk's bars in batches.
 
 use super::bar::bar_one;
+use super::contact::PLATENS_PER_NODE;
 use super::integrate::{integrate_to, Integrator};
 use super::layout::Chunk;
 #[cfg(target_arch = "x86_64")]
@@ -31,6 +32,7 @@ pub(super) struct Shared {
     pub(super) tile_flags: *mut u8,
     pub(super) node_coef: *const [f64; 2],
     pub(super) deferred_force: *mut [f64; 3],
+    pub(super) contact_force: *mut [[f64; 3]; PLATENS_PER_NODE],
     pub(super) ring_mask: usize,
 }
 
@@ -50,6 +52,7 @@ impl Solver<'_> {
             tile_flags: self.tile_flags.as_mut_ptr(),
             node_coef: self.node_coef.as_ptr(),
             deferred_force: self.deferred_force.as_mut_ptr(),
+            contact_force: self.contact_force.as_mut_ptr(),
             ring_mask: self.ring_mask,
         }
     }
