@@ -59,8 +59,12 @@ pub struct BenchResult {
     pub deferred_nodes: usize,
     /// Processes (MPI ranks) the step was spread over.
     pub processes: usize,
-    /// Bytes this rank sent to the others in one step's exchange (0 on one process).
-    pub bytes_sent_per_step: usize,
+    /// Bytes this rank sent in one step to the ranks beside it (the halo slots across the
+    /// cut and the positions of the nodes they act on; 0 on one process).
+    pub bytes_across_cut_per_step: usize,
+    /// Bytes of this rank's piece of the step's all-gather, which every rank receives (chunk
+    /// sums, events, the shared nodes of supports, loads, sensors, gauges and platens).
+    pub bytes_gathered_per_step: usize,
 }
 
 /// The initial state of the bench: the lattice stretched along y by [`BENCH_PRESTRAIN`] and
@@ -195,7 +199,8 @@ pub fn run_bench(
             halo_bars: solver.halo_bars(),
             deferred_nodes: solver.deferred_nodes(),
             processes,
-            bytes_sent_per_step: solver.bytes_sent_per_step(),
+            bytes_across_cut_per_step: solver.bytes_sent()[0],
+            bytes_gathered_per_step: solver.bytes_sent()[1],
         }
     }))
 }

@@ -21,6 +21,7 @@
 //! every rank first, [`Solver::share_blocks`]) and by rank 0's output
 //! ([`Solver::gather_state`]: at history rows, snapshots, checkpoints and the end).
 
+use super::contact::NO_PLATEN;
 use super::layout::Chunk;
 use super::{BarEvent, EventKind, Solver, State, SHARED};
 use crate::error::ModelError;
@@ -60,6 +61,7 @@ impl Solver<'_> {
         let mut got = std::mem::take(&mut self.unpack);
         mine.clear();
         mine.extend(self.halo[self.neighbours.up_slots.clone()].iter().flatten());
+        self.sent = [8 * mine.len(), 0];
         ranks.shift_up(&mine, &mut got);
         let below = self.neighbours.below_slots.clone();
         for (f, v) in self.halo[below].iter_mut().zip(got.chunks_exact(3)) {
@@ -83,6 +85,7 @@ impl Solver<'_> {
         for &n in &self.neighbours.down_nodes {
             mine.extend(state.x[n as usize].iter().chain(&state.v[n as usize]));
         }
+        self.sent[0] += 8 * mine.len();
         ranks.shift_down(&mine, &mut all);
         for (&n, v) in self.neighbours.above_nodes.iter().zip(all.chunks_exact(6)) {
             state.x[n as usize] = [v[0], v[1], v[2]];
@@ -90,6 +93,7 @@ impl Solver<'_> {
         }
         mine.clear();
         self.pack_step(state, &events[first..], &mut mine);
+        self.sent[1] = 8 * mine.len();
         ranks.all_gather(&mine, &mut all);
         events.truncate(first);
         let mut k = 0;
@@ -119,7 +123,11 @@ impl Solver<'_> {
             let (d, n) = (d as usize, self.deferred[d as usize] as usize);
             mine.extend(state.x[n].iter().chain(&state.v[n]));
             mine.extend(&self.deferred_force[d]);
-            mine.extend(self.contact_force[d].iter().flatten());
+            for (f, &p) in self.contact_force[d].iter().zip(&self.slot_platen[d]) {
+                if p != NO_PLATEN {
+                    mine.extend(f);
+                }
+            }
         }
     }
 
@@ -162,14 +170,17 @@ impl Solver<'_> {
         for i in shared {
             let d = self.neighbours.shared[i] as usize;
             let n = self.deferred[d] as usize;
-            let v = &all[k..k + 18];
+            let v = &all[k..k + 9];
             state.x[n] = [v[0], v[1], v[2]];
             state.v[n] = [v[3], v[4], v[5]];
             self.deferred_force[d] = [v[6], v[7], v[8]];
-            for (j, f) in self.contact_force[d].iter_mut().enumerate() {
-                *f = [v[9 + 3 * j], v[10 + 3 * j], v[11 + 3 * j]];
+            k += 9;
+            for (f, &p) in self.contact_force[d].iter_mut().zip(&self.slot_platen[d]) {
+                if p != NO_PLATEN {
+                    *f = [all[k], all[k + 1], all[k + 2]];
+                    k += 3;
+                }
             }
-            k += 18;
         }
         k
     }
@@ -256,13 +267,10 @@ impl Solver<'_> {
         n
     }
 
-    /// Bytes this rank sent in its last exchange (the step's, unless a gather came after it).
-    pub fn bytes_sent_per_step(&self) -> usize {
-        if self.ranks.is_some() {
-            8 * self.pack.len()
-        } else {
-            0
-        }
+    /// Bytes this rank sent in the last step: to the ranks beside it (the halo slots up, the
+    /// nodes they read down), and its piece of the all-gather that every rank receives.
+    pub fn bytes_sent(&self) -> [usize; 2] {
+        self.sent
     }
 
     /// Whether this layout's sweep can be spread over `size` ranks: a chunk for each at

@@ -265,6 +265,7 @@ impl<'m> Solver<'m> {
             pack: Vec::new(),
             unpack: Vec::new(),
             neighbours,
+            sent: [0; 2],
             reach_next_only,
             chunk_sums: vec![ChunkSums::default(); chunks.len()],
             chunks,

@@ -83,6 +83,8 @@ pub struct Solver<'m> {
     unpack: Vec<f64>,
     /// What this rank exchanges with the ranks beside it.
     neighbours: exchange::Neighbours,
+    /// Bytes this rank sent in the last step: across the cut, and in the all-gather.
+    sent: [usize; 2],
     /// Every halo bar reaches into the next chunk only (needed for several ranks).
     reach_next_only: bool,
     chunks: Vec<Chunk>,
