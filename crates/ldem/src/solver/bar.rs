@@ -4,7 +4,7 @@
 //! its force into its two nodes.
 
 use super::layout::Chunk;
-use super::sweep::{ChunkSums, Cursor, Shared};
+use super::view::{ChunkSums, Cursor, Shared};
 use super::TILE;
 use crate::material::{bilinear_force, damage_energy, elastic_energy};
 use crate::model::Model;
@@ -13,7 +13,7 @@ use crate::model::Model;
 /// critical strain), largest strain, energies; its force into its nodes.
 ///
 /// # Safety
-/// As [`sweep_chunk`], with `ch.b0 <= j < ch.b1`, bars taken in order.
+/// The contract of [`super::view`], with `ch.b0 <= j < ch.b1`, bars taken in order.
 #[inline(always)]
 pub(super) unsafe fn bar_one<const MEASURE: bool>(
     m: &Model,

@@ -8,7 +8,7 @@
 //! (the work of the prescribed force, their kinetic energy and damping) enters the balance here,
 //! and so does the tilt of a platen on a spherical seat (`crate::seat`).
 
-use super::integrate::Integrator;
+use super::view::Integrator;
 use super::{Solver, State};
 use crate::platen::{dot, Drive, Surface};
 

@@ -3,32 +3,9 @@
 
 #[cfg(target_arch = "x86_64")]
 use super::sse2;
-use super::sweep::{Cursor, Shared};
-use super::{Solver, DEFERRED};
+use super::view::{Cursor, Integrator, Shared};
+use super::DEFERRED;
 use crate::model::Model;
-
-/// Constants of the integration.
-#[derive(Clone, Copy)]
-pub(super) struct Integrator {
-    pub(super) dt: f64,
-    pub(super) a1: f64,
-    pub(super) a2: f64,
-    pub(super) damping: f64,
-}
-
-impl Solver<'_> {
-    pub(super) fn integrator(&self) -> Integrator {
-        let m = self.model;
-        let dt = m.time_step;
-        let c = 0.5 * m.damping * dt;
-        Integrator {
-            dt,
-            a1: (1.0 - c) / (1.0 + c),
-            a2: dt / (1.0 + c),
-            damping: m.damping,
-        }
-    }
-}
 
 /// Central differences for a node with no constrained component: returns `Σ v_mid²` and
 /// `Σ v_old·v_new` over its components.
@@ -88,7 +65,7 @@ pub(super) fn integrate_masked(
 /// ring slots.
 ///
 /// # Safety
-/// As [`sweep_chunk`], every bar with first node below `upto` done.
+/// The contract of [`super::view`], every bar with first node below `upto` done.
 #[inline(never)]
 pub(super) unsafe fn integrate_to<const MEASURE: bool>(
     m: &Model,

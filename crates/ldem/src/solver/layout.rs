@@ -6,7 +6,7 @@
 
 use super::contact;
 use super::exchange;
-use super::sweep::ChunkSums;
+use super::view::ChunkSums;
 use super::{Solver, StepMeasures, BAND_FACTOR, BAR_CHUNK, BATCH, DEFERRED, SHARED, TILE};
 use crate::model::Model;
 use crate::ranks::Transport;

@@ -38,6 +38,7 @@ mod state;
 mod sweep;
 #[cfg(test)]
 mod tests;
+mod view;
 
 pub use events::{bar_state, BarEvent, EventKind};
 pub use refresh::scan_interval;
@@ -49,7 +50,8 @@ use layout::{Chunk, PrescribedSlot};
 use rayon::prelude::*;
 use std::ops::Range;
 use std::sync::Arc;
-use sweep::{sweep_chunk, ChunkSums};
+use sweep::sweep_chunk;
+use view::ChunkSums;
 
 /// Fewest bars of a chunk of the sweep (a parallel work item with its own partial sums); a
 /// chunk spans at least [`BAND_FACTOR`] bands of the numbering too, so that few bars cross
@@ -250,7 +252,7 @@ impl<'m> Solver<'m> {
             .for_each(|(sums, ch)| {
                 // SAFETY: `Solver::new` checked the order of the bars and the lengths of the
                 // model's arrays, `step` those of the state; the chunks partition the nodes and
-                // the bars (see `sweep_chunk`).
+                // the bars (the contract of `view`).
                 *sums = unsafe { sweep_chunk::<MEASURE>(m, flags, k, ch, shared) };
             });
     }

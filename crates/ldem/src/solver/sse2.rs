@@ -2,9 +2,8 @@
 //! force and bilinear law (theory.md §4) of [`super::bar`] and the central differences of a
 //! free node (Eq. 3) of [`super::integrate`], the same operations lane by lane.
 
-use super::integrate::Integrator;
 use super::layout::Chunk;
-use super::sweep::{Cursor, Shared};
+use super::view::{Cursor, Integrator, Shared};
 use super::TILE;
 use crate::model::Model;
 use std::arch::x86_64::*;
@@ -103,7 +102,7 @@ unsafe fn soft_pair(
 /// count). The same arithmetic as [`bar_one`] without energies, two bars per instruction.
 ///
 /// # Safety
-/// As [`sweep_chunk`], with `ch.b0 <= j <= end <= ch.b1`, bars taken in order.
+/// The contract of [`super::view`], with `ch.b0 <= j <= end <= ch.b1`, bars taken in order.
 #[inline(always)]
 pub(super) unsafe fn bar_pairs(
     m: &Model,
