@@ -152,3 +152,29 @@ fn a_run_on_two_ranks_resumed_on_three_after_an_interrupt_equals_one_that_never_
     assert!(r.completed);
     assert_same_run_folders(one.path(), cut.path());
 }
+
+#[test]
+fn nodes_that_slide_under_a_strip_across_a_rank_boundary_join_its_contact_as_on_one_process() {
+    let m = common::model(include_str!("decks/long_slide.toml"));
+    let rank1 = LocalRanks::group(2).swap_remove(1);
+    let first = Solver::on_ranks(&m, &[], Some(Arc::new(rank1)))
+        .owned_nodes()
+        .start;
+    let x = m.x0[first][0];
+    // the nodes that pass under the strip (2.524–2.536 m) start 0–66 mm before it
+    assert!(
+        (2.464..2.536).contains(&x),
+        "rank 1 starts at x = {x} m, not among the nodes that slide under the strip"
+    );
+    let one = Scratch::new("slide-1");
+    let s = run_on(&m, one.path(), 1, false);
+    assert!(
+        s.completed && s.contact_nodes_added["strip"] > 0,
+        "the strip took on nodes"
+    );
+    for n in [2, 3] {
+        let dir = Scratch::new(&format!("slide-{n}"));
+        run_on(&m, dir.path(), n, false);
+        assert_same_run_folders(one.path(), dir.path());
+    }
+}
