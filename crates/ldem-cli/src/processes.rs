@@ -42,7 +42,16 @@ impl Processes {
             })
         }
         #[cfg(not(feature = "mpi"))]
-        Ok(Processes { ranks: None })
+        {
+            if let Some(n) = launched_processes().filter(|&n| n > 1) {
+                anyhow::bail!(
+                    "mpirun started {n} processes, but this ldem was built without MPI: each would \
+                     run the whole model alone (a run, into the same folder). Build it with \
+                     `cargo build --release -p ldem-cli --features mpi`, or run it without mpirun"
+                );
+            }
+            Ok(Processes { ranks: None })
+        }
     }
 
     /// Whether this is rank 0 (or the only process): the one that writes and prints.
@@ -62,6 +71,19 @@ impl Processes {
         }
         let _ = code;
     }
+}
+
+/// The processes an MPI launcher says it started (Open MPI, MPICH's Hydra, PMIx), if any.
+#[cfg(not(feature = "mpi"))]
+fn launched_processes() -> Option<usize> {
+    [
+        "OMPI_COMM_WORLD_SIZE",
+        "PMI_SIZE",
+        "PMIX_SIZE",
+        "MPI_LOCALNRANKS",
+    ]
+    .iter()
+    .find_map(|k| std::env::var(k).ok()?.trim().parse().ok())
 }
 
 #[cfg(feature = "mpi")]

@@ -801,3 +801,21 @@ fn a_sensor_keeps_its_own_acquisition_chain() {
     let refused = ldem(&["check", bad.to_str().unwrap()]);
     assert_refused(&refused, &["sensor[1].acquisition.band", "0 < low < high"]);
 }
+
+/// `mpirun -n 2 ldem run` with an ldem built without the `mpi` feature would start two whole,
+/// independent runs writing one folder: refused, naming the feature (issue 15).
+#[cfg(not(feature = "mpi"))]
+#[test]
+fn a_build_without_mpi_refuses_to_run_under_mpirun() {
+    let dir = tmp("no-mpi");
+    let deck = write_deck(dir.path(), TINY);
+    let out = Command::new(env!("CARGO_BIN_EXE_ldem"))
+        .args(["run", "--quiet", "--no-report", "--out"])
+        .arg(dir.join("run"))
+        .arg(&deck)
+        .env("OMPI_COMM_WORLD_SIZE", "2")
+        .output()
+        .expect("ldem runs");
+    assert_refused(&out, &["mpirun started 2 processes", "--features mpi"]);
+    assert!(!dir.join("run").exists(), "nothing was written");
+}
