@@ -178,3 +178,24 @@ fn nodes_that_slide_under_a_strip_across_a_rank_boundary_join_its_contact_as_on_
         assert_same_run_folders(one.path(), dir.path());
     }
 }
+
+/// `solver.sweep_chunks` cuts the sweep finer, for more processes than the automatic cut's
+/// chunks; the results are then those of one process with the same deck.
+#[test]
+fn a_finer_cut_runs_on_as_many_ranks_as_it_has_chunks() {
+    let auto = Solver::new(&tiny_disk()).chunks();
+    let deck = ldem::Deck::parse(TINY_DISK, &["solver.sweep_chunks=16".to_string()]).unwrap();
+    let m = Model::build(&deck).unwrap();
+    assert_eq!((auto, Solver::new(&m).chunks()), (8, 16));
+    let zero = ldem::Deck::parse(TINY_DISK, &["solver.sweep_chunks=0".to_string()]);
+    let refused = zero.map(|d| Model::build(&d).map(|_| ()));
+    assert!(
+        matches!(&refused, Err(e) | Ok(Err(e)) if e.to_string().contains("solver.sweep_chunks")),
+        "{refused:?}"
+    );
+    let one = Scratch::new("fine-1");
+    run_on(&m, one.path(), 1, false);
+    let many = Scratch::new("fine-16");
+    run_on(&m, many.path(), 16, false);
+    assert_same_run_folders(one.path(), many.path());
+}

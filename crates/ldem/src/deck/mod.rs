@@ -223,6 +223,13 @@ pub struct SolverDeck {
     /// sheared does not fail during the pre-compression).
     #[serde(default)]
     pub failure_after: f64,
+    /// The least number of chunks the step's sweep is cut into: the most processes a run over
+    /// several (`mpirun -n N`) can use. Absent: as few as keep each chunk 16 bands of the node
+    /// order thick. More chunks mean more bars across chunks (a slower step on one process);
+    /// the results are bitwise the same for any number of threads and processes, but not the
+    /// same as with another cut.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sweep_chunks: Option<usize>,
 }
 
 fn default_seed() -> u64 {
@@ -748,6 +755,12 @@ impl Deck {
             }
         }
         nonneg("solver.failure_after", s.failure_after)?;
+        if s.sweep_chunks == Some(0) {
+            return Err(ModelError::invalid(
+                "solver.sweep_chunks",
+                "must be at least 1 (leave it out for the automatic cut)",
+            ));
+        }
         if let Some(f) = s.failure_load_fraction {
             if !(f > 0.0 && f < 1.0) {
                 return Err(ModelError::invalid(

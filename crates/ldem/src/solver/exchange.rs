@@ -282,7 +282,8 @@ impl Solver<'_> {
                 "mpirun -n",
                 format!(
                     "{size} processes for a model whose sweep is cut into {chunks} chunks: use \
-                     at most {chunks} (a process sweeps whole chunks)"
+                     at most {chunks} (a process sweeps whole chunks), or cut it finer with \
+                     solver.sweep_chunks"
                 ),
             ));
         }
@@ -290,7 +291,8 @@ impl Solver<'_> {
             return Err(ModelError::invalid(
                 "mpirun -n",
                 "this model's sweep has a bar that reaches past the next chunk, which the \
-                 exchange between processes does not carry: run it on one process",
+                 exchange between processes does not carry: ask for fewer solver.sweep_chunks, \
+                 or run it on one process",
             ));
         }
         Ok(())

@@ -122,6 +122,10 @@ impl<'m> Solver<'m> {
         if nchunks > 1 {
             nchunks = nchunks.next_multiple_of(4).min(nb.div_ceil(BAR_CHUNK));
         }
+        // more if the deck asks (for more processes), of BAR_CHUNK bars at least
+        if let Some(asked) = model.deck.solver.sweep_chunks {
+            nchunks = nchunks.max(asked.min(nb.div_ceil(BAR_CHUNK)));
+        }
         let per_chunk = nb.div_ceil(nchunks).max(1);
         let mut chunks = Vec::with_capacity(nchunks);
         let (mut n0, mut halo0, mut tile0) = (0usize, 0usize, 0usize);
