@@ -100,6 +100,11 @@ fn main() {
         eprintln!(
             "ldem: internal error ({info}). This is a bug: please report it with the deck and command."
         );
+        // one process of several: the others would wait for it forever (unwinding would
+        // finalize MPI, which waits for them); dying makes mpirun stop them all
+        if processes::several() {
+            std::process::abort();
+        }
     }));
     let cli = Cli::parse();
     let result: Result<i32> = match cli.command {

@@ -4,7 +4,17 @@
 //! the run is the single-process run.
 
 use ldem::ranks::Transport;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+
+/// Set once this process knows it is one of several (see [`several`]).
+static SEVERAL: AtomicBool = AtomicBool::new(false);
+
+/// Whether this process is one of several of an MPI run: a panic must then end the process at
+/// once, for `mpirun` to stop the others, which would otherwise wait for it.
+pub fn several() -> bool {
+    SEVERAL.load(Ordering::Relaxed)
+}
 
 /// The processes of this run: its ranks (none for one process) and, with MPI, the MPI
 /// environment, finalized when this is dropped.
@@ -34,6 +44,7 @@ impl Processes {
             }
             let world = universe.world();
             let size = world.size() as usize;
+            SEVERAL.store(size > 1, Ordering::Relaxed);
             let ranks = (size > 1)
                 .then(|| Arc::new(mpi_transport::MpiRanks::new(world)) as Arc<dyn Transport>);
             Ok(Processes {
@@ -93,27 +104,36 @@ mod mpi_transport {
     use mpi::topology::SimpleCommunicator;
     use mpi::traits::*;
     use mpi::Count;
+    use std::sync::Mutex;
 
-    /// The world communicator.
+    /// The world communicator, used by one thread at a time.
     pub struct MpiRanks {
-        world: SimpleCommunicator,
+        world: Mutex<World>,
         rank: usize,
         size: usize,
     }
 
+    /// The communicator's handle.
+    struct World(SimpleCommunicator);
+
     // SAFETY: MPI was initialized with the thread level Serialized (checked in
     // `Processes::start`), under which any thread may call MPI as long as no two do at once;
-    // the run calls its collectives from one thread at a time (the thread of its run loop).
-    unsafe impl Send for MpiRanks {}
-    unsafe impl Sync for MpiRanks {}
+    // the handle is only reached through `MpiRanks::world`'s mutex, which makes the calls one
+    // at a time.
+    unsafe impl Send for World {}
 
     impl MpiRanks {
         pub fn new(world: SimpleCommunicator) -> MpiRanks {
             MpiRanks {
                 rank: world.rank() as usize,
                 size: world.size() as usize,
-                world,
+                world: Mutex::new(World(world)),
             }
+        }
+
+        /// The communicator, for one call.
+        fn world(&self) -> std::sync::MutexGuard<'_, World> {
+            self.world.lock().unwrap_or_else(|e| e.into_inner())
         }
     }
 
@@ -122,17 +142,15 @@ mod mpi_transport {
         /// does not wait, then the receive: no two ranks wait on each other).
         fn shift(&self, mine: &[f64], to: Option<usize>, from: Option<usize>, got: &mut Vec<f64>) {
             got.clear();
+            let world = self.world();
+            let w = &world.0;
             mpi::request::scope(|scope| {
                 let sent = to.map(|r| {
-                    self.world
-                        .process_at_rank(r as mpi::Rank)
+                    w.process_at_rank(r as mpi::Rank)
                         .immediate_send(scope, mine)
                 });
                 if let Some(r) = from {
-                    let (v, _) = self
-                        .world
-                        .process_at_rank(r as mpi::Rank)
-                        .receive_vec::<f64>();
+                    let (v, _) = w.process_at_rank(r as mpi::Rank).receive_vec::<f64>();
                     *got = v;
                 }
                 if let Some(s) = sent {
@@ -142,20 +160,23 @@ mod mpi_transport {
         }
     }
 
-    /// The offsets of consecutive pieces of `counts` elements.
+    /// The offsets of consecutive pieces of `counts` elements (MPI counts them in 32 bits).
     fn offsets(counts: &[Count]) -> Vec<Count> {
+        let mut at = 0usize;
         counts
             .iter()
-            .scan(0, |acc, &c| {
-                let d = *acc;
-                *acc += c;
-                Some(d)
+            .map(|&c| {
+                let d = count(at);
+                at += c as usize;
+                d
             })
             .collect()
     }
 
     fn count(n: usize) -> Count {
-        Count::try_from(n).expect("a message of more than 2^31 numbers")
+        Count::try_from(n).expect(
+            "a message of more than 2^31 numbers (the state of some 7e8 bars gathered at once)",
+        )
     }
 
     impl Transport for MpiRanks {
@@ -168,18 +189,19 @@ mod mpi_transport {
         }
 
         fn all_gather(&self, mine: &[f64], all: &mut Vec<f64>) {
+            let world = self.world();
             let mut counts = vec![0 as Count; self.size];
-            self.world
-                .all_gather_into(&count(mine.len()), &mut counts[..]);
+            world.0.all_gather_into(&count(mine.len()), &mut counts[..]);
             let displs = offsets(&counts);
             all.clear();
             all.resize(counts.iter().map(|&c| c as usize).sum(), 0.0);
             let mut part = PartitionMut::new(&mut all[..], counts, displs);
-            self.world.all_gather_varcount_into(mine, &mut part);
+            world.0.all_gather_varcount_into(mine, &mut part);
         }
 
         fn gather(&self, mine: &[f64], all: &mut Vec<f64>) {
-            let root = self.world.process_at_rank(0);
+            let world = self.world();
+            let root = world.0.process_at_rank(0);
             all.clear();
             if self.rank == 0 {
                 let mut counts = vec![0 as Count; self.size];
@@ -195,7 +217,7 @@ mod mpi_transport {
         }
 
         fn broadcast(&self, words: &mut [u64]) {
-            self.world.process_at_rank(0).broadcast_into(words);
+            self.world().0.process_at_rank(0).broadcast_into(words);
         }
 
         fn shift_up(&self, to_next: &[f64], from_prev: &mut Vec<f64>) {

@@ -177,6 +177,8 @@ pub fn run_bench(
             solver.step(&mut state, s % 100 == 0, &mut events);
         }
         let wall = start.elapsed().as_secs_f64();
+        // the bar states of every rank, for the counts below (nothing on one process)
+        solver.gather_state(&mut state);
         let rate = model.bars() as f64 * steps as f64 / wall;
         let bpb = solver.bytes_per_bar_update();
         let peak = peak_memory_bytes();
