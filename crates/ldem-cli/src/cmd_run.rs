@@ -132,8 +132,17 @@ fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<
         eprintln!("interrupted while the model was being built: nothing was written");
         return Ok(130);
     }
+    let opts = RunOptions {
+        threads: args.threads,
+        interrupt: Some(interrupt.clone()),
+        resume: args.resume.is_some(),
+        ranks: processes.ranks.clone(),
+    };
     if !root {
-        return follow(&model, &out, &args, processes);
+        // steps its part of the model and writes nothing; exits as rank 0 does (but for the
+        // report, which rank 0 draws)
+        let summary = run(&model, &out, &opts, &mut |_| {})?;
+        return Ok(exit_status(&summary, false));
     }
     for w in &model.warnings {
         eprintln!("warning: {w}");
@@ -141,12 +150,6 @@ fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<
     if args.resume.is_none() {
         prepare_out(&out, args.overwrite)?;
     }
-    let opts = RunOptions {
-        threads: args.threads,
-        interrupt: Some(interrupt.clone()),
-        resume: args.resume.is_some(),
-        ranks: processes.ranks.clone(),
-    };
     let terminal = std::io::stderr().is_terminal();
     let bar = (!args.quiet && terminal).then(|| {
         let b = ProgressBar::new(model.steps);
@@ -273,22 +276,4 @@ fn exit_status(summary: &ldem::run::Summary, report_failed: bool) -> i32 {
         _ if report_failed => EXIT_REPORT,
         _ => 0,
     }
-}
-
-/// A rank other than 0: steps its part of the model and writes nothing; exits as rank 0 does
-/// (but for the report, which rank 0 draws).
-fn follow(
-    model: &ldem::Model,
-    out: &Path,
-    args: &RunArgs,
-    processes: &crate::processes::Processes,
-) -> Result<i32> {
-    let opts = RunOptions {
-        threads: args.threads,
-        interrupt: None,
-        resume: args.resume.is_some(),
-        ranks: processes.ranks.clone(),
-    };
-    let summary = run(model, out, &opts, &mut |_| {})?;
-    Ok(exit_status(&summary, false))
 }

@@ -10,9 +10,11 @@
 use crate::error::RunError;
 use crate::model::Model;
 use crate::output::io_error;
+use crate::ranks::Transport;
 use crate::run::{ChannelPeak, EnergySummary};
-use crate::solver::State;
+use crate::solver::{Solver, State};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 const MAGIC: &[u8; 8] = b"LDEMCKPT";
 const VERSION: u64 = 3;
@@ -143,6 +145,15 @@ impl In<'_> {
 }
 
 impl Checkpoint {
+    /// The solver of the state it holds (on `ranks`, none for one process), with the platens'
+    /// contact forces of its last step, which the next step's force platens read.
+    pub fn solver<'m>(&self, model: &'m Model, ranks: Option<Arc<dyn Transport>>) -> Solver<'m> {
+        let mut solver = Solver::on_ranks(model, &self.state.platen_added, ranks);
+        solver.measures.platen_force = self.platen_force.clone();
+        solver.measures.platen_moment = self.platen_moment.clone();
+        solver
+    }
+
     /// Writes `run_dir/checkpoint.bin` whole or not at all.
     pub fn write(&self, model: &Model, run_dir: &Path) -> Result<(), RunError> {
         let s = &self.state;

@@ -21,9 +21,7 @@ pub fn follow(model: &Model, out: &Path, options: &RunOptions) -> Result<Summary
         .expect("follow is for a rank of a run over several processes");
     let (mut state, mut solver) = if options.resume {
         let c = Checkpoint::read(model, out, Peaks::names(model).len())?;
-        let mut solver = Solver::on_ranks(model, &c.state.platen_added, Some(ranks.clone()));
-        solver.measures.platen_force = c.platen_force;
-        solver.measures.platen_moment = c.platen_moment;
+        let solver = c.solver(model, Some(ranks.clone()));
         (c.state, solver)
     } else {
         let solver = Solver::on_ranks(model, &[], Some(ranks.clone()));

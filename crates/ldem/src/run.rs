@@ -234,9 +234,7 @@ fn run_in_pool(
     )?;
     let (mut state, mut peaks, mut solver) = match resumed {
         Some(c) => {
-            let mut solver = Solver::on_ranks(model, &c.state.platen_added, options.ranks.clone());
-            solver.measures.platen_force = c.platen_force;
-            solver.measures.platen_moment = c.platen_moment;
+            let solver = c.solver(model, options.ranks.clone());
             health.set_largest_work(c.largest_work);
             let peaks = Peaks::new(model, Some(c.peaks), Some(LoadCells::from_parts(c.cells)));
             (c.state, peaks, solver)

@@ -69,6 +69,31 @@ fn tiny_disk() -> Model {
     common::model(TINY_DISK)
 }
 
+/// Runs `model` on one process and on each of `ranks`, asserts that every run folder is the
+/// one-process folder, and returns the one-process summary and each run's.
+fn on_one_and_on(model: &Model, name: &str, ranks: &[usize]) -> (Summary, Vec<Summary>) {
+    let one = Scratch::new(&format!("{name}-1"));
+    let s = run_on(model, one.path(), 1, false);
+    let others = ranks
+        .iter()
+        .map(|&n| {
+            let dir = Scratch::new(&format!("{name}-{n}"));
+            let sn = run_on(model, dir.path(), n, false);
+            assert_same_run_folders(one.path(), dir.path());
+            sn
+        })
+        .collect();
+    (s, others)
+}
+
+/// The first node of rank 1 of 2.
+fn first_node_of_rank_1_of_2(model: &Model) -> usize {
+    let rank1 = LocalRanks::group(2).swap_remove(1);
+    Solver::on_ranks(model, &[], Some(Arc::new(rank1)))
+        .owned_nodes()
+        .start
+}
+
 #[test]
 fn the_tiny_disk_splits_into_enough_chunks_for_three_ranks() {
     let m = tiny_disk();
@@ -81,30 +106,21 @@ fn the_tiny_disk_splits_into_enough_chunks_for_three_ranks() {
 
 #[test]
 fn two_and_three_ranks_write_the_run_folder_of_one_process() {
-    let m = tiny_disk();
-    let one = Scratch::new("disk-1");
-    let s = run_on(&m, one.path(), 1, false);
+    let (s, others) = on_one_and_on(&tiny_disk(), "disk", &[2, 3]);
     assert!(
         s.bars_broken > 0 && s.bars_damaged > 0,
         "the test needs damage and ruptures"
     );
     assert!(s.completed);
-    for n in [2, 3] {
-        let dir = Scratch::new(&format!("disk-{n}"));
-        let sn = run_on(&m, dir.path(), n, false);
-        assert_eq!(sn.processes, n);
-        assert_same_run_folders(one.path(), dir.path());
-    }
+    let processes: Vec<usize> = others.iter().map(|o| o.processes).collect();
+    assert_eq!(processes, [2, 3]);
 }
 
 /// The prism of decks/prism_on_boundary.toml, checked to have rank 1 of 2 start on the plane
 /// of its sensor and of its gauge's first node set.
 fn prism_on_a_boundary() -> Model {
     let m = common::model(PRISM);
-    let rank1 = LocalRanks::group(2).swap_remove(1);
-    let first = Solver::on_ranks(&m, &[], Some(Arc::new(rank1)))
-        .owned_nodes()
-        .start;
+    let first = first_node_of_rank_1_of_2(&m);
     let plane = m.x0[first][0];
     let sensor = m.x0[m.sensors[0].node as usize];
     assert!(first > 0, "rank 1 owns nodes");
@@ -123,15 +139,9 @@ fn platen_gauge_and_sensor_on_a_subdomain_boundary_read_as_on_one_process() {
         Solver::new(&m).chunks() >= 3,
         "the prism splits into chunks"
     );
-    let one = Scratch::new("prism-1");
-    let s = run_on(&m, one.path(), 1, false);
+    let (s, _) = on_one_and_on(&m, "prism", &[2, 3]);
     let top = &s.channels["top"];
     assert!(top.peak_force_n > 0.0, "the platen pressed the prism");
-    for n in [2, 3] {
-        let dir = Scratch::new(&format!("prism-{n}"));
-        run_on(&m, dir.path(), n, false);
-        assert_same_run_folders(one.path(), dir.path());
-    }
 }
 
 #[test]
@@ -156,27 +166,17 @@ fn a_run_on_two_ranks_resumed_on_three_after_an_interrupt_equals_one_that_never_
 #[test]
 fn nodes_that_slide_under_a_strip_across_a_rank_boundary_join_its_contact_as_on_one_process() {
     let m = common::model(include_str!("decks/long_slide.toml"));
-    let rank1 = LocalRanks::group(2).swap_remove(1);
-    let first = Solver::on_ranks(&m, &[], Some(Arc::new(rank1)))
-        .owned_nodes()
-        .start;
-    let x = m.x0[first][0];
+    let x = m.x0[first_node_of_rank_1_of_2(&m)][0];
     // the nodes that pass under the strip (2.524–2.536 m) start 0–66 mm before it
     assert!(
         (2.464..2.536).contains(&x),
         "rank 1 starts at x = {x} m, not among the nodes that slide under the strip"
     );
-    let one = Scratch::new("slide-1");
-    let s = run_on(&m, one.path(), 1, false);
+    let (s, _) = on_one_and_on(&m, "slide", &[2, 3]);
     assert!(
         s.completed && s.contact_nodes_added["strip"] > 0,
         "the strip took on nodes"
     );
-    for n in [2, 3] {
-        let dir = Scratch::new(&format!("slide-{n}"));
-        run_on(&m, dir.path(), n, false);
-        assert_same_run_folders(one.path(), dir.path());
-    }
 }
 
 /// `solver.sweep_chunks` cuts the sweep finer, for more processes than the automatic cut's
@@ -193,9 +193,5 @@ fn a_finer_cut_runs_on_as_many_ranks_as_it_has_chunks() {
         matches!(&refused, Err(e) | Ok(Err(e)) if e.to_string().contains("solver.sweep_chunks")),
         "{refused:?}"
     );
-    let one = Scratch::new("fine-1");
-    run_on(&m, one.path(), 1, false);
-    let many = Scratch::new("fine-16");
-    run_on(&m, many.path(), 16, false);
-    assert_same_run_folders(one.path(), many.path());
+    on_one_and_on(&m, "fine", &[16]);
 }

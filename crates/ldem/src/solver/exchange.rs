@@ -297,11 +297,6 @@ impl Solver<'_> {
         }
         Ok(())
     }
-
-    /// Whether this is rank 0 (or the only process): the rank that writes the run folder.
-    pub fn is_root(&self) -> bool {
-        self.ranks.as_ref().is_none_or(|r| r.rank() == 0)
-    }
 }
 
 /// What a rank exchanges with the ranks beside it, built with the layout.
