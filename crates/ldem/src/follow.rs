@@ -1,7 +1,8 @@
 //! The run loop of a rank other than 0 in a run over several processes (docs/performance.md,
 //! "Several processes"): it builds the same model and state as rank 0 (or reads them from the
 //! run folder's checkpoint), steps its part of the model as rank 0 tells it
-//! ([`Control`]), sends rank 0 its part of the state when asked, and writes nothing.
+//! ([`Control`]), sends rank 0 the health scan of its nodes at each history row and its part
+//! of the state when asked, and writes nothing.
 
 use crate::checkpoint::Checkpoint;
 use crate::error::RunError;
@@ -47,7 +48,7 @@ pub fn follow(model: &Model, out: &Path, options: &RunOptions) -> Result<Summary
         events.clear();
         solver.step(&mut state, c.measure, &mut events);
         if c.measure {
-            solver.gather_state(&mut state);
+            solver.scan_nodes(&state);
         }
     }
 }

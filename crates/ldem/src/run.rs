@@ -304,9 +304,11 @@ fn run_in_pool(
         snapshots.before_step(model, s, &state)?;
         events.clear();
         solver.step(&mut state, measure, &mut events);
-        if measure {
-            solver.gather_state(&mut state);
-        }
+        let scan = if measure {
+            solver.scan_nodes(&state)
+        } else {
+            None
+        };
         let m = &solver.measures;
         events_out.record(model, &events)?;
         sensors.record(model, s, m)?;
@@ -319,9 +321,8 @@ fn run_in_pool(
             }
         }
         let sick = health.check_step(model, &state, m).or_else(|| {
-            measure
-                .then(|| health.check_row(model, &state, m))
-                .flatten()
+            scan.as_ref()
+                .and_then(|scan| health.check_row(model, &state, m, scan))
         });
         if let Some(i) = sick {
             summary.instability = Some(i);

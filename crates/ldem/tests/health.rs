@@ -2,7 +2,7 @@
 //! non-finite or absurd numbers are refused naming the key, a sensor far from its point warns
 //! or is refused, and each kind of numerical failure stops the run at once, naming the node.
 
-use ldem::health::HealthMonitor;
+use ldem::health::{HealthMonitor, NodeScan};
 use ldem::run::{run, RunOptions};
 use ldem::solver::{Solver, State};
 use ldem::{Deck, Model, ModelError};
@@ -117,6 +117,11 @@ fn nodes_without_bars_are_removed() {
     );
 }
 
+/// The row checks' scan of every node of `state`, as one process makes it.
+fn scan(model: &Model, state: &State) -> NodeScan {
+    NodeScan::of(model, state, 0..model.nodes())
+}
+
 /// The checks on a state: a NaN position, a node faster than the limit, a kinetic energy
 /// above the work done are each caught and name what they saw.
 #[test]
@@ -130,18 +135,24 @@ fn each_kind_of_failure_is_caught_on_a_state() {
     }
     solver.step(&mut state, true, &mut events);
     let mut health = HealthMonitor::new(&model);
-    assert!(health.check_row(&model, &state, &solver.measures).is_none());
+    assert!(health
+        .check_row(&model, &state, &solver.measures, &scan(&model, &state))
+        .is_none());
     assert!(health
         .check_step(&model, &state, &solver.measures)
         .is_none());
     let n = model.nodes() / 2;
     let mut bad = state.clone();
     bad.x[n][1] = f64::NAN;
-    let i = health.check_row(&model, &bad, &solver.measures).unwrap();
+    let i = health
+        .check_row(&model, &bad, &solver.measures, &scan(&model, &bad))
+        .unwrap();
     assert_eq!((i.kind.as_str(), i.node), ("non_finite", Some(n)));
     let mut fast = state.clone();
     fast.v[n] = [0.0, 1.01 * health.speed_limit, 0.0];
-    let i = health.check_row(&model, &fast, &solver.measures).unwrap();
+    let i = health
+        .check_row(&model, &fast, &solver.measures, &scan(&model, &fast))
+        .unwrap();
     assert_eq!((i.kind.as_str(), i.node), ("runaway", Some(n)));
     assert!(
         i.value > i.limit && i.message.contains(&format!("node {n}")),
@@ -149,7 +160,9 @@ fn each_kind_of_failure_is_caught_on_a_state() {
     );
     let mut m = solver.measures.clone();
     m.energies.kinetic = 2.0 * m.energies.external_work + 1.0;
-    let i = health.check_row(&model, &state, &m).unwrap();
+    let i = health
+        .check_row(&model, &state, &m, &scan(&model, &state))
+        .unwrap();
     assert_eq!(i.kind, "energy");
     m = solver.measures.clone();
     m.sensor_acceleration[0] = f64::INFINITY;
@@ -221,4 +234,49 @@ fn nodal_precompression_of_a_cracking_plate_is_stopped() {
 /// A fresh folder under the system's temporary directory, for one test, removed when dropped.
 fn tempdir(name: &str) -> ldem_scratch::Scratch {
     ldem_scratch::Scratch::new(&format!("health-{name}"))
+}
+
+/// The row checks' scan of the nodes in pieces, merged in order, is the scan of all of them
+/// (what rank 0 of a run over several processes does with its ranks' scans): on the tiny
+/// tension prism with two equally fast free nodes (the first is the one named), then a NaN
+/// after them (it wins over speed), cut at every tenth of the nodes and at the nodes themselves.
+#[test]
+fn a_scan_in_pieces_merged_in_order_is_the_scan_of_every_node() {
+    let model = build(TINY, &[]).unwrap();
+    let mut state = State::new(&model);
+    let nodes = model.nodes();
+    let free = (0..nodes).filter(|&n| model.constrained[n] == 0);
+    let free: Vec<usize> = free.collect();
+    let (a, b, c) = (
+        free[free.len() / 3],
+        free[2 * free.len() / 3],
+        free[free.len() - 2],
+    );
+    state.v[a] = [3.0, 4.0, 0.0];
+    state.v[b] = [0.0, 0.0, 5.0];
+    let check = |state: &State, expect: &NodeScan| {
+        let mut cuts: Vec<usize> = (0..=10).map(|k| k * nodes / 10).collect();
+        cuts.extend([a, a + 1, b, b + 1, c, c + 1]);
+        cuts.sort_unstable();
+        let merged = cuts
+            .windows(2)
+            .map(|w| NodeScan::of(&model, state, w[0]..w[1]))
+            .reduce(NodeScan::then)
+            .unwrap();
+        // as text, where a NaN equals itself
+        assert_eq!(format!("{merged:?}"), format!("{expect:?}"));
+        let mut words = Vec::new();
+        merged.to_words(&mut words);
+        assert_eq!(words.len(), NodeScan::words(model.platens.len()));
+        let back = NodeScan::from_words(&words, model.platens.len());
+        assert_eq!(format!("{back:?}"), format!("{expect:?}"));
+    };
+    let whole = scan(&model, &state);
+    assert_eq!(whole.fastest.map(|f| (f.0, f.1)), Some((25.0, a)));
+    assert_eq!(whole.non_finite, None);
+    check(&state, &whole);
+    state.v[c][0] = f64::NAN;
+    let whole = scan(&model, &state);
+    assert_eq!(whole.non_finite.map(|b| b.0), Some(c));
+    check(&state, &whole);
 }

@@ -195,3 +195,29 @@ fn a_finer_cut_runs_on_as_many_ranks_as_it_has_chunks() {
     );
     on_one_and_on(&m, "fine", &[16]);
 }
+
+/// The health checks of a history row look at every node without gathering them: each rank
+/// scans its own and rank 0 merges the scans (`Solver::scan_nodes`). A rim node of the tiny
+/// disk's last rank, pulled out by a nodal load far beyond its bars' strength, runs away; the
+/// run stops at the same step with the same instability, node and message on 2 and 3 ranks as
+/// on one process.
+#[test]
+fn a_node_of_the_last_rank_that_runs_away_stops_the_run_as_on_one_process() {
+    let pull = "load=[{ name = \"pull\", nodes = { box = [[0.0795, 0.0395, -0.001], \
+                [0.081, 0.0405, 0.001]] }, force = [2000.0, 0.0, 0.0] }]";
+    let deck = ldem::Deck::parse(TINY_DISK, &[pull.to_string()]).unwrap();
+    let m = Model::build(&deck).unwrap();
+    let (s, others) = on_one_and_on(&m, "runaway", &[2, 3]);
+    let i = s.instability.expect("the pulled node runs away");
+    assert_eq!(i.kind, "runaway", "{i:?}");
+    let last = LocalRanks::group(3).pop().unwrap();
+    let owned = Solver::on_ranks(&m, &[], Some(Arc::new(last))).owned_nodes();
+    assert!(
+        owned.contains(&i.node.unwrap()),
+        "node {:?} is not the last rank's ({owned:?}): the test would not cross ranks",
+        i.node
+    );
+    for o in others {
+        assert_eq!(o.instability.as_ref(), Some(&i));
+    }
+}

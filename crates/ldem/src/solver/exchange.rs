@@ -19,12 +19,15 @@
 //! plus its shared surface nodes, not of its volume. Free nodes of other ranks are read only
 //! by the contact's scan of a block (`solver::refresh`: the positions of the due blocks go to
 //! every rank first, [`Solver::share_blocks`]) and by rank 0's output
-//! ([`Solver::gather_state`]: at history rows, snapshots, checkpoints and the end).
+//! ([`Solver::gather_state`]: at snapshots, checkpoints and the end). At a history row, the
+//! health checks' look at every node is a scan of each rank's own nodes that rank 0 merges
+//! ([`Solver::scan_nodes`]).
 
 use super::contact::NO_PLATEN;
 use super::layout::Chunk;
 use super::{BarEvent, EventKind, Solver, State, SHARED};
 use crate::error::ModelError;
+use crate::health::NodeScan;
 use crate::ranks::Transport;
 use std::ops::Range;
 
@@ -259,6 +262,32 @@ impl Solver<'_> {
         }
         self.pack = mine;
         self.unpack = all;
+    }
+
+    /// The row checks' scan of every node ([`NodeScan`]) on rank 0, for its health checks: each
+    /// rank scans the nodes it integrates, and rank 0 merges the scans in rank order, which is
+    /// node order: `7 + 3·platens` numbers a rank instead of its part of the state. `None` on
+    /// the other ranks. Every rank calls it at the same step.
+    pub fn scan_nodes(&mut self, state: &State) -> Option<NodeScan> {
+        let mine = NodeScan::of(self.model, state, self.owned_nodes());
+        let Some(ranks) = self.ranks.clone() else {
+            return Some(mine);
+        };
+        let mut words = std::mem::take(&mut self.pack);
+        let mut all = std::mem::take(&mut self.unpack);
+        words.clear();
+        mine.to_words(&mut words);
+        ranks.gather(&words, &mut all);
+        let platens = self.model.platens.len();
+        let scan = (ranks.rank() == 0).then(|| {
+            all.chunks(NodeScan::words(platens))
+                .map(|w| NodeScan::from_words(w, platens))
+                .reduce(NodeScan::then)
+                .expect("one scan a rank")
+        });
+        self.pack = words;
+        self.unpack = all;
+        scan
     }
 
     /// The nodes this rank integrates in its sweep (all of them on one process), increasing.
