@@ -15,6 +15,9 @@
 //!   `W = K + U + D_damping + D_damage` with every term on the right non-negative bounds `K` by
 //!   `W`; the 50 % allows for the balance error of a coarse step, and the floor for the rounding
 //!   noise of a lattice at rest (some 1e-23 J), far below any energy that matters.
+//!
+//! The row checks' look at every node is a [`NodeScan`]: over several processes each scans its
+//! own nodes and process 0 merges the scans in node order, so no history row gathers the state.
 
 use crate::model::Model;
 use crate::solver::{State, StepMeasures};
