@@ -105,15 +105,15 @@ fn the_tiny_disk_splits_into_enough_chunks_for_three_ranks() {
 }
 
 #[test]
-fn two_and_three_ranks_write_the_run_folder_of_one_process() {
-    let (s, others) = on_one_and_on(&tiny_disk(), "disk", &[2, 3]);
+fn two_three_and_four_ranks_write_the_run_folder_of_one_process() {
+    let (s, others) = on_one_and_on(&tiny_disk(), "disk", &[2, 3, 4]);
     assert!(
         s.bars_broken > 0 && s.bars_damaged > 0,
         "the test needs damage and ruptures"
     );
     assert!(s.completed);
     let processes: Vec<usize> = others.iter().map(|o| o.processes).collect();
-    assert_eq!(processes, [2, 3]);
+    assert_eq!(processes, [2, 3, 4]);
 }
 
 /// The prism of decks/prism_on_boundary.toml, checked to have rank 1 of 2 start on the plane
