@@ -221,13 +221,11 @@ mod mpi_transport {
         }
 
         fn shift_up(&self, to_next: &[f64], from_prev: &mut Vec<f64>) {
-            let next = (self.rank + 1 < self.size).then_some(self.rank + 1);
-            self.shift(to_next, next, self.rank.checked_sub(1), from_prev);
+            self.shift(to_next, self.above(), self.below(), from_prev);
         }
 
         fn shift_down(&self, to_prev: &[f64], from_next: &mut Vec<f64>) {
-            let next = (self.rank + 1 < self.size).then_some(self.rank + 1);
-            self.shift(to_prev, self.rank.checked_sub(1), next, from_next);
+            self.shift(to_prev, self.below(), self.above(), from_next);
         }
     }
 }

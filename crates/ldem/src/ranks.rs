@@ -1,4 +1,4 @@
-//! The ranks one run is spread over, and the three collective operations the run needs from
+//! The ranks one run is spread over, and the collective operations the run needs from
 //! them (docs/performance.md, "Several processes"). No equation of the paper: it carries the
 //! fixed summation order of the threaded sweep across processes.
 //!
@@ -30,6 +30,16 @@ pub trait Transport: Send + Sync {
     /// Sends `to_prev` to rank − 1 (nothing from rank 0) and receives into `from_next` what
     /// rank + 1 sent (left empty on the last rank).
     fn shift_down(&self, to_prev: &[f64], from_next: &mut Vec<f64>);
+
+    /// The rank below this one (none on rank 0).
+    fn below(&self) -> Option<usize> {
+        self.rank().checked_sub(1)
+    }
+
+    /// The rank above this one (none on the last rank).
+    fn above(&self) -> Option<usize> {
+        (self.rank() + 1 < self.size()).then_some(self.rank() + 1)
+    }
 }
 
 impl std::fmt::Debug for dyn Transport {
@@ -39,9 +49,9 @@ impl std::fmt::Debug for dyn Transport {
 }
 
 /// What rank 0 tells the other ranks before each step, and once when the run stops: whether
-/// the step measures its energies, whether they send it their part of the state before the
-/// step (for a snapshot or a checkpoint; after a measuring step they always do, for its
-/// history row), and why the run stopped.
+/// the step measures its energies (after it they send rank 0 the health scan of their nodes,
+/// for its history row), whether they send it their part of the state before the step (for a
+/// snapshot or a checkpoint), and why the run stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Control {
     /// The step measures its energies.
@@ -185,12 +195,11 @@ impl Transport for LocalRanks {
     }
 
     fn shift_up(&self, to_next: &[f64], from_prev: &mut Vec<f64>) {
-        self.swap(to_next, self.rank.checked_sub(1), from_prev);
+        self.swap(to_next, self.below(), from_prev);
     }
 
     fn shift_down(&self, to_prev: &[f64], from_next: &mut Vec<f64>) {
-        let next = (self.rank + 1 < self.size).then_some(self.rank + 1);
-        self.swap(to_prev, next, from_next);
+        self.swap(to_prev, self.above(), from_next);
     }
 
     fn broadcast(&self, words: &mut [u64]) {

@@ -208,7 +208,7 @@ impl Solver<'_> {
         let mut mine = std::mem::take(&mut self.pack);
         let mut all = std::mem::take(&mut self.unpack);
         mine.clear();
-        let [nodes, ..] = self.extent(self.own.clone());
+        let nodes = self.owned_nodes();
         for b in due {
             mine.extend(state.x[clip(b, &nodes)].iter().flatten());
         }
