@@ -6,6 +6,16 @@
 //! `ldem run --resume` goes on from it and writes, bitwise, what the run would have written
 //! had it not stopped. The file is little-endian binary behind a magic, a version and a
 //! fingerprint of the model (deck, nodes, bars, step), and is replaced whole or not at all.
+//!
+//! The state of the lattice comes in *pieces*, one per rank of the run: the positions and
+//! velocities of the nodes the rank integrates and the history of its bars
+//! (`Solver::owned_nodes`, `Solver::owned_bars`). Rank 0's piece is in `checkpoint.bin`; rank
+//! `k > 0` writes its own to `checkpoint.rank-k.SLOT.bin`, so no process gathers the state for a
+//! checkpoint. The ranks write their pieces, agree that every piece is on disk, and only then
+//! does rank 0 replace `checkpoint.bin`, which names the pieces' slot: the slot alternates
+//! between 0 and 1 from one checkpoint to the next, so a run stopped while writing one keeps
+//! the last whole checkpoint. The pieces tile the nodes and bars in order, so a run resumes
+//! from them on any number of processes.
 
 use crate::error::RunError;
 use crate::model::Model;
@@ -13,14 +23,47 @@ use crate::output::io_error;
 use crate::ranks::Transport;
 use crate::run::{ChannelPeak, EnergySummary};
 use crate::solver::{Solver, State};
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 const MAGIC: &[u8; 8] = b"LDEMCKPT";
-const VERSION: u64 = 3;
+const VERSION: u64 = 4;
 
-/// The file name in the run folder.
+/// The file name in the run folder (rank 0's piece of the state and everything else).
 pub const FILE: &str = "checkpoint.bin";
+
+/// The file of rank `rank`'s piece of the state (`rank > 0`) in slot `slot` (0 or 1).
+pub fn piece_path(run_dir: &Path, rank: usize, slot: u64) -> PathBuf {
+    run_dir.join(format!("checkpoint.rank-{rank}.{slot}.bin"))
+}
+
+/// Whether `name` is the file of a piece [`piece_path`] writes (or its temporary `.tmp`).
+pub fn is_piece_name(name: &str) -> bool {
+    let stem = name
+        .strip_suffix(".bin")
+        .or_else(|| name.strip_suffix(".bin.tmp"));
+    let Some((rank, slot)) = stem
+        .and_then(|s| s.strip_prefix("checkpoint.rank-"))
+        .and_then(|s| s.split_once('.'))
+    else {
+        return false;
+    };
+    !rank.is_empty() && rank.chars().all(|c| c.is_ascii_digit()) && (slot == "0" || slot == "1")
+}
+
+/// Removes the checkpoint of `run_dir`: `checkpoint.bin` and every piece (a new run in the
+/// folder, or a run that reached its end). Nothing else.
+pub fn remove(run_dir: &Path) {
+    let _ = std::fs::remove_file(run_dir.join(FILE));
+    if let Ok(rd) = std::fs::read_dir(run_dir) {
+        for e in rd.flatten() {
+            if e.file_name().to_str().is_some_and(is_piece_name) {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+}
 
 /// The counts of the bar events so far (the events observer's state).
 #[derive(Clone, Copy, Debug, Default)]
@@ -73,6 +116,9 @@ pub struct Checkpoint {
     pub snapshots: u64,
     /// Data rows of `history.csv`, `events.csv`, `sensors.csv`.
     pub rows: [u64; 3],
+    /// Checkpoints taken in the run folder, this one included: its pieces are in slot
+    /// `generation % 2`.
+    pub generation: u64,
 }
 
 /// FNV-1a over the deck as written (but for how often it checkpoints), the model's size and its
@@ -154,22 +200,44 @@ impl Checkpoint {
         solver
     }
 
-    /// Writes `run_dir/checkpoint.bin` whole or not at all.
-    pub fn write(&self, model: &Model, run_dir: &Path) -> Result<(), RunError> {
+    /// Writes rank `rank`'s piece (`rank > 0`) of `state` for checkpoint `generation`: the
+    /// nodes and bars `own` it integrates, whole or not at all.
+    pub fn write_piece(
+        model: &Model,
+        run_dir: &Path,
+        state: &State,
+        own: [Range<usize>; 2],
+        rank: usize,
+        generation: u64,
+    ) -> Result<(), RunError> {
+        let mut o = Out(Vec::with_capacity(
+            96 + 48 * own[0].len() + 9 * own[1].len(),
+        ));
+        header(&mut o, model, state.step, generation);
+        o.u64(rank as u64);
+        encode_piece(&mut o, state, own);
+        let path = piece_path(run_dir, rank, generation % 2);
+        ldem_vtk::replace::replace(&path, &o.0).map_err(|e| io_error(&path, e))
+    }
+
+    /// Writes `run_dir/checkpoint.bin` whole or not at all: rank 0's piece of the state (its
+    /// nodes and bars `own`) and everything else, for a run over `pieces` ranks whose other
+    /// pieces are on disk already ([`Checkpoint::write_piece`]).
+    pub fn write(
+        &self,
+        model: &Model,
+        run_dir: &Path,
+        own: [Range<usize>; 2],
+        pieces: usize,
+    ) -> Result<(), RunError> {
         let s = &self.state;
         let mut o = Out(Vec::with_capacity(
-            64 + 56 * s.x.len() + 9 * s.max_strain.len(),
+            256 + 48 * own[0].len() + 9 * own[1].len(),
         ));
-        o.0.extend_from_slice(MAGIC);
-        o.u64(VERSION);
-        o.u64(fingerprint(model));
-        o.u64(s.step);
+        header(&mut o, model, s.step, self.generation);
+        o.u64(pieces as u64);
+        encode_piece(&mut o, s, own);
         o.f64(s.time);
-        o.vec3s(&s.x);
-        o.vec3s(&s.v);
-        o.f64s(s.max_strain.iter().copied());
-        o.u64(s.bar_state.len() as u64);
-        o.0.extend_from_slice(&s.bar_state);
         o.f64(s.external_work);
         o.f64(s.damping_energy);
         o.f64s(s.platen_u.iter().copied());
@@ -216,36 +284,37 @@ impl Checkpoint {
         ldem_vtk::replace::replace(&path, &o.0).map_err(|e| io_error(&path, e))
     }
 
-    /// Reads the checkpoint of `run_dir` for `model`, with one clear message when there is
-    /// none or it is not one of this model.
+    /// Reads the checkpoint of `run_dir` for `model` (`checkpoint.bin` and the pieces it names,
+    /// whatever the number of processes that wrote them), with one clear message when there is
+    /// none, a piece is missing, or it is not one of this model.
     pub fn read(model: &Model, run_dir: &Path, channels: usize) -> Result<Checkpoint, RunError> {
         let path = run_dir.join(FILE);
-        let bytes = std::fs::read(&path).map_err(|e| {
-            let why = if e.kind() == std::io::ErrorKind::NotFound {
-                std::io::Error::other(
-                    "no checkpoint to resume from: the run ended, or it stopped before its \
-                     first checkpoint (ldem run --checkpoint-every sets how often they are taken)",
-                )
-            } else {
-                e
-            };
-            io_error(&path, why)
-        })?;
+        let bytes = read_file(
+            &path,
+            "no checkpoint to resume from: the run ended, or it stopped before its first \
+             checkpoint (ldem run --checkpoint-every sets how often they are taken)",
+        )?;
         let bad = |what: &str| io_error(&path, std::io::Error::other(what.to_string()));
         let mut r = In {
             bytes: &bytes,
             at: 0,
         };
-        if r.take(8) != Some(MAGIC.as_slice()) || r.u64() != Some(VERSION) {
-            return Err(bad("not a checkpoint of this version of ldem"));
+        let [step, generation] = read_header(&mut r, model).map_err(&bad)?;
+        let damaged = || bad("the checkpoint is truncated or damaged");
+        let pieces = r.u64().ok_or_else(damaged)?;
+        let mut state = State::new(model);
+        state.step = step;
+        let mut at = decode_piece(&mut r, &mut state, [0, 0]).ok_or_else(damaged)?;
+        let mut c = decode(&mut r, model, channels, state, generation).ok_or_else(damaged)?;
+        for rank in 1..pieces as usize {
+            at = read_piece(model, run_dir, rank, &mut c.state, at, generation)?;
         }
-        if r.u64() != Some(fingerprint(model)) {
+        if at != [model.nodes(), model.bars()] {
             return Err(bad(
-                "the checkpoint is of another deck or model: resume with the deck.toml of the \
-                 run folder and the same --set overrides",
+                "the pieces of the checkpoint do not cover the model's nodes and bars",
             ));
         }
-        decode(&mut r, model, channels).ok_or_else(|| bad("the checkpoint is truncated or damaged"))
+        Ok(c)
     }
 
     /// The path of the checkpoint of `run_dir`.
@@ -254,16 +323,114 @@ impl Checkpoint {
     }
 }
 
-fn decode(r: &mut In, model: &Model, channels: usize) -> Option<Checkpoint> {
-    let (nn, nb, np) = (model.nodes(), model.bars(), model.platens.len());
-    let mut state = State::new(model);
-    state.step = r.u64()?;
+/// What begins the file of a checkpoint and of each of its pieces: the magic, the version, the
+/// model's fingerprint, the step and the checkpoint's generation.
+fn header(o: &mut Out, model: &Model, step: u64, generation: u64) {
+    o.0.extend_from_slice(MAGIC);
+    o.u64(VERSION);
+    o.u64(fingerprint(model));
+    o.u64(step);
+    o.u64(generation);
+}
+
+/// Reads [`header`]: the step and the generation, or why the file is not of this model.
+fn read_header(r: &mut In, model: &Model) -> Result<[u64; 2], &'static str> {
+    if r.take(8) != Some(MAGIC.as_slice()) || r.u64() != Some(VERSION) {
+        return Err("not a checkpoint of this version of ldem");
+    }
+    if r.u64() != Some(fingerprint(model)) {
+        return Err(
+            "the checkpoint is of another deck or model: resume with the deck.toml of \
+                    the run folder and the same --set overrides",
+        );
+    }
+    match (r.u64(), r.u64()) {
+        (Some(step), Some(generation)) => Ok([step, generation]),
+        _ => Err("the checkpoint is truncated or damaged"),
+    }
+}
+
+/// A rank's piece of the state: its nodes and bars, their positions, velocities, largest
+/// strains and bar states.
+fn encode_piece(o: &mut Out, s: &State, [nodes, bars]: [Range<usize>; 2]) {
+    for v in [nodes.start, nodes.end, bars.start, bars.end] {
+        o.u64(v as u64);
+    }
+    o.vec3s(&s.x[nodes.clone()]);
+    o.vec3s(&s.v[nodes]);
+    o.f64s(s.max_strain[bars.clone()].iter().copied());
+    o.u64(bars.len() as u64);
+    o.0.extend_from_slice(&s.bar_state[bars]);
+}
+
+/// Reads into `s` a piece that starts at node and bar `from`; returns where the next begins.
+fn decode_piece(r: &mut In, s: &mut State, from: [usize; 2]) -> Option<[usize; 2]> {
+    let [n0, n1, b0, b1] = [r.u64()?, r.u64()?, r.u64()?, r.u64()?].map(|v| v as usize);
+    let fits = [n0, b0] == from && n0 <= n1 && n1 <= s.x.len() && b0 <= b1;
+    (fits && b1 <= s.max_strain.len()).then_some(())?;
+    s.x[n0..n1].copy_from_slice(&r.vec3s(n1 - n0)?);
+    s.v[n0..n1].copy_from_slice(&r.vec3s(n1 - n0)?);
+    s.max_strain[b0..b1].copy_from_slice(&r.f64s(b1 - b0)?);
+    (r.u64()? as usize == b1 - b0).then_some(())?;
+    s.bar_state[b0..b1].copy_from_slice(r.take(b1 - b0)?);
+    Some([n1, b1])
+}
+
+/// The bytes of `path`, or an error that says `missing` when there is no such file.
+fn read_file(path: &Path, missing: &str) -> Result<Vec<u8>, RunError> {
+    std::fs::read(path).map_err(|e| {
+        let why = if e.kind() == std::io::ErrorKind::NotFound {
+            std::io::Error::other(missing.to_string())
+        } else {
+            e
+        };
+        io_error(path, why)
+    })
+}
+
+/// Reads rank `rank`'s piece of checkpoint `generation` into `state`, from node and bar `from`;
+/// returns where the next begins.
+fn read_piece(
+    model: &Model,
+    run_dir: &Path,
+    rank: usize,
+    state: &mut State,
+    from: [usize; 2],
+    generation: u64,
+) -> Result<[usize; 2], RunError> {
+    let path = piece_path(run_dir, rank, generation % 2);
+    let missing = format!(
+        "a piece of the checkpoint is missing: {FILE} was written by a run over several \
+         processes, each of which wrote a piece beside it; resume from the whole run folder"
+    );
+    let bytes = read_file(&path, &missing)?;
+    let bad = |what: &str| io_error(&path, std::io::Error::other(what.to_string()));
+    let mut r = In {
+        bytes: &bytes,
+        at: 0,
+    };
+    let [step, g] = read_header(&mut r, model).map_err(&bad)?;
+    if [step, g] != [state.step, generation] || r.u64() != Some(rank as u64) {
+        return Err(bad(&format!(
+            "this piece is of another checkpoint than {FILE} (of step {step}, not {})",
+            state.step
+        )));
+    }
+    decode_piece(&mut r, state, from)
+        .filter(|_| r.at == r.bytes.len())
+        .ok_or_else(|| bad("the piece of the checkpoint is truncated or damaged"))
+}
+
+/// The rest of `checkpoint.bin` after rank 0's piece, into a checkpoint of `state`.
+fn decode(
+    r: &mut In,
+    model: &Model,
+    channels: usize,
+    mut state: State,
+    generation: u64,
+) -> Option<Checkpoint> {
+    let (nn, np) = (model.nodes(), model.platens.len());
     state.time = r.f64()?;
-    state.x = r.vec3s(nn)?;
-    state.v = r.vec3s(nn)?;
-    state.max_strain = r.f64s(nb)?;
-    (r.u64()? as usize == nb).then_some(())?;
-    state.bar_state = r.take(nb)?.to_vec();
     state.external_work = r.f64()?;
     state.damping_energy = r.f64()?;
     state.platen_u = r.f64s(np)?;
@@ -329,6 +496,7 @@ fn decode(r: &mut In, model: &Model, channels: usize) -> Option<Checkpoint> {
         next_snap,
         snapshots,
         rows,
+        generation,
     })
 }
 

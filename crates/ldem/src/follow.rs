@@ -2,7 +2,8 @@
 //! "Several processes"): it builds the same model and state as rank 0 (or reads them from the
 //! run folder's checkpoint), steps its part of the model as rank 0 tells it
 //! ([`Control`]), sends rank 0 the health scan of its nodes at each history row and its part
-//! of the state when asked, and writes nothing.
+//! of the state when asked (for a snapshot), and writes nothing but its piece of each
+//! checkpoint (`crate::checkpoint`).
 
 use crate::checkpoint::Checkpoint;
 use crate::error::RunError;
@@ -33,6 +34,14 @@ pub fn follow(model: &Model, out: &Path, options: &RunOptions) -> Result<Summary
         let c = Control::receive(ranks.as_ref());
         if c.gather {
             solver.gather_state(&mut state);
+        }
+        if c.checkpoint > 0 {
+            let own = [solver.owned_nodes(), solver.owned_bars()];
+            let [rank, _] = solver.rank_of();
+            let written = Checkpoint::write_piece(model, out, &state, own, rank, c.checkpoint);
+            // rank 0 writes checkpoint.bin only once every piece is on disk
+            solver.first_failing(written.is_ok());
+            written?;
         }
         if let Some(stop) = c.stop {
             return Ok(Summary {

@@ -51,13 +51,17 @@ impl std::fmt::Debug for dyn Transport {
 /// What rank 0 tells the other ranks before each step, and once when the run stops: whether
 /// the step measures its energies (after it they send rank 0 the health scan of their nodes,
 /// for its history row), whether they send it their part of the state before the step (for a
-/// snapshot or a checkpoint), and why the run stopped.
+/// snapshot), whether they write their piece of a checkpoint before it, and why the run
+/// stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Control {
     /// The step measures its energies.
     pub measure: bool,
     /// Every rank sends its part of the state to rank 0 before the step.
     pub gather: bool,
+    /// Every rank writes its piece of checkpoint number `checkpoint` before the step (0: none;
+    /// `crate::checkpoint`).
+    pub checkpoint: u64,
     /// The run stopped (no step follows; the state is gathered once more).
     pub stop: Option<Stop>,
 }
@@ -71,10 +75,11 @@ const STOPS: [Stop; 4] = [
 
 impl Control {
     /// Before a step.
-    pub fn step(measure: bool, gather: bool) -> Control {
+    pub fn step(measure: bool, gather: bool, checkpoint: u64) -> Control {
         Control {
             measure,
             gather,
+            checkpoint,
             stop: None,
         }
     }
@@ -84,6 +89,7 @@ impl Control {
         Control {
             measure: false,
             gather: true,
+            checkpoint: 0,
             stop: Some(reason),
         }
     }
@@ -95,17 +101,19 @@ impl Control {
                 .stop
                 .and_then(|s| STOPS.iter().position(|&t| t == s))
                 .map_or(0, |i| i as u64 + 1);
-            r.broadcast(&mut [self.measure as u64 | (self.gather as u64) << 1, stop]);
+            let flags = self.measure as u64 | (self.gather as u64) << 1;
+            r.broadcast(&mut [flags, stop, self.checkpoint]);
         }
     }
 
     /// What rank 0 sent.
     pub fn receive(ranks: &dyn Transport) -> Control {
-        let mut w = [0u64; 2];
+        let mut w = [0u64; 3];
         ranks.broadcast(&mut w);
         Control {
             measure: w[0] & 1 != 0,
             gather: w[0] & 2 != 0,
+            checkpoint: w[2],
             stop: (w[1] > 0).then(|| STOPS[(w[1] as usize - 1).min(3)]),
         }
     }

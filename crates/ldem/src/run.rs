@@ -183,7 +183,7 @@ fn run_in_pool(
         // A folder reused for a new run loses what an earlier run wrote beside the new
         // results: its snapshots, report and checkpoint, by their names, and nothing else.
         crate::output::remove_own_files(out)?;
-        let _ = std::fs::remove_file(Checkpoint::path(out));
+        crate::checkpoint::remove(out);
         None
     };
     let deck = &model.deck;
@@ -212,6 +212,7 @@ fn run_in_pool(
     summary.write(out)?;
     let mut health = HealthMonitor::new(model);
     let rows = |k: usize| resumed.as_ref().map(|c| c.rows[k]);
+    let mut checkpoints = resumed.as_ref().map_or(0, |c| c.generation);
     let mut history = History::open(
         out,
         model,
@@ -275,15 +276,29 @@ fn run_in_pool(
         }
         let measure =
             s % deck.output.history_every as u64 == 0 || s + 1 == steps || finishing.is_some();
-        let gather = checkpoint || snapshots.due(model, s);
-        // rank 0 decides; the other ranks step and send it their part of the state
-        Control::step(measure, gather).send(&options.ranks);
+        let gather = snapshots.due(model, s);
+        // rank 0 decides; the other ranks step, send it their part of the state for a
+        // snapshot, and write their pieces of a checkpoint
+        let generation = if checkpoint { checkpoints + 1 } else { 0 };
+        Control::step(measure, gather, generation).send(&options.ranks);
         if gather {
             solver.gather_state(&mut state);
         }
         if checkpoint {
             for f in [&mut history.file, &mut events_out.file, &mut sensors.file] {
                 f.flush()?;
+            }
+            checkpoints = generation;
+            let [_, ranks] = solver.rank_of();
+            if let Some(k) = solver.first_failing(true) {
+                let piece = crate::checkpoint::piece_path(out, k, generation % 2);
+                return Err(io_error(
+                    &piece,
+                    std::io::Error::other(format!(
+                        "process {k} of {ranks} could not write its piece of the checkpoint; \
+                         the last whole checkpoint stays"
+                    )),
+                ));
             }
             Checkpoint {
                 state: state.clone(),
@@ -297,8 +312,14 @@ fn run_in_pool(
                 next_snap: snapshots.next,
                 snapshots: snapshots.written(),
                 rows: [history.file.rows, events_out.file.rows, sensors.file.rows],
+                generation,
             }
-            .write(model, out)?;
+            .write(
+                model,
+                out,
+                [solver.owned_nodes(), solver.owned_bars()],
+                ranks,
+            )?;
             last_checkpoint = Instant::now();
         }
         snapshots.before_step(model, s, &state)?;
@@ -415,7 +436,7 @@ fn run_in_pool(
     }
     // an interrupted run keeps its checkpoint, to be resumed; a finished one needs none
     if stop != Stop::Interrupt {
-        let _ = std::fs::remove_file(Checkpoint::path(out));
+        crate::checkpoint::remove(out);
     }
     Ok(summary)
 }

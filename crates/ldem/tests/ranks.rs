@@ -5,6 +5,7 @@
 
 mod common;
 
+use ldem::checkpoint::{self, Checkpoint};
 use ldem::ranks::{LocalRanks, Transport};
 use ldem::run::{run, Progress, RunOptions, Summary};
 use ldem::solver::Solver;
@@ -24,6 +25,17 @@ fn run_on(model: &Model, out: &Path, ranks: usize, resume: bool) -> Summary {
 
 /// The same, interrupted at rank 0's first progress report (after half a second) when `stop`.
 fn run_interrupted(model: &Model, out: &Path, ranks: usize, resume: bool, stop: bool) -> Summary {
+    run_with(model, out, [ranks, 1], resume, stop)
+}
+
+/// The same on `ranks` ranks of `threads` threads each (`[1, _]`: one process of two threads).
+fn run_with(
+    model: &Model,
+    out: &Path,
+    [ranks, threads]: [usize; 2],
+    resume: bool,
+    stop: bool,
+) -> Summary {
     let flag = Arc::new(AtomicBool::new(false));
     let set = flag.clone();
     let mut progress = move |_: &Progress| set.store(stop, Ordering::Relaxed);
@@ -46,7 +58,7 @@ fn run_interrupted(model: &Model, out: &Path, ranks: usize, resume: bool, stop: 
                 let flag = flag.clone();
                 s.spawn(move || {
                     let opts = RunOptions {
-                        threads: 1,
+                        threads,
                         resume,
                         interrupt: Some(flag),
                         ranks: Some(Arc::new(r) as Arc<dyn Transport>),
@@ -116,6 +128,20 @@ fn two_three_and_four_ranks_write_the_run_folder_of_one_process() {
     assert_eq!(processes, [2, 3, 4]);
 }
 
+/// Ranks with threads of their own (one process per machine, its cores sharing its chunks):
+/// the chunks a rank owns are cut among its threads as on one process, and the folder is
+/// still that of one process.
+#[test]
+fn two_ranks_of_two_threads_each_write_the_run_folder_of_one_process() {
+    let m = tiny_disk();
+    let one = Scratch::new("one-process");
+    run_on(&m, one.path(), 1, false);
+    let hybrid = Scratch::new("two-by-two");
+    let s = run_with(&m, hybrid.path(), [2, 2], false, false);
+    assert!(s.completed && s.processes == 2 && s.threads == 2);
+    assert_same_run_folders(one.path(), hybrid.path());
+}
+
 /// The prism of decks/prism_on_boundary.toml, checked to have rank 1 of 2 start on the plane
 /// of its sensor and of its gauge's first node set.
 fn prism_on_a_boundary() -> Model {
@@ -157,7 +183,31 @@ fn a_run_on_two_ranks_resumed_on_three_after_an_interrupt_equals_one_that_never_
         "stopped halfway: {} steps",
         s.steps
     );
-    // the checkpoint holds the whole state: it resumes on another number of ranks too
+    // each rank wrote its piece of the state: rank 0 into checkpoint.bin, rank 1 beside it,
+    // in the slot of the first checkpoint
+    let piece = checkpoint::piece_path(cut.path(), 1, 1);
+    assert!(Checkpoint::path(cut.path()).is_file() && piece.is_file());
+    // a missing piece is named, and nothing is run
+    let aside = cut.path().join("aside.bin");
+    std::fs::rename(&piece, &aside).unwrap();
+    let opts = RunOptions {
+        threads: 1,
+        resume: true,
+        ..Default::default()
+    };
+    let err = run(&m, cut.path(), &opts, &mut |_: &Progress| {}).unwrap_err();
+    let msg = err.to_string();
+    assert!(
+        msg.contains("checkpoint.rank-1.1.bin")
+            && msg.contains("a piece of the checkpoint is missing"),
+        "{msg}"
+    );
+    std::fs::rename(&aside, &piece).unwrap();
+    // the piece of a next checkpoint that never got its checkpoint.bin (the run killed while
+    // writing it) lies in the other slot, and the last whole checkpoint is the one resumed
+    std::fs::write(checkpoint::piece_path(cut.path(), 1, 0), b"half written").unwrap();
+    // the pieces tile the nodes and bars: they resume on another number of ranks too, and a
+    // finished run removes them all
     let r = run_on(&m, cut.path(), 3, true);
     assert!(r.completed);
     assert_same_run_folders(one.path(), cut.path());

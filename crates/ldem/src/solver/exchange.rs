@@ -296,6 +296,30 @@ impl Solver<'_> {
         n
     }
 
+    /// The bars of this rank's chunks (all of them on one process), increasing.
+    pub fn owned_bars(&self) -> Range<usize> {
+        let [_, b, ..] = self.extent(self.own.clone());
+        b
+    }
+
+    /// This rank and the number of ranks (0 and 1 on one process).
+    pub fn rank_of(&self) -> [usize; 2] {
+        self.ranks.as_ref().map_or([0, 1], |r| [r.rank(), r.size()])
+    }
+
+    /// The first rank that says `ok` is false (`None`: every rank says it is true). Every rank
+    /// calls it at the same step.
+    pub fn first_failing(&mut self, ok: bool) -> Option<usize> {
+        let Some(ranks) = self.ranks.clone() else {
+            return (!ok).then_some(0);
+        };
+        let mut all = std::mem::take(&mut self.unpack);
+        ranks.all_gather(&[ok as u8 as f64], &mut all);
+        let first = all.iter().position(|&w| w != 1.0);
+        self.unpack = all;
+        first
+    }
+
     /// Bytes this rank sent in the last step: to the ranks beside it (the halo slots up, the
     /// nodes they read down), and its piece of the all-gather that every rank receives.
     pub fn bytes_sent(&self) -> [usize; 2] {
