@@ -11,7 +11,7 @@ use crate::model::Model;
 use crate::observers::Peaks;
 use crate::ranks::Control;
 use crate::run::{RunOptions, Summary};
-use crate::solver::{Solver, State};
+use crate::solver::State;
 use std::path::Path;
 
 /// Steps rank `options.ranks`' part of `model` until rank 0 stops the run; returns a summary
@@ -21,14 +21,13 @@ pub fn follow(model: &Model, out: &Path, options: &RunOptions) -> Result<Summary
         .ranks
         .clone()
         .expect("follow is for a rank of a run over several processes");
-    let (mut state, mut solver) = if options.resume {
-        let c = Checkpoint::read(model, out, Peaks::names(model).len())?;
-        let solver = c.solver(model, Some(ranks.clone()));
-        (c.state, solver)
+    let resumed = if options.resume {
+        Some(Checkpoint::read(model, out, Peaks::names(model).len())?)
     } else {
-        let solver = Solver::on_ranks(model, &[], Some(ranks.clone()));
-        (State::new(model), solver)
+        None
     };
+    let mut solver = crate::run::solver_of(model, resumed.as_ref(), options)?;
+    let mut state = resumed.map_or_else(|| State::new(model), |c| c.state);
     let mut events = Vec::with_capacity(1024);
     loop {
         let c = Control::receive(ranks.as_ref());

@@ -159,13 +159,27 @@ pub fn run(
         .build()
         .map_err(|e| io_error(out, std::io::Error::other(e.to_string())))?;
     let threads = pool.current_num_threads();
-    if let Some(r) = &options.ranks {
-        Solver::new(model).check_ranks(r.size())?;
-    }
     match &options.ranks {
         Some(r) if r.rank() != 0 => pool.install(|| crate::follow::follow(model, out, options)),
         _ => pool.install(|| run_in_pool(model, out, options, threads, progress)),
     }
+}
+
+/// The solver of a new run, or of the checkpoint it resumes, on `options.ranks`; refused, before
+/// any file is written, when its sweep cannot be spread over that many processes.
+pub(crate) fn solver_of<'m>(
+    model: &'m Model,
+    resumed: Option<&Checkpoint>,
+    options: &RunOptions,
+) -> Result<Solver<'m>, RunError> {
+    let ranks = options.ranks.clone();
+    let size = ranks.as_ref().map_or(1, |r| r.size());
+    let solver = match resumed {
+        Some(c) => c.solver(model, ranks),
+        None => Solver::on_ranks(model, &[], ranks),
+    };
+    solver.check_ranks(size)?;
+    Ok(solver)
 }
 
 fn run_in_pool(
@@ -179,13 +193,16 @@ fn run_in_pool(
     let resumed = if options.resume {
         Some(Checkpoint::read(model, out, channels)?)
     } else {
+        None
+    };
+    let mut solver = solver_of(model, resumed.as_ref(), options)?;
+    if resumed.is_none() {
         std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
         // A folder reused for a new run loses what an earlier run wrote beside the new
         // results: its snapshots, report and checkpoint, by their names, and nothing else.
         crate::output::remove_own_files(out)?;
         crate::checkpoint::remove(out);
-        None
-    };
+    }
     let deck = &model.deck;
     let write = |name: &str, text: String| {
         let p = out.join(name);
@@ -233,18 +250,13 @@ fn run_in_pool(
         resumed.as_ref().map_or(0, |c| c.next_snap),
         resumed.as_ref().map(|c| c.snapshots),
     )?;
-    let (mut state, mut peaks, mut solver) = match resumed {
+    let (mut state, mut peaks) = match resumed {
         Some(c) => {
-            let solver = c.solver(model, options.ranks.clone());
             health.set_largest_work(c.largest_work);
             let peaks = Peaks::new(model, Some(c.peaks), Some(LoadCells::from_parts(c.cells)));
-            (c.state, peaks, solver)
+            (c.state, peaks)
         }
-        None => (
-            State::new(model),
-            Peaks::new(model, None, None),
-            Solver::on_ranks(model, &[], options.ranks.clone()),
-        ),
+        None => (State::new(model), Peaks::new(model, None, None)),
     };
     let failure = Failure::new(model, &peaks.names);
     let loaded_channel = failure.channel.unwrap_or(0);

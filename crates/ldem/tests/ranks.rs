@@ -229,6 +229,41 @@ fn nodes_that_slide_under_a_strip_across_a_rank_boundary_join_its_contact_as_on_
     );
 }
 
+/// More ranks than the sweep has chunks: every rank refuses, naming the limit, before it
+/// writes a file.
+#[test]
+fn more_ranks_than_chunks_are_refused_before_a_file_is_written() {
+    let m = tiny_disk();
+    let scratch = Scratch::new("too-many");
+    let dir = scratch.path().join("run");
+    let errors: Vec<String> = std::thread::scope(|s| {
+        let runs: Vec<_> = LocalRanks::group(9)
+            .into_iter()
+            .map(|r| {
+                let dir = &dir;
+                let m = &m;
+                s.spawn(move || {
+                    let opts = RunOptions {
+                        threads: 1,
+                        ranks: Some(Arc::new(r) as Arc<dyn Transport>),
+                        ..Default::default()
+                    };
+                    let run = run(m, dir, &opts, &mut |_: &Progress| {});
+                    run.err().map(|e| e.to_string()).unwrap_or_default()
+                })
+            })
+            .collect();
+        runs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for e in &errors {
+        assert!(
+            e.contains("mpirun -n") && e.contains("use at most 8"),
+            "{e}"
+        );
+    }
+    assert!(!dir.exists(), "nothing written");
+}
+
 /// `solver.sweep_chunks` cuts the sweep finer, for more processes than the automatic cut's
 /// chunks; the results are then those of one process with the same deck.
 #[test]
