@@ -19,7 +19,7 @@
 //! plus its shared surface nodes, not of its volume. Free nodes of other ranks are read only
 //! by the contact's scan of a block (`solver::refresh`: the positions of the due blocks go to
 //! every rank first, [`Solver::share_blocks`]) and by rank 0's output
-//! ([`Solver::gather_state`]: at snapshots, checkpoints and the end). At a history row, the
+//! ([`Solver::gather_state`]: at snapshots and the end). At a history row, the
 //! health checks' look at every node is a scan of each rank's own nodes that rank 0 merges
 //! ([`Solver::scan_nodes`]).
 
