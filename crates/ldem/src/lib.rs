@@ -25,6 +25,7 @@ pub mod ranks;
 pub mod run;
 pub mod seat;
 pub mod solver;
+mod stability;
 
 pub use deck::Deck;
 pub use error::{ModelError, RunError};
