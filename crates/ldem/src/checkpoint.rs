@@ -237,6 +237,14 @@ impl Checkpoint {
         header(&mut o, model, s.step, self.generation);
         o.u64(pieces as u64);
         encode_piece(&mut o, s, own);
+        self.encode_rest(&mut o);
+        let path = run_dir.join(FILE);
+        ldem_vtk::replace::replace(&path, &o.0).map_err(|e| io_error(&path, e))
+    }
+
+    /// Everything of `checkpoint.bin` after rank 0's piece (what [`decode`] reads).
+    fn encode_rest(&self, o: &mut Out) {
+        let s = &self.state;
         o.f64(s.time);
         o.f64(s.external_work);
         o.f64(s.damping_energy);
@@ -280,8 +288,6 @@ impl Checkpoint {
         }
         self.rows.iter().for_each(|&r| o.u64(r));
         o.u64(self.snapshots);
-        let path = run_dir.join(FILE);
-        ldem_vtk::replace::replace(&path, &o.0).map_err(|e| io_error(&path, e))
     }
 
     /// Reads the checkpoint of `run_dir` for `model` (`checkpoint.bin` and the pieces it names,
