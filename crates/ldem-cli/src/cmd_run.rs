@@ -33,7 +33,8 @@ pub struct RunArgs {
     #[arg(long)]
     pub no_report: bool,
     /// Write into a folder that is not empty and holds no earlier ldem run (ldem still removes
-    /// none of its files).
+    /// none of its files, only what an earlier run would have written there under ldem's own
+    /// names: snapshots, report.html, checkpoint.bin and its pieces).
     #[arg(long)]
     pub overwrite: bool,
     /// Go on from the checkpoint of the run folder RUN_DIR (an interrupted or killed run), with
@@ -92,7 +93,8 @@ pub const EXIT_REPORT: i32 = 4;
 /// reached its end but its report failed.
 pub fn execute(args: RunArgs) -> Result<i32> {
     crate::check_threads(args.threads)?;
-    // under `mpirun` (the `mpi` feature): every process builds the model, rank 0 writes
+    // under `mpirun` (the `mpi` feature): every process builds the model, rank 0 writes (the
+    // others only their pieces of each checkpoint)
     let processes = crate::processes::Processes::start()?;
     let result = execute_on(args, &processes);
     if let (Err(e), Some(r)) = (&result, &processes.ranks) {
@@ -139,8 +141,8 @@ fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<
         ranks: processes.ranks.clone(),
     };
     if !root {
-        // steps its part of the model and writes nothing; exits as rank 0 does (but for the
-        // report, which rank 0 draws)
+        // steps its part of the model and writes nothing but its pieces of the checkpoints;
+        // exits as rank 0 does (but for the report, which rank 0 draws)
         let summary = run(&model, &out, &opts, &mut |_| {})?;
         return Ok(exit_status(&summary, false));
     }

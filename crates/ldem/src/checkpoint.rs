@@ -329,6 +329,50 @@ impl Checkpoint {
     }
 }
 
+/// Whether every rank's part of checkpoint `generation` is on disk, after each wrote it
+/// (`written`: this rank's result — its piece, or on rank 0 the flush of the CSV files that the
+/// checkpoint counts the rows of). Every rank calls it at the same step, so that a failure on
+/// one stops them all: with its own error on the rank that failed, and on the others one that
+/// names that process, its file and the cause. Rank 0 writes `checkpoint.bin` only after it.
+pub fn pieces_written(
+    solver: &mut Solver,
+    run_dir: &Path,
+    generation: u64,
+    written: Result<(), RunError>,
+) -> Result<(), RunError> {
+    let first = solver.first_failure(written.as_ref().err().map(RunError::os_code));
+    written?;
+    let Some((k, code)) = first else {
+        return Ok(());
+    };
+    let [_, size] = solver.rank_of();
+    let (path, what) = match k {
+        0 => (run_dir.to_path_buf(), "its CSV files before checkpoint"),
+        _ => (
+            piece_path(run_dir, k, generation % 2),
+            "its piece of checkpoint",
+        ),
+    };
+    let cause = std::io::Error::from_raw_os_error(code);
+    let hint = match cause.kind() {
+        std::io::ErrorKind::NotFound => {
+            "; the run folder must be on a file system that every process reaches"
+        }
+        _ => "",
+    };
+    let cause = match code {
+        0 => "an error".to_string(),
+        _ => cause.to_string(),
+    };
+    Err(io_error(
+        &path,
+        std::io::Error::other(format!(
+            "process {k} of {size} could not write {what} {generation} ({cause}){hint}; an \
+             earlier checkpoint, if any, is kept"
+        )),
+    ))
+}
+
 /// What begins the file of a checkpoint and of each of its pieces: the magic, the version, the
 /// model's fingerprint, the step and the checkpoint's generation.
 fn header(o: &mut Out, model: &Model, step: u64, generation: u64) {
@@ -416,9 +460,12 @@ fn read_piece(
         at: 0,
     };
     let [step, g] = read_header(&mut r, model).map_err(&bad)?;
-    if [step, g] != [state.step, generation] || r.u64() != Some(rank as u64) {
+    let of = r.u64();
+    if [step, g] != [state.step, generation] || of != Some(rank as u64) {
         return Err(bad(&format!(
-            "this piece is of another checkpoint than {FILE} (of step {step}, not {})",
+            "this piece is not the one {FILE} names: it is of checkpoint {g} at step {step}, \
+             written by process {of:?}, where {FILE} is checkpoint {generation} at step {} and \
+             wants process {rank}'s",
             state.step
         )));
     }

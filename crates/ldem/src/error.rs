@@ -53,3 +53,14 @@ pub enum RunError {
         error: std::io::Error,
     },
 }
+
+impl RunError {
+    /// The operating system's error code of an I/O error, or 0: what a process tells the
+    /// others of a failure (`Solver::first_failure`).
+    pub fn os_code(&self) -> i32 {
+        match self {
+            RunError::Io { error, .. } => error.raw_os_error().unwrap_or(0),
+            RunError::Model(_) => 0,
+        }
+    }
+}

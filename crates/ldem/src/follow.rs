@@ -38,9 +38,7 @@ pub fn follow(model: &Model, out: &Path, options: &RunOptions) -> Result<Summary
             let own = [solver.owned_nodes(), solver.owned_bars()];
             let [rank, _] = solver.rank_of();
             let written = Checkpoint::write_piece(model, out, &state, own, rank, c.checkpoint);
-            // rank 0 writes checkpoint.bin only once every piece is on disk
-            solver.first_failing(written.is_ok());
-            written?;
+            crate::checkpoint::pieces_written(&mut solver, out, c.checkpoint, written)?;
         }
         if let Some(stop) = c.stop {
             return Ok(Summary {

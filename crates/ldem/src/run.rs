@@ -9,7 +9,7 @@ use crate::error::RunError;
 use crate::health::{HealthMonitor, Instability};
 use crate::model::Model;
 use crate::observers::{Events, Failure, History, Peaks, Sensors, SnapshotSchedule, Stop};
-use crate::output::{io_error, renormalise_events, LoadCells};
+use crate::output::{io_error, renormalise_events, CsvFile, LoadCells};
 use crate::ranks::{Control, Transport};
 use crate::solver::{Solver, State};
 use serde::Serialize;
@@ -165,6 +165,11 @@ pub fn run(
     }
 }
 
+/// Flushes the CSV files (`history.csv`, `events.csv`, `sensors.csv`).
+fn flush(files: [&mut CsvFile; 3]) -> Result<(), RunError> {
+    files.into_iter().try_for_each(|f| f.flush())
+}
+
 /// The solver of a new run, or of the checkpoint it resumes, on `options.ranks`; refused, before
 /// any file is written, when its sweep cannot be spread over that many processes.
 pub(crate) fn solver_of<'m>(
@@ -297,21 +302,10 @@ fn run_in_pool(
             solver.gather_state(&mut state);
         }
         if checkpoint {
-            for f in [&mut history.file, &mut events_out.file, &mut sensors.file] {
-                f.flush()?;
-            }
+            let flushed = flush([&mut history.file, &mut events_out.file, &mut sensors.file]);
+            crate::checkpoint::pieces_written(&mut solver, out, generation, flushed)?;
             checkpoints = generation;
-            let [_, ranks] = solver.rank_of();
-            if let Some(k) = solver.first_failing(true) {
-                let piece = crate::checkpoint::piece_path(out, k, generation % 2);
-                return Err(io_error(
-                    &piece,
-                    std::io::Error::other(format!(
-                        "process {k} of {ranks} could not write its piece of the checkpoint; \
-                         the last whole checkpoint stays"
-                    )),
-                ));
-            }
+            let ranks = solver.rank_of()[1];
             Checkpoint {
                 state: state.clone(),
                 platen_force: solver.measures.platen_force.clone(),
@@ -349,9 +343,7 @@ fn run_in_pool(
         peaks.record(model, &state, m, measure);
         if measure {
             history.record(model, &state, m, &peaks.cells, &events_out.counts)?;
-            for f in [&mut history.file, &mut events_out.file, &mut sensors.file] {
-                f.flush()?;
-            }
+            flush([&mut history.file, &mut events_out.file, &mut sensors.file])?;
         }
         let sick = health.check_step(model, &state, m).or_else(|| {
             scan.as_ref()
@@ -394,9 +386,7 @@ fn run_in_pool(
     }
     Control::stop(stop).send(&options.ranks);
     solver.gather_state(&mut state);
-    for f in [&mut history.file, &mut events_out.file, &mut sensors.file] {
-        f.flush()?;
-    }
+    flush([&mut history.file, &mut events_out.file, &mut sensors.file])?;
     drop(events_out.file);
     let wall = start.elapsed().as_secs_f64();
     let counts = events_out.counts;

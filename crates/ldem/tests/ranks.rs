@@ -229,39 +229,65 @@ fn nodes_that_slide_under_a_strip_across_a_rank_boundary_join_its_contact_as_on_
     );
 }
 
-/// More ranks than the sweep has chunks: every rank refuses, naming the limit, before it
-/// writes a file.
-#[test]
-fn more_ranks_than_chunks_are_refused_before_a_file_is_written() {
-    let m = tiny_disk();
-    let scratch = Scratch::new("too-many");
-    let dir = scratch.path().join("run");
-    let errors: Vec<String> = std::thread::scope(|s| {
-        let runs: Vec<_> = LocalRanks::group(9)
+/// The error of each of `ranks` ranks (one thread each) running `model` into `dir` (empty for
+/// a rank whose run succeeded).
+fn errors_on(model: &Model, dir: &Path, ranks: usize) -> Vec<String> {
+    std::thread::scope(|s| {
+        let runs: Vec<_> = LocalRanks::group(ranks)
             .into_iter()
             .map(|r| {
-                let dir = &dir;
-                let m = &m;
                 s.spawn(move || {
                     let opts = RunOptions {
                         threads: 1,
                         ranks: Some(Arc::new(r) as Arc<dyn Transport>),
                         ..Default::default()
                     };
-                    let run = run(m, dir, &opts, &mut |_: &Progress| {});
+                    let run = run(model, dir, &opts, &mut |_: &Progress| {});
                     run.err().map(|e| e.to_string()).unwrap_or_default()
                 })
             })
             .collect();
         runs.into_iter().map(|h| h.join().unwrap()).collect()
-    });
-    for e in &errors {
+    })
+}
+
+/// More ranks than the sweep has chunks: every rank refuses, naming the limit, before it
+/// writes a file.
+#[test]
+fn more_ranks_than_chunks_are_refused_before_a_file_is_written() {
+    let scratch = Scratch::new("too-many");
+    let dir = scratch.path().join("run");
+    for e in errors_on(&tiny_disk(), &dir, 9) {
         assert!(
             e.contains("mpirun -n") && e.contains("use at most 8"),
             "{e}"
         );
     }
     assert!(!dir.exists(), "nothing written");
+}
+
+/// A rank that cannot write its piece of a checkpoint (here a folder stands where rank 1 of 3
+/// puts its piece) stops every rank, none waiting for the others: rank 1 with its own error,
+/// the others naming process 1, its file and the cause; no `checkpoint.bin` is written.
+#[test]
+fn a_piece_that_cannot_be_written_stops_every_rank_naming_it() {
+    let deck = ldem::Deck::parse(TINY_DISK, &["output.checkpoint_every=1e-6".to_string()]);
+    let m = Model::build(&deck.unwrap()).unwrap();
+    let scratch = Scratch::new("no-piece");
+    let blocker = checkpoint::piece_path(scratch.path(), 1, 1);
+    std::fs::create_dir_all(blocker.join("keep")).unwrap();
+    let errors = errors_on(&m, scratch.path(), 3);
+    for (rank, e) in errors.iter().enumerate() {
+        let named = e.contains("checkpoint.rank-1.1.bin");
+        let told = e.contains("process 1 of 3 could not write its piece of checkpoint 1")
+            && e.contains("os error");
+        assert!(named && (rank == 1 || told), "rank {rank}: {e}");
+    }
+    assert!(!Checkpoint::path(scratch.path()).exists());
+    assert!(
+        blocker.join("keep").is_dir(),
+        "the folder in the way is left alone"
+    );
 }
 
 /// `solver.sweep_chunks` cuts the sweep finer, for more processes than the automatic cut's

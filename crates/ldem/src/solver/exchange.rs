@@ -307,15 +307,19 @@ impl Solver<'_> {
         self.ranks.as_ref().map_or([0, 1], |r| [r.rank(), r.size()])
     }
 
-    /// The first rank that says `ok` is false (`None`: every rank says it is true). Every rank
-    /// calls it at the same step.
-    pub fn first_failing(&mut self, ok: bool) -> Option<usize> {
+    /// Every rank says how its part went (`None`: done; `Some(code)`: failed, with the
+    /// operating system's error code, or 0); returns the first rank that failed with its code
+    /// (`None`: every rank is done). Every rank calls it at the same step.
+    pub fn first_failure(&mut self, failure: Option<i32>) -> Option<(usize, i32)> {
         let Some(ranks) = self.ranks.clone() else {
-            return (!ok).then_some(0);
+            return failure.map(|code| (0, code));
         };
         let mut all = std::mem::take(&mut self.unpack);
-        ranks.all_gather(&[ok as u8 as f64], &mut all);
-        let first = all.iter().position(|&w| w != 1.0);
+        ranks.all_gather(&[failure.map_or(-1.0, |code| code.max(0) as f64)], &mut all);
+        let first = all
+            .iter()
+            .position(|&w| w >= 0.0)
+            .map(|k| (k, all[k] as i32));
         self.unpack = all;
         first
     }
