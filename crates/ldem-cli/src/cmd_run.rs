@@ -127,7 +127,7 @@ fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<
         ),
         (None, None) => bail!("give a deck, or --resume RUN_DIR"),
     };
-    let model = load_model(&deck, &args.set)?;
+    let model = load_model(&deck, &args.set, root && !args.quiet)?;
     // (over several processes the signal may reach them on either side of this test: the run
     // loop of process 0 then stops at its first step, for all of them)
     if processes.ranks.is_none() && interrupt.load(Ordering::Relaxed) {

@@ -63,10 +63,21 @@ pub fn check_threads(n: usize) -> Result<usize> {
 /// Most worker threads per core `--threads` accepts.
 pub const THREADS_PER_CORE: usize = 4;
 
-pub fn load_model(path: &Path, sets: &[String]) -> Result<Model> {
+/// The model of the deck file `path` with the overrides `sets`; when `announce`, a line on
+/// standard error first for a lattice that takes more than half a minute to build.
+pub fn load_model(path: &Path, sets: &[String], announce: bool) -> Result<Model> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read the deck file {}", path.display()))?;
     let deck = Deck::parse(&text, sets).with_context(|| format!("in {}", path.display()))?;
+    let bars = ldem::model::size_bound(&deck)[1] as f64;
+    let seconds = bars * ldem::model::BUILD_SECONDS_PER_BAR;
+    if announce && seconds > 30.0 {
+        eprintln!(
+            "building the model: up to {bars:.2e} bars, about {:.0} s on one core (mostly \
+             the estimate of the stable time step)",
+            seconds
+        );
+    }
     Model::build(&deck).with_context(|| format!("in {}", path.display()))
 }
 

@@ -232,9 +232,7 @@ fn available_memory() -> Option<u128> {
 /// cannot overflow.
 fn check_size(deck: &Deck) -> Result<(), ModelError> {
     let [nx, ny, nz] = deck.lattice.modules.map(|n| n as u128);
-    let modules = nx * ny * nz;
-    let nodes = (nx + 1) * (ny + 1) * (nz + 1) + modules;
-    let bars = 14 * modules + 3 * (nx + 1) * (ny + 1) * (nz + 1);
+    let [nodes, bars] = size_bound(deck);
     let need = bars * BUILD_BYTES_PER_BAR + nodes * BUILD_BYTES_PER_NODE;
     let what = format!(
         "{nx} x {ny} x {nz} modules: up to {nodes} nodes and {bars} bars, about {:.3e} bytes",
@@ -260,6 +258,18 @@ fn check_size(deck: &Deck) -> Result<(), ModelError> {
     }
     Ok(())
 }
+
+/// The most nodes and bars the lattice of `deck` can have: those of the whole box of its modules
+/// (a shape or a cut keeps fewer).
+pub fn size_bound(deck: &Deck) -> [u128; 2] {
+    let [nx, ny, nz] = deck.lattice.modules.map(|n| n as u128);
+    let (modules, corners) = (nx * ny * nz, (nx + 1) * (ny + 1) * (nz + 1));
+    [corners + modules, 14 * modules + 3 * corners]
+}
+
+/// Seconds a bar of the lattice takes to build, on one core: about 6 µs on the machine of
+/// docs/performance.md ("Left undone"), most of it the power iterations of the stable step.
+pub const BUILD_SECONDS_PER_BAR: f64 = 6e-6;
 
 /// Most steps a run may take: at 1e10 steps even a 100-bar model runs for days.
 pub const MAX_STEPS: f64 = 1e10;
