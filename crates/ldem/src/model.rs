@@ -428,7 +428,7 @@ impl Model {
             Vec::with_capacity(nb),
             Vec::with_capacity(nb),
         );
-        let (mut gf, mut young) = (Vec::with_capacity(nb), Vec::with_capacity(nb));
+        let mut gf = Vec::with_capacity(nb);
         for (b, &[na, nb_]) in lattice.bars.iter().enumerate() {
             let mid = lattice.bar_midpoint(b);
             let p = material.of(lattice.bar_type[b]);
@@ -448,8 +448,11 @@ impl Model {
             eps_p.push(ep);
             eps_r.push(p.kr * ep);
             gf.push(d_eq * e_bar * ep * ep);
-            young.push(e_bar);
         }
+        // the field's values are Young's modulus of each bar; those of G_f are spent (freed
+        // here, before the stable-step estimate, which is the peak of the build's memory)
+        let young = e_bars;
+        drop(gf_bars);
         let nn = lattice.nodes();
         // Constraints.
         let mut constrained = vec![0u8; nn];
