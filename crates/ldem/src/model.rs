@@ -267,9 +267,9 @@ pub fn size_bound(deck: &Deck) -> [u128; 2] {
     [corners + modules, 14 * modules + 3 * corners]
 }
 
-/// Seconds a bar of the lattice takes to build, on one core: about 6 µs on the machine of
+/// Seconds a bar of the lattice takes to build, on one core: about 4 µs on the machine of
 /// docs/performance.md ("Left undone"), most of it the power iterations of the stable step.
-pub const BUILD_SECONDS_PER_BAR: f64 = 6e-6;
+pub const BUILD_SECONDS_PER_BAR: f64 = 4e-6;
 
 /// Most steps a run may take: at 1e10 steps even a 100-bar model runs for days.
 pub const MAX_STEPS: f64 = 1e10;
