@@ -2,18 +2,20 @@
 //! state and writes its own file — the bar events (`events.csv` and the counts of damaged and
 //! broken bars), the sensors (`sensors.csv`), the snapshots (`snapshots.pvd`), the peaks of
 //! the channels (with the platens' load cells), the history (`history.csv` and the energy
-//! balance, theory.md §6) and the failure criterion. A checkpoint is the solver's state plus
-//! theirs ([`crate::checkpoint`]).
+//! balance, theory.md §6) and the failure criterion — and [`Observers`], those of rank 0's run
+//! loop together with the health monitor. A checkpoint is the solver's state plus theirs
+//! ([`crate::checkpoint`]).
 
-use crate::checkpoint::{EnergyTally, EventCounts};
+use crate::checkpoint::{Checkpoint, EnergyTally, EventCounts};
 use crate::error::RunError;
+use crate::health::{HealthMonitor, Instability, NodeScan};
 use crate::model::Model;
 use crate::output::{
     event_row, history_header, history_row, mean_displacement, resistance, CsvFile, LoadCells,
     Snapshots, EVENTS_HEADER,
 };
 use crate::run::{ChannelPeak, EnergySummary};
-use crate::solver::{BarEvent, EventKind, State, StepMeasures};
+use crate::solver::{BarEvent, EventKind, Solver, State, StepMeasures};
 use std::path::Path;
 
 /// Why a run stopped.
@@ -367,5 +369,126 @@ impl Failure {
             && peaks.peaks[c].peak_force_n > self.floor
             && resistance(peaks.force(m, c), peaks.directions[c])
                 < frac * peaks.peaks[c].peak_force_n
+    }
+}
+
+/// The observers of rank 0's run loop and its health monitor: everything it keeps of a run
+/// besides the state and the solver, and writes into the run folder.
+pub struct Observers {
+    /// The health checks of every step and history row.
+    pub health: HealthMonitor,
+    /// `history.csv` and the energy balance.
+    pub history: History,
+    /// `events.csv` and the counts.
+    pub events: Events,
+    /// `sensors.csv`.
+    pub sensors: Sensors,
+    /// The snapshots.
+    pub snapshots: SnapshotSchedule,
+    /// The peaks of the channels and the load cells.
+    pub peaks: Peaks,
+}
+
+impl Observers {
+    /// Opens them for `model` in the run folder `out`, going on from the checkpoint `resumed`.
+    pub fn open(model: &Model, out: &Path, resumed: Option<&Checkpoint>) -> Result<Self, RunError> {
+        let rows = |k: usize| resumed.map(|c| c.rows[k]);
+        let mut health = HealthMonitor::new(model);
+        if let Some(c) = resumed {
+            health.set_largest_work(c.largest_work);
+        }
+        let energy = resumed.map_or_else(Default::default, |c| c.energy.clone());
+        let history = History::open(out, model, energy, rows(0))?;
+        let counts = resumed.map_or_else(Default::default, |c| c.counts);
+        let events = Events::open(out, counts, rows(1))?;
+        let sensors = Sensors::open(out, model, rows(2))?;
+        let next = resumed.map_or(0, |c| c.next_snap);
+        let snapshots = SnapshotSchedule::open(out, model, next, resumed.map(|c| c.snapshots))?;
+        let peaks = match resumed {
+            Some(c) => {
+                let cells = LoadCells::from_parts(c.cells.clone());
+                Peaks::new(model, Some(c.peaks.clone()), Some(cells))
+            }
+            None => Peaks::new(model, None, None),
+        };
+        Ok(Observers {
+            health,
+            history,
+            events,
+            sensors,
+            snapshots,
+            peaks,
+        })
+    }
+
+    /// Writes what the CSV files hold back.
+    pub fn flush(&mut self) -> Result<(), RunError> {
+        [
+            &mut self.history.file,
+            &mut self.events.file,
+            &mut self.sensors.file,
+        ]
+        .into_iter()
+        .try_for_each(|f| f.flush())
+    }
+
+    /// Checkpoint number `generation` of `state`, before its step, with the solver's last
+    /// contact forces and the observers' state (their files flushed).
+    pub fn checkpoint(&self, state: &State, solver: &Solver, generation: u64) -> Checkpoint {
+        Checkpoint {
+            state: state.clone(),
+            platen_force: solver.measures.platen_force.clone(),
+            platen_moment: solver.measures.platen_moment.clone(),
+            largest_work: self.health.largest_work(),
+            counts: self.events.counts,
+            peaks: self.peaks.peaks.clone(),
+            cells: self.peaks.cells.parts(),
+            energy: self.history.energy.clone(),
+            next_snap: self.snapshots.next,
+            snapshots: self.snapshots.written(),
+            rows: [
+                self.history.file.rows,
+                self.events.file.rows,
+                self.sensors.file.rows,
+            ],
+            generation,
+        }
+    }
+
+    /// Takes what step `s` measured (`m`; the state after it): its bar events, sensor readings
+    /// and peaks, and at a history row (`measure`) the row, with the files flushed.
+    pub fn record(
+        &mut self,
+        model: &Model,
+        s: u64,
+        state: &State,
+        m: &StepMeasures,
+        events: &[BarEvent],
+        measure: bool,
+    ) -> Result<(), RunError> {
+        self.events.record(model, events)?;
+        self.sensors.record(model, s, m)?;
+        // peaks at t_n (mean_displacement steps back from the x_{n+1} the state holds)
+        self.peaks.record(model, state, m, measure);
+        if measure {
+            let (cells, counts) = (&self.peaks.cells, &self.events.counts);
+            self.history.record(model, state, m, cells, counts)?;
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// The health checks of the step (and of the row, with the row's scan of the nodes).
+    pub fn check(
+        &mut self,
+        model: &Model,
+        state: &State,
+        m: &StepMeasures,
+        scan: Option<&NodeScan>,
+    ) -> Option<Instability> {
+        let health = &mut self.health;
+        health
+            .check_step(model, state, m)
+            .or_else(|| scan.and_then(|scan| health.check_row(model, state, m, scan)))
     }
 }

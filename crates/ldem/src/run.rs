@@ -6,10 +6,10 @@
 use crate::checkpoint::Checkpoint;
 use crate::derived::model_json;
 use crate::error::RunError;
-use crate::health::{HealthMonitor, Instability};
+use crate::health::Instability;
 use crate::model::Model;
-use crate::observers::{Events, Failure, History, Peaks, Sensors, SnapshotSchedule, Stop};
-use crate::output::{io_error, renormalise_events, CsvFile, LoadCells};
+use crate::observers::{Failure, Observers, Peaks, Stop};
+use crate::output::{io_error, renormalise_events};
 use crate::ranks::{Control, Transport};
 use crate::solver::{Solver, State};
 use serde::Serialize;
@@ -165,11 +165,6 @@ pub fn run(
     }
 }
 
-/// Flushes the CSV files (`history.csv`, `events.csv`, `sensors.csv`).
-fn flush(files: [&mut CsvFile; 3]) -> Result<(), RunError> {
-    files.into_iter().try_for_each(|f| f.flush())
-}
-
 /// The solver of a new run, or of the checkpoint it resumes, on `options.ranks`; refused, before
 /// any file is written, when its sweep cannot be spread over that many processes.
 pub(crate) fn solver_of<'m>(
@@ -187,21 +182,16 @@ pub(crate) fn solver_of<'m>(
     Ok(solver)
 }
 
-fn run_in_pool(
+/// Makes the run folder ready: for a new run, creates it and removes what an earlier run wrote
+/// there under ldem's names; writes `deck.toml`, `model.json` and the placeholder
+/// `summary.json`, which it returns.
+fn open_folder(
     model: &Model,
     out: &Path,
     options: &RunOptions,
     threads: usize,
-    progress: &mut (dyn FnMut(&Progress) + Send),
 ) -> Result<Summary, RunError> {
-    let channels = Peaks::names(model).len();
-    let resumed = if options.resume {
-        Some(Checkpoint::read(model, out, channels)?)
-    } else {
-        None
-    };
-    let mut solver = solver_of(model, resumed.as_ref(), options)?;
-    if resumed.is_none() {
+    if !options.resume {
         std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
         // A folder reused for a new run loses what an earlier run wrote beside the new
         // results: its snapshots, report and checkpoint, by their names, and nothing else.
@@ -218,7 +208,7 @@ fn run_in_pool(
         "model.json",
         serde_json::to_string_pretty(&model_json(model)).unwrap_or_default(),
     )?;
-    let mut summary = Summary {
+    let summary = Summary {
         title: deck.title.clone(),
         time_step_s: model.time_step,
         threads,
@@ -232,38 +222,29 @@ fn run_in_pool(
         ..Default::default()
     };
     summary.write(out)?;
-    let mut health = HealthMonitor::new(model);
-    let rows = |k: usize| resumed.as_ref().map(|c| c.rows[k]);
-    let mut checkpoints = resumed.as_ref().map_or(0, |c| c.generation);
-    let mut history = History::open(
-        out,
-        model,
-        resumed
-            .as_ref()
-            .map_or_else(Default::default, |c| c.energy.clone()),
-        rows(0),
-    )?;
-    let mut events_out = Events::open(
-        out,
-        resumed.as_ref().map_or_else(Default::default, |c| c.counts),
-        rows(1),
-    )?;
-    let mut sensors = Sensors::open(out, model, rows(2))?;
-    let mut snapshots = SnapshotSchedule::open(
-        out,
-        model,
-        resumed.as_ref().map_or(0, |c| c.next_snap),
-        resumed.as_ref().map(|c| c.snapshots),
-    )?;
-    let (mut state, mut peaks) = match resumed {
-        Some(c) => {
-            health.set_largest_work(c.largest_work);
-            let peaks = Peaks::new(model, Some(c.peaks), Some(LoadCells::from_parts(c.cells)));
-            (c.state, peaks)
-        }
-        None => (State::new(model), Peaks::new(model, None, None)),
+    Ok(summary)
+}
+
+fn run_in_pool(
+    model: &Model,
+    out: &Path,
+    options: &RunOptions,
+    threads: usize,
+    progress: &mut (dyn FnMut(&Progress) + Send),
+) -> Result<Summary, RunError> {
+    let channels = Peaks::names(model).len();
+    let resumed = if options.resume {
+        Some(Checkpoint::read(model, out, channels)?)
+    } else {
+        None
     };
-    let failure = Failure::new(model, &peaks.names);
+    let mut solver = solver_of(model, resumed.as_ref(), options)?;
+    let mut summary = open_folder(model, out, options, threads)?;
+    let mut obs = Observers::open(model, out, resumed.as_ref())?;
+    let mut checkpoints = resumed.as_ref().map_or(0, |c| c.generation);
+    let mut state = resumed.map_or_else(|| State::new(model), |c| c.state);
+    let deck = &model.deck;
+    let failure = Failure::new(model, &obs.peaks.names);
     let loaded_channel = failure.channel.unwrap_or(0);
     let mut events = Vec::with_capacity(1024);
     let steps = model.steps;
@@ -293,7 +274,7 @@ fn run_in_pool(
         }
         let measure =
             s % deck.output.history_every as u64 == 0 || s + 1 == steps || finishing.is_some();
-        let gather = snapshots.due(model, s);
+        let gather = obs.snapshots.due(model, s);
         // rank 0 decides; the other ranks step, send it their part of the state for a
         // snapshot, and write their pieces of a checkpoint
         let generation = if checkpoint { checkpoints + 1 } else { 0 };
@@ -302,33 +283,16 @@ fn run_in_pool(
             solver.gather_state(&mut state);
         }
         if checkpoint {
-            let flushed = flush([&mut history.file, &mut events_out.file, &mut sensors.file]);
+            let flushed = obs.flush();
             crate::checkpoint::pieces_written(&mut solver, out, generation, flushed)?;
             checkpoints = generation;
-            let ranks = solver.rank_of()[1];
-            Checkpoint {
-                state: state.clone(),
-                platen_force: solver.measures.platen_force.clone(),
-                platen_moment: solver.measures.platen_moment.clone(),
-                largest_work: health.largest_work(),
-                counts: events_out.counts,
-                peaks: peaks.peaks.clone(),
-                cells: peaks.cells.parts(),
-                energy: history.energy.clone(),
-                next_snap: snapshots.next,
-                snapshots: snapshots.written(),
-                rows: [history.file.rows, events_out.file.rows, sensors.file.rows],
-                generation,
-            }
-            .write(
-                model,
-                out,
-                [solver.owned_nodes(), solver.owned_bars()],
-                ranks,
-            )?;
+            let own = [solver.owned_nodes(), solver.owned_bars()];
+            let pieces = solver.rank_of()[1];
+            let c = obs.checkpoint(&state, &solver, generation);
+            c.write(model, out, own, pieces)?;
             last_checkpoint = Instant::now();
         }
-        snapshots.before_step(model, s, &state)?;
+        obs.snapshots.before_step(model, s, &state)?;
         events.clear();
         solver.step(&mut state, measure, &mut events);
         let scan = if measure {
@@ -337,19 +301,8 @@ fn run_in_pool(
             None
         };
         let m = &solver.measures;
-        events_out.record(model, &events)?;
-        sensors.record(model, s, m)?;
-        // peaks at t_n (mean_displacement steps back from the x_{n+1} the state holds)
-        peaks.record(model, &state, m, measure);
-        if measure {
-            history.record(model, &state, m, &peaks.cells, &events_out.counts)?;
-            flush([&mut history.file, &mut events_out.file, &mut sensors.file])?;
-        }
-        let sick = health.check_step(model, &state, m).or_else(|| {
-            scan.as_ref()
-                .and_then(|scan| health.check_row(model, &state, m, scan))
-        });
-        if let Some(i) = sick {
+        obs.record(model, s, &state, m, &events, measure)?;
+        if let Some(i) = obs.check(model, &state, m, scan.as_ref()) {
             summary.instability = Some(i);
             stop = Stop::Instability;
             break;
@@ -358,7 +311,7 @@ fn run_in_pool(
             stop = reason;
             break;
         }
-        if failure.failed(m, &peaks, &events_out.counts) {
+        if failure.failed(m, &obs.peaks, &obs.events.counts) {
             failure_time = Some(m.time);
             stop = Stop::Failure;
             if measure {
@@ -369,13 +322,14 @@ fn run_in_pool(
         if last_progress.elapsed().as_secs_f64() > 0.5 {
             last_progress = Instant::now();
             let el = start.elapsed().as_secs_f64();
-            let counts = &events_out.counts;
+            let counts = &obs.events.counts;
             progress(&Progress {
                 step: s + 1,
                 steps,
                 time: state.time,
                 steps_per_second: (s + 1 - first_step) as f64 / el,
-                peak_force: peaks
+                peak_force: obs
+                    .peaks
                     .peaks
                     .get(loaded_channel)
                     .map_or(0.0, |p| p.peak_force_n),
@@ -386,32 +340,48 @@ fn run_in_pool(
     }
     Control::stop(stop).send(&options.ranks);
     solver.gather_state(&mut state);
-    flush([&mut history.file, &mut events_out.file, &mut sensors.file])?;
-    drop(events_out.file);
+    obs.flush()?;
     let wall = start.elapsed().as_secs_f64();
-    let counts = events_out.counts;
+    summary.bar_updates_per_second =
+        model.bars() as f64 * (state.step - first_step) as f64 / wall.max(1e-9);
+    summary.wall_seconds = wall;
+    summary.failure_time_s = failure_time;
+    close_folder(model, out, &state, obs, &mut summary, stop)?;
+    Ok(summary)
+}
+
+/// Ends the run folder of a run that stopped for `stop`: the summary's tallies and why it
+/// stopped, `t_norm` of `events.csv` by the run's reference time, `summary.json`, the last
+/// snapshot, and the checkpoint removed unless the run was interrupted.
+fn close_folder(
+    model: &Model,
+    out: &Path,
+    state: &State,
+    mut obs: Observers,
+    summary: &mut Summary,
+    stop: Stop,
+) -> Result<(), RunError> {
+    let deck = &model.deck;
+    let counts = obs.events.counts;
+    drop(obs.events.file);
     summary.steps = state.step;
     summary.simulated_time_s = state.time;
-    summary.wall_seconds = wall;
-    let steps_here = state.step - first_step;
-    summary.bar_updates_per_second = model.bars() as f64 * steps_here as f64 / wall.max(1e-9);
     summary.bars_damaged = counts.damaged;
     summary.bars_broken = counts.broken;
     summary.damage_events = counts.damage_events;
     summary.rupture_events = counts.rupture_events;
-    summary.energy = history.energy.last.clone();
+    summary.energy = obs.history.energy.last.clone();
     // Work below a billionth of one module's crack energy is the rounding noise of a lattice
     // at rest, against which no balance is worth a ratio.
     let l = deck.lattice.module_length;
     let work_floor = 1e-9 * deck.material.fracture_energy * l * l;
-    let tally = &history.energy;
+    let tally = &obs.history.energy;
     summary.energy.balance_error = if tally.max_work > work_floor {
         tally.worst_residual / tally.max_work
     } else {
         0.0
     };
-    summary.channels = peaks.names.into_iter().zip(peaks.peaks).collect();
-    summary.failure_time_s = failure_time;
+    summary.channels = obs.peaks.names.into_iter().zip(obs.peaks.peaks).collect();
     summary.contact_nodes_added = model
         .platens
         .iter()
@@ -420,7 +390,7 @@ fn run_in_pool(
         .collect();
     summary.stopped_by = stop.as_str().into();
     summary.completed = matches!(stop, Stop::Duration | Stop::Failure);
-    let (reference, t_ref) = match (stop, failure_time) {
+    let (reference, t_ref) = match (stop, summary.failure_time_s) {
         (Stop::Failure, Some(t)) => ("failure", t),
         (Stop::Interrupt | Stop::Instability, _) => ("interrupt", state.time.max(model.time_step)),
         _ => ("duration", deck.solver.duration),
@@ -433,12 +403,12 @@ fn run_in_pool(
     // the summary first, so that a failure writing the last snapshot cannot lose it
     summary.write(out)?;
     // the state at the end: one more snapshot
-    if let Some(w) = snapshots.writer.as_mut() {
-        w.write(model, &state)?;
+    if let Some(w) = obs.snapshots.writer.as_mut() {
+        w.write(model, state)?;
     }
     // an interrupted run keeps its checkpoint, to be resumed; a finished one needs none
     if stop != Stop::Interrupt {
         crate::checkpoint::remove(out);
     }
-    Ok(summary)
+    Ok(())
 }
