@@ -200,19 +200,20 @@ impl Checkpoint {
         solver
     }
 
-    /// Writes rank `rank`'s piece (`rank > 0`) of `state` for checkpoint `generation`: the
-    /// nodes and bars `own` it integrates, whole or not at all.
+    /// Writes this rank's piece (a rank above 0 of `solver`'s) of `state` for checkpoint
+    /// `generation`: the nodes and bars it integrates, whole or not at all.
     pub fn write_piece(
         model: &Model,
         run_dir: &Path,
         state: &State,
-        own: [Range<usize>; 2],
-        rank: usize,
+        solver: &Solver,
         generation: u64,
     ) -> Result<(), RunError> {
+        let own = own_piece(solver);
         let mut o = Out(Vec::with_capacity(
             96 + 48 * own[0].len() + 9 * own[1].len(),
         ));
+        let [rank, _] = solver.rank_of();
         header(&mut o, model, state.step, generation);
         o.u64(rank as u64);
         encode_piece(&mut o, state, own);
@@ -220,16 +221,11 @@ impl Checkpoint {
         ldem_vtk::replace::replace(&path, &o.0).map_err(|e| io_error(&path, e))
     }
 
-    /// Writes `run_dir/checkpoint.bin` whole or not at all: rank 0's piece of the state (its
-    /// nodes and bars `own`) and everything else, for a run over `pieces` ranks whose other
-    /// pieces are on disk already ([`Checkpoint::write_piece`]).
-    pub fn write(
-        &self,
-        model: &Model,
-        run_dir: &Path,
-        own: [Range<usize>; 2],
-        pieces: usize,
-    ) -> Result<(), RunError> {
+    /// Writes `run_dir/checkpoint.bin` whole or not at all: rank 0's piece of the state (the
+    /// nodes and bars `solver` integrates) and everything else, for a run over as many ranks
+    /// as `solver`'s, whose other pieces are on disk already ([`Checkpoint::write_piece`]).
+    pub fn write(&self, model: &Model, run_dir: &Path, solver: &Solver) -> Result<(), RunError> {
+        let (own, [_, pieces]) = (own_piece(solver), solver.rank_of());
         let s = &self.state;
         let mut o = Out(Vec::with_capacity(
             256 + 48 * own[0].len() + 9 * own[1].len(),
@@ -371,6 +367,11 @@ pub fn pieces_written(
              earlier checkpoint, if any, is kept"
         )),
     ))
+}
+
+/// The nodes and bars whose state is this rank's piece: those `solver` integrates.
+fn own_piece(solver: &Solver) -> [Range<usize>; 2] {
+    [solver.owned_nodes(), solver.owned_bars()]
 }
 
 /// What begins the file of a checkpoint and of each of its pieces: the magic, the version, the

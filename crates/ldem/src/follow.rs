@@ -35,9 +35,7 @@ pub fn follow(model: &Model, out: &Path, options: &RunOptions) -> Result<Summary
             solver.gather_state(&mut state);
         }
         if c.checkpoint > 0 {
-            let own = [solver.owned_nodes(), solver.owned_bars()];
-            let [rank, _] = solver.rank_of();
-            let written = Checkpoint::write_piece(model, out, &state, own, rank, c.checkpoint);
+            let written = Checkpoint::write_piece(model, out, &state, &solver, c.checkpoint);
             crate::checkpoint::pieces_written(&mut solver, out, c.checkpoint, written)?;
         }
         if let Some(stop) = c.stop {

@@ -286,10 +286,8 @@ fn run_in_pool(
             let flushed = obs.flush();
             crate::checkpoint::pieces_written(&mut solver, out, generation, flushed)?;
             checkpoints = generation;
-            let own = [solver.owned_nodes(), solver.owned_bars()];
-            let pieces = solver.rank_of()[1];
             let c = obs.checkpoint(&state, &solver, generation);
-            c.write(model, out, own, pieces)?;
+            c.write(model, out, &solver)?;
             last_checkpoint = Instant::now();
         }
         obs.snapshots.before_step(model, s, &state)?;
