@@ -6,6 +6,7 @@
 //! [`solver::State`] stepped by [`solver::Solver`] → [`run`] writes the run folder.
 
 pub mod bench;
+pub mod boundary;
 pub mod checkpoint;
 pub mod deck;
 pub mod derived;

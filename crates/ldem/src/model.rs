@@ -1,10 +1,13 @@
 //! The immutable model built from a deck: per-bar constants
 //! (`E·A` of Eqs. 1–2 with face/edge shares, perturbed `ℓ0` of Eq. 17, random `ε_p` of Eq. 13
 //! from the `G_f` field, `ε_r = K_r·ε_p` of Eqs. 14–15, region factors), lumped masses (Eq. 3),
-//! the prescribed motions, applied loads and sensors, and the time step (its stability bound,
-//! theory.md §3, is estimated in `crate::stability`).
+//! the sensors, and the time step (its stability bound, theory.md §3, is estimated in
+//! `crate::stability`). The build runs in stages, each a function of its own: the lattice, the
+//! material's constants, the perturbed positions, the bars' constants, the boundaries and loads
+//! (`crate::boundary`), sensors, gauges and platens, the time step, and last the renumbering.
 
-use crate::deck::{interpolate, Axis, Deck, DirectionDeck, MotionDeck, NodeSetDeck, TimeStepDeck};
+use crate::boundary::{AppliedLoad, Boundary, Constraints, PrescribedNode};
+use crate::deck::{interpolate, Deck, DirectionDeck, TimeStepDeck};
 use crate::error::ModelError;
 use crate::gauge::Gauge;
 use crate::lattice::{in_box, Lattice, GEOMETRY_TOLERANCE};
@@ -13,10 +16,6 @@ use crate::nodeset;
 use crate::platen::Platen;
 use crate::random::{perturb, rng, Stream, WeibullField};
 use std::sync::Arc;
-
-/// One prescribed component of a boundary: the component, its time function (None = fixed)
-/// and the scale of the function at a node's initial position.
-type ComponentSpec = (usize, Option<usize>, Box<dyn Fn([f64; 3]) -> f64>);
 
 /// A function of time that scales a prescribed displacement.
 #[derive(Clone, Debug)]
@@ -64,61 +63,6 @@ impl TimeFunction {
                 .filter(|r| r.is_finite())
                 .fold(0.0, f64::max),
         }
-    }
-}
-
-/// One prescribed component of one node: `x_c(t) = x0_c + scale·h(t)`.
-#[derive(Clone, Debug)]
-pub struct PrescribedDof {
-    /// Component 0, 1, 2.
-    pub component: u8,
-    /// Scale of the time function (1 for velocity/table motions, `Σ_j G_cj (x_j − x0_j)` for an
-    /// affine one, 0 for a fixed one).
-    pub scale: f64,
-    /// Index into [`Model::time_functions`] (None for fixed).
-    pub function: Option<usize>,
-}
-
-/// The prescribed components of one node.
-#[derive(Clone, Debug)]
-pub struct PrescribedNode {
-    /// The node.
-    pub node: u32,
-    /// The boundary it belongs to.
-    pub boundary: usize,
-    /// Its prescribed components.
-    pub dofs: Vec<PrescribedDof>,
-}
-
-/// A named boundary: its nodes and the direction of its motion.
-#[derive(Clone, Debug)]
-pub struct Boundary {
-    /// Name (history columns `NAME_fx`, …).
-    pub name: String,
-    /// The nodes, increasing.
-    pub nodes: Vec<u32>,
-    /// Unit direction of its mean motion over the run (zero for a fixed or antisymmetric one):
-    /// its peak force is the largest force component along it.
-    pub motion_direction: [f64; 3],
-}
-
-/// An applied load: per-node forces times a ramp.
-#[derive(Clone, Debug)]
-pub struct AppliedLoad {
-    /// Name.
-    pub name: String,
-    /// The nodes.
-    pub nodes: Vec<u32>,
-    /// Force on each node at multiplier 1, N.
-    pub node_force: Vec<[f64; 3]>,
-    /// Multiplier over time (None = 1).
-    pub ramp: Option<Vec<[f64; 2]>>,
-}
-
-impl AppliedLoad {
-    /// The multiplier at time `t`.
-    pub fn multiplier(&self, t: f64) -> f64 {
-        self.ramp.as_ref().map_or(1.0, |r| interpolate(r, t))
     }
 }
 
@@ -341,6 +285,158 @@ pub const POWER_TOLERANCE: f64 = 1e-4;
 /// Fraction of the estimated stability limit taken by `time_step = "auto"`.
 pub const AUTO_STEP_FRACTION: f64 = 0.9;
 
+/// The virtual sensors of `deck`, each on the surface node nearest to its point, and the
+/// warnings of sensors placed more than a module length from their point.
+fn sensors(deck: &Deck, lattice: &Lattice) -> Result<(Vec<Sensor>, Vec<String>), ModelError> {
+    let mut sensors = Vec::new();
+    let mut warnings = Vec::new();
+    for (si, sd) in deck.sensor.iter().enumerate() {
+        let key = format!("sensor[{si}].at");
+        let node = nodeset::nearest(lattice, sd.at, |n| lattice.surface_normal[n] != [0.0; 3])
+            .ok_or_else(|| ModelError::invalid(&key, "the lattice has no surface node"))?;
+        if let Some(w) = sensor_distance_check(lattice, &key, &sd.name, sd.at, node)? {
+            warnings.push(w);
+        }
+        let direction = match &sd.direction {
+            DirectionDeck::Vector(v) => crate::deck::platen::unit(&key, *v)?,
+            DirectionDeck::Keyword(_) => lattice.surface_normal[node as usize],
+        };
+        sensors.push(Sensor {
+            name: sd.name.clone(),
+            node,
+            direction,
+        });
+    }
+    Ok((sensors, warnings))
+}
+
+/// The lattice of `deck` with its shape and cuts applied; refused when they keep no module or
+/// no bar.
+fn kept_lattice(deck: &Deck) -> Result<Lattice, ModelError> {
+    let lattice = Lattice::build(&deck.lattice);
+    if lattice.modules == 0 {
+        return Err(ModelError::invalid(
+            "lattice.shape",
+            "keeps no module of the block: check its centre and size against lattice.modules × module_length",
+        ));
+    }
+    if lattice.bars.is_empty() {
+        return Err(ModelError::invalid(
+            "lattice.cut",
+            "the cuts remove every bar of the lattice: check their boxes",
+        ));
+    }
+    Ok(lattice)
+}
+
+/// The bar-type constants of `deck`'s material (Eqs. 1–2, 12–16), with `d_eq` given or from
+/// the mean critical strain (Eq. 12); refused when a bar type would have `K_r < 1` (Eq. 16).
+fn material_params(deck: &Deck) -> Result<MaterialParams, ModelError> {
+    let (m, l) = (&deck.material, deck.lattice.module_length);
+    let e = m.young_modulus;
+    let d_eq = match (m.d_eq, m.critical_strain) {
+        (Some(d), _) => d,
+        (None, Some(eps)) => m.fracture_energy / (e * eps * eps),
+        _ => unreachable!("validated"),
+    };
+    let material = MaterialParams::new(l, e, m.poisson_ratio, m.fracture_energy, d_eq);
+    material.check_stability(l)?;
+    Ok(material)
+}
+
+/// The initial positions: the lattice perturbed (Eq. 17), drawn for every node in the
+/// lattice's order, then the nodes of unperturbed regions put back on the ideal lattice (so the
+/// rest of the mesh is the same realisation with or without such a region).
+fn perturbed_positions(deck: &Deck, lattice: &Lattice) -> Vec<[f64; 3]> {
+    let (m, l) = (&deck.material, deck.lattice.module_length);
+    let mut x0 = lattice.positions.clone();
+    let draws = rng(deck.solver.seed, Stream::Perturbation);
+    perturb(&mut x0, m.mesh_perturbation_cv, l, draws);
+    let tol = GEOMETRY_TOLERANCE * l;
+    for r in m.region.iter().filter(|r| r.unperturbed) {
+        for (x, p) in x0.iter_mut().zip(&lattice.positions) {
+            if in_box(*p, &r.bounds, tol) {
+                *x = *p;
+            }
+        }
+    }
+    x0
+}
+
+/// The per-bar constants, in the lattice's bar order.
+struct BarConstants {
+    /// `E·A` with the face/edge shares (Eqs. 1–2), N.
+    ea: Vec<f64>,
+    /// Length between the perturbed nodes (Eq. 17), m.
+    l0: Vec<f64>,
+    /// `ε_p` (Eq. 13, times the regions' factors).
+    eps_p: Vec<f64>,
+    /// `ε_r = K_r·ε_p` (Eqs. 14–15).
+    eps_r: Vec<f64>,
+    /// The `G_f` that `ε_p` carries, `d_eq·E·ε_p²` (Eq. 12), N/m.
+    gf: Vec<f64>,
+    /// Young's modulus of the field, Pa.
+    young: Vec<f64>,
+}
+
+impl BarConstants {
+    /// The constants of `lattice`'s bars; the random fields of `G_f` and `E` are evaluated at
+    /// the ideal midpoints (Eq. 18 of theory.md §5), the lengths between the nodes `x0`.
+    fn of(deck: &Deck, lattice: &Lattice, material: &MaterialParams, x0: &[[f64; 3]]) -> Self {
+        let m = &deck.material;
+        let origin = lattice.bounding_box()[0];
+        let field = |mean, cv, stream| {
+            let (c, length) = (m.correlation, m.correlation_length);
+            WeibullField::new(mean, cv, c, length, origin, deck.solver.seed, stream)
+        };
+        let gf_bars = field(
+            m.fracture_energy,
+            m.fracture_energy_cv,
+            Stream::FractureEnergy,
+        )
+        .bar_values(lattice);
+        let e_bars =
+            field(m.young_modulus, m.young_modulus_cv, Stream::YoungModulus).bar_values(lattice);
+        let (d_eq, tol) = (
+            material.d_eq_m,
+            GEOMETRY_TOLERANCE * deck.lattice.module_length,
+        );
+        let nb = lattice.bars.len();
+        let mut c = BarConstants {
+            ea: Vec::with_capacity(nb),
+            l0: Vec::with_capacity(nb),
+            eps_p: Vec::with_capacity(nb),
+            eps_r: Vec::with_capacity(nb),
+            gf: Vec::with_capacity(nb),
+            young: Vec::new(),
+        };
+        for (b, &[na, nb_]) in lattice.bars.iter().enumerate() {
+            let mid = lattice.bar_midpoint(b);
+            let p = material.of(lattice.bar_type[b]);
+            let (e_bar, gf_bar) = (e_bars[b], gf_bars[b]);
+            c.ea.push(e_bar * p.area_m2 * lattice.area_factor[b]);
+            let (qa, qb) = (x0[na as usize], x0[nb_ as usize]);
+            c.l0.push(
+                ((qb[0] - qa[0]).powi(2) + (qb[1] - qa[1]).powi(2) + (qb[2] - qa[2]).powi(2))
+                    .sqrt(),
+            );
+            let mut ep = (gf_bar / (d_eq * e_bar)).sqrt();
+            for r in &m.region {
+                if in_box(mid, &r.bounds, tol) {
+                    ep *= r.critical_strain_factor;
+                }
+            }
+            c.eps_p.push(ep);
+            c.eps_r.push(p.kr * ep);
+            c.gf.push(d_eq * e_bar * ep * ep);
+        }
+        // the field's values are Young's modulus of each bar; those of G_f are spent (freed
+        // here, before the stable-step estimate, which is the peak of the build's memory)
+        c.young = e_bars;
+        c
+    }
+}
+
 impl Model {
     /// Builds and checks the model of a validated deck.
     ///
@@ -354,278 +450,23 @@ impl Model {
     pub fn build(deck: &Deck) -> Result<Model, ModelError> {
         deck.validate()?;
         check_size(deck)?;
-        let lattice = Lattice::build(&deck.lattice);
+        let lattice = kept_lattice(deck)?;
+        let material = material_params(deck)?;
+        let x0 = perturbed_positions(deck, &lattice);
         let l = deck.lattice.module_length;
-        if lattice.modules == 0 {
-            return Err(ModelError::invalid(
-                "lattice.shape",
-                "keeps no module of the block: check its centre and size against lattice.modules × module_length",
-            ));
-        }
-        if lattice.bars.is_empty() {
-            return Err(ModelError::invalid(
-                "lattice.cut",
-                "the cuts remove every bar of the lattice: check their boxes",
-            ));
-        }
-        let m = &deck.material;
-        let e = m.young_modulus;
-        let d_eq = match (m.d_eq, m.critical_strain) {
-            (Some(d), _) => d,
-            (None, Some(eps)) => m.fracture_energy / (e * eps * eps),
-            _ => unreachable!("validated"),
-        };
-        let material = MaterialParams::new(l, e, m.poisson_ratio, m.fracture_energy, d_eq);
-        material.check_stability(l)?;
-        let seed = deck.solver.seed;
-        let mut x0 = lattice.positions.clone();
-        perturb(
-            &mut x0,
-            m.mesh_perturbation_cv,
-            l,
-            rng(seed, Stream::Perturbation),
-        );
-        // Regions that keep the ideal lattice (the draws above are made for every node, so the
-        // rest of the mesh is the same realisation with or without such a region).
-        let tol_l = GEOMETRY_TOLERANCE * l;
-        for r in m.region.iter().filter(|r| r.unperturbed) {
-            for (x, p) in x0.iter_mut().zip(&lattice.positions) {
-                if in_box(*p, &r.bounds, tol_l) {
-                    *x = *p;
-                }
-            }
-        }
-        let mass: Vec<f64> = lattice
-            .mass_share
-            .iter()
-            .map(|s| s * m.density * l * l * l)
+        let density = deck.material.density;
+        let mass: Vec<f64> = (lattice.mass_share.iter())
+            .map(|s| s * density * l * l * l)
             .collect();
-        // Per-bar constants; the random fields are evaluated at the ideal midpoints.
-        let origin = lattice.bounding_box()[0];
-        let field = |mean, cv, stream| {
-            WeibullField::new(
-                mean,
-                cv,
-                m.correlation,
-                m.correlation_length,
-                origin,
-                seed,
-                stream,
-            )
-        };
-        let gf_bars = field(
-            m.fracture_energy,
-            m.fracture_energy_cv,
-            Stream::FractureEnergy,
-        )
-        .bar_values(&lattice);
-        let e_bars = field(e, m.young_modulus_cv, Stream::YoungModulus).bar_values(&lattice);
-        let tol = GEOMETRY_TOLERANCE * l;
-        let nb = lattice.bars.len();
-        let (mut ea, mut l0, mut eps_p, mut eps_r) = (
-            Vec::with_capacity(nb),
-            Vec::with_capacity(nb),
-            Vec::with_capacity(nb),
-            Vec::with_capacity(nb),
-        );
-        let mut gf = Vec::with_capacity(nb);
-        for (b, &[na, nb_]) in lattice.bars.iter().enumerate() {
-            let mid = lattice.bar_midpoint(b);
-            let p = material.of(lattice.bar_type[b]);
-            let (e_bar, gf_bar) = (e_bars[b], gf_bars[b]);
-            ea.push(e_bar * p.area_m2 * lattice.area_factor[b]);
-            let (qa, qb) = (x0[na as usize], x0[nb_ as usize]);
-            l0.push(
-                ((qb[0] - qa[0]).powi(2) + (qb[1] - qa[1]).powi(2) + (qb[2] - qa[2]).powi(2))
-                    .sqrt(),
-            );
-            let mut ep = (gf_bar / (d_eq * e_bar)).sqrt();
-            for r in &m.region {
-                if in_box(mid, &r.bounds, tol) {
-                    ep *= r.critical_strain_factor;
-                }
-            }
-            eps_p.push(ep);
-            eps_r.push(p.kr * ep);
-            gf.push(d_eq * e_bar * ep * ep);
-        }
-        // the field's values are Young's modulus of each bar; those of G_f are spent (freed
-        // here, before the stable-step estimate, which is the peak of the build's memory)
-        let young = e_bars;
-        drop(gf_bars);
-        let nn = lattice.nodes();
-        // Constraints.
-        let mut constrained = vec![0u8; nn];
-        if let Some(axis) = deck.solver.plane_strain {
-            for c in constrained.iter_mut() {
-                *c |= 1 << axis.index();
-            }
-        }
-        let mut owner: Vec<[Option<usize>; 3]> = vec![[None; 3]; nn];
-        let mut prescribed = Vec::new();
-        let mut time_functions = Vec::new();
-        let mut boundaries = Vec::new();
-        for (bi, bd) in deck.boundary.iter().enumerate() {
-            let key = format!("boundary[{bi}] ({})", bd.name);
-            let nodes = nodeset::select(&lattice, &bd.nodes, &format!("{key}.nodes"))?;
-            // (component, motion) pairs
-            let mut specs: Vec<ComponentSpec> = Vec::new();
-            for (c, mo) in [(0usize, &bd.ux), (1, &bd.uy), (2, &bd.uz)] {
-                let Some(mo) = mo else { continue };
-                let f = match mo {
-                    MotionDeck::Keyword(_) => None,
-                    MotionDeck::Velocity { velocity, ramp } => {
-                        time_functions.push(TimeFunction::velocity(*velocity, *ramp));
-                        Some(time_functions.len() - 1)
-                    }
-                    MotionDeck::Table { table } => {
-                        time_functions.push(TimeFunction::Table(Arc::new(table.clone())));
-                        Some(time_functions.len() - 1)
-                    }
-                };
-                specs.push((c, f, Box::new(|_| 1.0)));
-            }
-            if let Some(a) = &bd.affine {
-                time_functions.push(match (&a.rate, &a.table) {
-                    (Some(r), _) => TimeFunction::Linear(*r),
-                    (None, Some(t)) => TimeFunction::Table(Arc::new(t.clone())),
-                    _ => unreachable!("validated"),
-                });
-                let f = time_functions.len() - 1;
-                let comps: Vec<usize> = a
-                    .components
-                    .clone()
-                    .unwrap_or_else(|| vec![Axis::X, Axis::Y, Axis::Z])
-                    .iter()
-                    .map(|c| c.index())
-                    .collect();
-                for c in comps {
-                    let g = a.gradient[c];
-                    let o = a.origin;
-                    specs.push((
-                        c,
-                        Some(f),
-                        Box::new(move |x: [f64; 3]| {
-                            g[0] * (x[0] - o[0]) + g[1] * (x[1] - o[1]) + g[2] * (x[2] - o[2])
-                        }),
-                    ));
-                }
-            }
-            let mut mean_end = [0.0f64; 3];
-            for &n in &nodes {
-                let mut dofs = Vec::new();
-                for (c, f, scale) in &specs {
-                    let c = *c;
-                    if let Some(axis) = deck.solver.plane_strain {
-                        if axis.index() == c {
-                            if f.is_some() {
-                                return Err(ModelError::invalid(
-                                    format!("{key}.u{}", ["x", "y", "z"][c]),
-                                    "moves along the plane-strain axis, where nothing can move",
-                                ));
-                            }
-                            continue;
-                        }
-                    }
-                    if let Some(other) = owner[n as usize][c] {
-                        return Err(ModelError::invalid(
-                            format!("{key}.nodes"),
-                            format!(
-                                "node {n} at {:?} is also in boundary \"{}\", which prescribes the same component u{}; a component can be prescribed once",
-                                lattice.positions[n as usize], deck.boundary[other].name, ["x", "y", "z"][c]
-                            ),
-                        ));
-                    }
-                    owner[n as usize][c] = Some(bi);
-                    constrained[n as usize] |= 1 << c;
-                    let s = if f.is_some() {
-                        scale(x0[n as usize])
-                    } else {
-                        0.0
-                    };
-                    if let Some(fi) = f {
-                        mean_end[c] += s * time_functions[*fi].at(deck.solver.duration);
-                    }
-                    dofs.push(PrescribedDof {
-                        component: c as u8,
-                        scale: s,
-                        function: *f,
-                    });
-                }
-                if !dofs.is_empty() {
-                    prescribed.push(PrescribedNode {
-                        node: n,
-                        boundary: bi,
-                        dofs,
-                    });
-                }
-            }
-            let norm = mean_end.iter().map(|v| v * v).sum::<f64>().sqrt();
-            let relative = norm / nodes.len() as f64;
-            let motion_direction = if relative > 1e-12 * l {
-                [mean_end[0] / norm, mean_end[1] / norm, mean_end[2] / norm]
-            } else {
-                [0.0; 3]
-            };
-            boundaries.push(Boundary {
-                name: bd.name.clone(),
-                nodes,
-                motion_direction,
-            });
-        }
-        // Loads.
-        let mut loads = Vec::new();
-        for (li, ld) in deck.load.iter().enumerate() {
-            let key = format!("load[{li}] ({})", ld.name);
-            let nodes = nodeset::select(&lattice, &ld.nodes, &format!("{key}.nodes"))?;
-            let node_force: Vec<[f64; 3]> = match (&ld.force, &ld.pressure, &ld.nodes) {
-                (Some(f), _, _) => {
-                    let k = nodes.len() as f64;
-                    vec![[f[0] / k, f[1] / k, f[2] / k]; nodes.len()]
-                }
-                (None, Some(p), NodeSetDeck::Face(face)) => {
-                    let (axis, side) = nodeset::parse_face(face).expect("validated");
-                    let inward = if side { -1.0 } else { 1.0 };
-                    nodes
-                        .iter()
-                        .map(|&n| {
-                            // tributary area of a face node: (kept modules at the node)/4 · L²
-                            let area = 4.0 * lattice.mass_share[n as usize] * l * l;
-                            let mut f = [0.0; 3];
-                            f[axis] = inward * p * area;
-                            f
-                        })
-                        .collect()
-                }
-                _ => unreachable!("validated"),
-            };
-            loads.push(AppliedLoad {
-                name: ld.name.clone(),
-                nodes,
-                node_force,
-                ramp: ld.ramp.clone(),
-            });
-        }
-        // Sensors on surface nodes.
-        let mut sensors = Vec::new();
-        let mut warnings = Vec::new();
-        for (si, sd) in deck.sensor.iter().enumerate() {
-            let key = format!("sensor[{si}].at");
-            let node = nodeset::nearest(&lattice, sd.at, |n| lattice.surface_normal[n] != [0.0; 3])
-                .ok_or_else(|| ModelError::invalid(&key, "the lattice has no surface node"))?;
-            if let Some(w) = sensor_distance_check(&lattice, &key, &sd.name, sd.at, node)? {
-                warnings.push(w);
-            }
-            let direction = match &sd.direction {
-                DirectionDeck::Vector(v) => crate::deck::platen::unit(&key, *v)?,
-                DirectionDeck::Keyword(_) => lattice.surface_normal[node as usize],
-            };
-            sensors.push(Sensor {
-                name: sd.name.clone(),
-                node,
-                direction,
-            });
-        }
+        let bars = BarConstants::of(deck, &lattice, &material, &x0);
+        let Constraints {
+            constrained,
+            prescribed,
+            time_functions,
+            boundaries,
+        } = crate::boundary::constraints(deck, &lattice, &x0)?;
+        let loads = crate::boundary::loads(deck, &lattice)?;
+        let (sensors, mut warnings) = sensors(deck, &lattice)?;
         let gauges = deck
             .gauge
             .iter()
@@ -645,13 +486,13 @@ impl Model {
             x0,
             mass,
             bar_nodes,
-            ea,
-            inv_l0: l0.iter().map(|l| 1.0 / l).collect(),
-            l0,
-            critical_strain: eps_p,
-            limit_strain: eps_r,
-            fracture_energy: gf,
-            young_modulus: young,
+            ea: bars.ea,
+            inv_l0: bars.l0.iter().map(|l| 1.0 / l).collect(),
+            l0: bars.l0,
+            critical_strain: bars.eps_p,
+            limit_strain: bars.eps_r,
+            fracture_energy: bars.gf,
+            young_modulus: bars.young,
             constrained,
             prescribed,
             time_functions,
@@ -669,46 +510,56 @@ impl Model {
             power_iterations: 0,
             warnings,
         };
-        let (undamped, iterations) = model.estimate_stable_time_step(seed);
-        model.power_iterations = iterations;
-        model.stable_time_step = model.with_stiffness_damping(undamped);
-        model.gershgorin_time_step = model.with_stiffness_damping(model.gershgorin_bound());
-        model.time_step = match deck.solver.time_step {
+        model.choose_time_step()?;
+        // Last, so that the random fields, the perturbation and the time step stay those drawn
+        // in the lattice's own numbering; the sweep's numbering is applied to the finished model.
+        model.renumber();
+        Ok(model)
+    }
+
+    /// The stable step (theory.md §3: estimated by power iterations, with the Gershgorin bound
+    /// beside it, both reduced for stiffness damping), the run's step (`"auto"`: a fraction
+    /// [`AUTO_STEP_FRACTION`] of it; a given one refused above it) and the number of steps, with
+    /// the warnings of more snapshots than steps and of an impact-speed motion.
+    fn choose_time_step(&mut self) -> Result<(), ModelError> {
+        let (undamped, iterations) = self.estimate_stable_time_step(self.deck.solver.seed);
+        self.power_iterations = iterations;
+        self.stable_time_step = self.with_stiffness_damping(undamped);
+        self.gershgorin_time_step = self.with_stiffness_damping(self.gershgorin_bound());
+        self.time_step = match self.deck.solver.time_step {
             TimeStepDeck::Value(dt) => {
-                if dt > model.stable_time_step {
+                if dt > self.stable_time_step {
                     return Err(ModelError::Unstable(format!(
                         "solver.time_step = {dt:.4e} s is above the stability limit {:.4e} s \
                          (2/ω_max of this lattice, less with solver.stiffness_damping); use at \
                          most that, or \"auto\" ({:.4e} s)",
-                        model.stable_time_step,
-                        AUTO_STEP_FRACTION * model.stable_time_step
+                        self.stable_time_step,
+                        AUTO_STEP_FRACTION * self.stable_time_step
                     )));
                 }
                 dt
             }
-            TimeStepDeck::Keyword(_) => AUTO_STEP_FRACTION * model.stable_time_step,
+            TimeStepDeck::Keyword(_) => AUTO_STEP_FRACTION * self.stable_time_step,
         };
-        model.steps = step_count(deck.solver.duration, model.time_step)?;
-        if deck.output.snapshots as u64 > model.steps {
-            model.warnings.push(format!(
+        self.steps = step_count(self.deck.solver.duration, self.time_step)?;
+        if self.deck.output.snapshots as u64 > self.steps {
+            self.warnings.push(format!(
                 "output.snapshots = {} is more than the run's {} steps: one snapshot is written \
                  at every step",
-                deck.output.snapshots, model.steps
+                self.deck.output.snapshots, self.steps
             ));
         }
-        let c_p = (e / m.density).sqrt();
-        let v = model.fastest_prescribed_speed();
+        let m = &self.deck.material;
+        let c_p = (m.young_modulus / m.density).sqrt();
+        let v = self.fastest_prescribed_speed();
         if v > QUASI_STATIC_FRACTION_OF_CP * c_p {
-            model.warnings.push(format!(
+            self.warnings.push(format!(
                 "a prescribed motion reaches {v:.4e} m/s, {:.1} % of the P-wave speed \
                  sqrt(E/ρ) = {c_p:.4e} m/s: an impact, not a quasi-static test",
                 100.0 * v / c_p
             ));
         }
-        // Last, so that the random fields, the perturbation and the time step stay those drawn
-        // in the lattice's own numbering; the sweep's numbering is applied to the finished model.
-        model.renumber();
-        Ok(model)
+        Ok(())
     }
 
     /// The largest speed a free node (or a platen) may reach before the run calls it a
