@@ -83,7 +83,9 @@ pub struct Model {
     pub deck: Deck,
     /// Derived material constants.
     pub material: MaterialParams,
-    /// Ideal lattice positions and topology.
+    /// The ideal lattice: its positions, node kinds and bar types in the sweep's numbering.
+    /// Its bars were moved into [`Model::bar_nodes`] (its `bars` is empty, so that the largest
+    /// array of the model is not held twice).
     pub lattice: Lattice,
     /// Initial (perturbed) node positions, m.
     pub x0: Vec<[f64; 3]>,
@@ -450,7 +452,7 @@ impl Model {
     pub fn build(deck: &Deck) -> Result<Model, ModelError> {
         deck.validate()?;
         check_size(deck)?;
-        let lattice = kept_lattice(deck)?;
+        let mut lattice = kept_lattice(deck)?;
         let material = material_params(deck)?;
         let x0 = perturbed_positions(deck, &lattice);
         let l = deck.lattice.module_length;
@@ -478,7 +480,7 @@ impl Model {
             .map(|i| Platen::build(i, deck, &lattice, &x0, &mass, &gauge_names))
             .collect::<Result<Vec<_>, _>>()?;
         warnings.extend(crate::platen::crowding_warning(&platens, &x0));
-        let bar_nodes = lattice.bars.clone();
+        let bar_nodes = std::mem::take(&mut lattice.bars);
         let mut model = Model {
             deck: deck.clone(),
             material,
@@ -697,7 +699,6 @@ impl Model {
             ((a as u64) << 32) | c as u64
         });
         permute(&mut self.bar_nodes, &bar_order);
-        self.lattice.bars.clone_from(&self.bar_nodes);
         permute(&mut self.lattice.bar_type, &bar_order);
         permute(&mut self.lattice.area_factor, &bar_order);
         permute(&mut self.ea, &bar_order);
