@@ -160,6 +160,12 @@ mod mpi_transport {
         }
     }
 
+    /// Numbers in one message of [`Transport::gather`] (512 KiB): a block per message keeps the
+    /// gather of any state within MPI's 32-bit counts, at one message's latency a block.
+    const GATHER_BLOCK: usize = 1 << 16;
+    /// The tag of those messages.
+    const GATHER_TAG: mpi::Tag = 15;
+
     /// The offsets of consecutive pieces of `counts` elements (MPI counts them in 32 bits).
     fn offsets(counts: &[Count]) -> Vec<Count> {
         let mut at = 0usize;
@@ -175,7 +181,8 @@ mod mpi_transport {
 
     fn count(n: usize) -> Count {
         Count::try_from(n).expect(
-            "a message of more than 2^31 numbers (the state of some 7e8 bars gathered at once)",
+            "an all-gather of more than 2^31 numbers (a step's exchange is of the bars across one \
+             plane of the cut and the shared nodes)",
         )
     }
 
@@ -200,19 +207,30 @@ mod mpi_transport {
         }
 
         fn gather(&self, mine: &[f64], all: &mut Vec<f64>) {
+            // rank by rank in blocks, not as one MPI gather: its counts and offsets are 32-bit,
+            // and the whole state of some 7e8 bars is more numbers than they reach
             let world = self.world();
             let root = world.0.process_at_rank(0);
             all.clear();
+            let len = mine.len() as u64;
             if self.rank == 0 {
-                let mut counts = vec![0 as Count; self.size];
-                root.gather_into_root(&count(mine.len()), &mut counts[..]);
-                let displs = offsets(&counts);
-                all.resize(counts.iter().map(|&c| c as usize).sum(), 0.0);
-                let mut part = PartitionMut::new(&mut all[..], counts, displs);
-                root.gather_varcount_into_root(mine, &mut part);
+                let mut lens = vec![0u64; self.size];
+                root.gather_into_root(&len, &mut lens[..]);
+                all.reserve(lens.iter().sum::<u64>() as usize);
+                all.extend_from_slice(mine);
+                for (r, &n) in lens.iter().enumerate().skip(1) {
+                    let from = world.0.process_at_rank(r as mpi::Rank);
+                    let start = all.len();
+                    all.resize(start + n as usize, 0.0);
+                    for block in all[start..].chunks_mut(GATHER_BLOCK) {
+                        from.receive_into_with_tag(block, GATHER_TAG);
+                    }
+                }
             } else {
-                root.gather_into(&count(mine.len()));
-                root.gather_varcount_into(mine);
+                root.gather_into(&len);
+                for block in mine.chunks(GATHER_BLOCK) {
+                    root.send_with_tag(block, GATHER_TAG);
+                }
             }
         }
 
