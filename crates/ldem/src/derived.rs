@@ -92,15 +92,13 @@ pub fn model_json(model: &Model) -> Value {
 
 /// Mean, coefficient of variation (sample standard deviation over mean), smallest and largest
 /// of the values.
-pub fn realised_stats(v: &[f64]) -> Value {
-    let n = v.len() as f64;
-    let mean = v.iter().sum::<f64>() / n;
-    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-    let (min, max) = v
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-            (a.min(x), b.max(x))
-        });
+pub fn realised_stats(v: impl Iterator<Item = f64> + Clone) -> Value {
+    let n = v.clone().count() as f64;
+    let mean = v.clone().sum::<f64>() / n;
+    let var = v.clone().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    let (min, max) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    });
     json!({ "mean": mean, "cv": var.sqrt() / mean, "min": min, "max": max })
 }
 
@@ -108,6 +106,7 @@ pub fn realised_stats(v: &[f64]) -> Value {
 /// critical-strain factor scales `ε_p` and, squared, `G_f` of its bars, and so shows here).
 fn random_field_json(model: &Model) -> Value {
     let m = &model.deck.material;
+    let bars = 0..model.bars();
     json!({
         "correlation": m.correlation,
         "correlation_length_m": m.correlation_length,
@@ -116,8 +115,8 @@ fn random_field_json(model: &Model) -> Value {
             "fracture_energy_cv": m.fracture_energy_cv,
             "young_modulus_cv": m.young_modulus_cv,
         },
-        "fracture_energy_n_per_m": realised_stats(&model.fracture_energy),
-        "critical_strain": realised_stats(&model.critical_strain),
-        "young_modulus_pa": realised_stats(&model.young_modulus),
+        "fracture_energy_n_per_m": realised_stats(bars.clone().map(|b| model.bar_fracture_energy(b))),
+        "critical_strain": realised_stats(model.critical_strain.iter().copied()),
+        "young_modulus_pa": realised_stats(bars.map(|b| model.bar_young_modulus(b))),
     })
 }

@@ -42,9 +42,9 @@ pub struct Lattice {
     pub bars: Vec<[u32; 2]>,
     /// Type of each bar.
     pub bar_type: Vec<BarType>,
-    /// Share of the interior cross-section: 1, or for an edge bar the number of kept modules
-    /// around it divided by 4 (½ on a face, ¼ on a specimen edge).
-    pub area_factor: Vec<f64>,
+    /// Share of the interior cross-section in quarters: 4, or for an edge bar the number of
+    /// kept modules around it (2 on a face, 1 on a specimen edge); see [`Lattice::area_factor`].
+    pub area_quarters: Vec<u8>,
     /// Number of modules kept.
     pub modules: usize,
     /// Rotation from lattice axes to space.
@@ -272,7 +272,7 @@ impl Lattice {
         // 3. Bars: edges (area share = kept modules around / 4), centre–centre, diagonals.
         let mut bars = Vec::new();
         let mut bar_type = Vec::new();
-        let mut area_factor = Vec::new();
+        let mut area_quarters = Vec::new();
         for i in 0..cdims[0] {
             for j in 0..cdims[1] {
                 for k in 0..cdims[2] {
@@ -305,7 +305,7 @@ impl Lattice {
                         if count > 0 {
                             bars.push([a, b]);
                             bar_type.push(BarType::Normal);
-                            area_factor.push(count as f64 / 4.0);
+                            area_quarters.push(count);
                         }
                     }
                 }
@@ -326,7 +326,7 @@ impl Lattice {
                             if d != u32::MAX {
                                 bars.push([c, d]);
                                 bar_type.push(BarType::Normal);
-                                area_factor.push(1.0);
+                                area_quarters.push(4);
                             }
                         }
                     }
@@ -334,7 +334,7 @@ impl Lattice {
                         let corner = corner_id[cidx(i + (d & 1), j + ((d >> 1) & 1), k + (d >> 2))];
                         bars.push([c, corner]);
                         bar_type.push(BarType::Diagonal);
-                        area_factor.push(1.0);
+                        area_quarters.push(4);
                     }
                 }
             }
@@ -347,7 +347,7 @@ impl Lattice {
             surface_normal,
             bars,
             bar_type,
-            area_factor,
+            area_quarters,
             modules,
             rotation: rot,
         };
@@ -402,7 +402,7 @@ impl Lattice {
             .collect();
         retain_flagged(&mut self.bars, &keep);
         retain_flagged(&mut self.bar_type, &keep);
-        retain_flagged(&mut self.area_factor, &keep);
+        retain_flagged(&mut self.area_quarters, &keep);
     }
 
     /// Number of nodes.
@@ -415,6 +415,12 @@ impl Lattice {
         let [na, nb] = self.bars[b];
         let (pa, pb) = (self.positions[na as usize], self.positions[nb as usize]);
         std::array::from_fn(|c| 0.5 * (pa[c] + pb[c]))
+    }
+
+    /// Share of bar `b`'s interior cross-section: 1, or for an edge bar the number of kept
+    /// modules around it divided by 4 (½ on a face, ¼ on a specimen edge).
+    pub fn area_factor(&self, b: usize) -> f64 {
+        f64::from(self.area_quarters[b]) / 4.0
     }
 
     /// Axis-aligned bounding box of the ideal node positions.

@@ -104,10 +104,8 @@ pub struct Model {
     pub critical_strain: Vec<f64>,
     /// Limit strain `ε_r = K_r·ε_p` of each bar.
     pub limit_strain: Vec<f64>,
-    /// Specific fracture energy of each bar, `G_f = d_eq·E·ε_p²` (Eq. 13), N/m: the random
-    /// field's value, times the square of a region's critical-strain factor.
-    pub fracture_energy: Vec<f64>,
-    /// Young's modulus of each bar, Pa (the random field's value, or the deck's `E`).
+    /// Young's modulus of each bar, Pa, the random field's value; empty when `E` is not random
+    /// (every bar has the deck's): read it with [`Model::bar_young_modulus`].
     pub young_modulus: Vec<f64>,
     /// Per node: bit c set if component c is not integrated (prescribed or plane strain).
     pub constrained: Vec<u8>,
@@ -156,13 +154,15 @@ const BUILD_BYTES_PER_NODE: u128 = 400;
 /// The resident memory of `ldem run` before a model: the program, its libraries and threads.
 pub const RUN_BASE_BYTES: usize = 8_000_000;
 /// Peak resident bytes of a run per bar and per node: the model's arrays (bar nodes, E·A,
-/// lengths, strains, G_f, E, type, area; the lattice kept with it), the state (largest strain,
+/// lengths, strains, type, area share; the lattice kept with it), the state (largest strain,
 /// bar state; positions, velocities), the solver's layout, the snapshot buffers and the
 /// transient copies of the build. Calibrated on the measured peak (`/usr/bin/time -v ldem run`,
 /// 20 snapshots) of the demo, Brazilian disk, notched beam and shear plate: docs/performance.md.
-pub const RUN_BYTES_PER_BAR: usize = 140;
+pub const RUN_BYTES_PER_BAR: usize = 125;
 /// See [`RUN_BYTES_PER_BAR`].
 pub const RUN_BYTES_PER_NODE: usize = 90;
+/// Bytes per bar more when Young's modulus is random: its value per bar is kept.
+pub const RUN_BYTES_PER_RANDOM_E: usize = 8;
 
 /// The memory the machine has free, bytes (`MemAvailable` of `/proc/meminfo`; `None` elsewhere).
 fn available_memory() -> Option<u128> {
@@ -375,9 +375,7 @@ struct BarConstants {
     eps_p: Vec<f64>,
     /// `ε_r = K_r·ε_p` (Eqs. 14–15).
     eps_r: Vec<f64>,
-    /// The `G_f` that `ε_p` carries, `d_eq·E·ε_p²` (Eq. 12), N/m.
-    gf: Vec<f64>,
-    /// Young's modulus of the field, Pa.
+    /// Young's modulus of the field, Pa; empty when it is not random.
     young: Vec<f64>,
 }
 
@@ -409,14 +407,13 @@ impl BarConstants {
             l0: Vec::with_capacity(nb),
             eps_p: Vec::with_capacity(nb),
             eps_r: Vec::with_capacity(nb),
-            gf: Vec::with_capacity(nb),
             young: Vec::new(),
         };
         for (b, &[na, nb_]) in lattice.bars.iter().enumerate() {
             let mid = lattice.bar_midpoint(b);
             let p = material.of(lattice.bar_type[b]);
             let (e_bar, gf_bar) = (e_bars[b], gf_bars[b]);
-            c.ea.push(e_bar * p.area_m2 * lattice.area_factor[b]);
+            c.ea.push(e_bar * p.area_m2 * lattice.area_factor(b));
             let (qa, qb) = (x0[na as usize], x0[nb_ as usize]);
             c.l0.push(
                 ((qb[0] - qa[0]).powi(2) + (qb[1] - qa[1]).powi(2) + (qb[2] - qa[2]).powi(2))
@@ -430,11 +427,13 @@ impl BarConstants {
             }
             c.eps_p.push(ep);
             c.eps_r.push(p.kr * ep);
-            c.gf.push(d_eq * e_bar * ep * ep);
         }
-        // the field's values are Young's modulus of each bar; those of G_f are spent (freed
-        // here, before the stable-step estimate, which is the peak of the build's memory)
-        c.young = e_bars;
+        // the field's values are Young's modulus of each bar, kept when they differ; those of
+        // G_f are spent (freed here, before the stable-step estimate, which is the peak of the
+        // build's memory), as a bar's G_f is d_eq·E·ε_p² (Model::bar_fracture_energy)
+        if m.young_modulus_cv > 0.0 {
+            c.young = e_bars;
+        }
         c
     }
 }
@@ -493,7 +492,6 @@ impl Model {
             l0: bars.l0,
             critical_strain: bars.eps_p,
             limit_strain: bars.eps_r,
-            fracture_energy: bars.gf,
             young_modulus: bars.young,
             constrained,
             prescribed,
@@ -601,6 +599,22 @@ impl Model {
         self.bar_nodes.len()
     }
 
+    /// Young's modulus of bar `b`, Pa: the random field's value, or the deck's `E`.
+    pub fn bar_young_modulus(&self, b: usize) -> f64 {
+        if self.young_modulus.is_empty() {
+            self.deck.material.young_modulus
+        } else {
+            self.young_modulus[b]
+        }
+    }
+
+    /// Specific fracture energy of bar `b`, `G_f = d_eq·E·ε_p²` (Eq. 12), N/m: the random
+    /// field's value, times the square of a region's critical-strain factor.
+    pub fn bar_fracture_energy(&self, b: usize) -> f64 {
+        let ep = self.critical_strain[b];
+        self.material.d_eq_m * self.bar_young_modulus(b) * ep * ep
+    }
+
     /// The type of bar `b`.
     pub fn bar_type(&self, b: usize) -> BarType {
         self.lattice.bar_type[b]
@@ -700,20 +714,23 @@ impl Model {
         });
         permute(&mut self.bar_nodes, &bar_order);
         permute(&mut self.lattice.bar_type, &bar_order);
-        permute(&mut self.lattice.area_factor, &bar_order);
+        permute(&mut self.lattice.area_quarters, &bar_order);
         permute(&mut self.ea, &bar_order);
         permute(&mut self.l0, &bar_order);
         permute(&mut self.inv_l0, &bar_order);
         permute(&mut self.critical_strain, &bar_order);
         permute(&mut self.limit_strain, &bar_order);
-        permute(&mut self.fracture_energy, &bar_order);
-        permute(&mut self.young_modulus, &bar_order);
+        if !self.young_modulus.is_empty() {
+            permute(&mut self.young_modulus, &bar_order);
+        }
     }
 
     /// The peak resident memory of `ldem run` on this model, bytes, an estimate
-    /// ([`RUN_BYTES_PER_BAR`]).
+    /// ([`RUN_BYTES_PER_BAR`], [`RUN_BYTES_PER_RANDOM_E`]).
     pub fn memory_estimate_bytes(&self) -> usize {
-        RUN_BASE_BYTES + RUN_BYTES_PER_BAR * self.bars() + RUN_BYTES_PER_NODE * self.nodes()
+        let per_bar =
+            RUN_BYTES_PER_BAR + RUN_BYTES_PER_RANDOM_E * !self.young_modulus.is_empty() as usize;
+        RUN_BASE_BYTES + per_bar * self.bars() + RUN_BYTES_PER_NODE * self.nodes()
     }
 }
 

@@ -384,6 +384,7 @@ pub struct Snapshots {
     damage: Vec<f64>,
     strain: Vec<f64>,
     force: Vec<f64>,
+    fracture_energy: Vec<f64>,
     bar_type: Vec<u8>,
 }
 
@@ -402,6 +403,7 @@ impl Snapshots {
             damage: Vec::new(),
             strain: Vec::new(),
             force: Vec::new(),
+            fracture_energy: Vec::new(),
             bar_type: Vec::new(),
         })
     }
@@ -444,6 +446,7 @@ impl Snapshots {
             self.bar_type = (0..nb)
                 .map(|b| (model.bar_type(b) == BarType::Diagonal) as u8)
                 .collect();
+            self.fracture_energy = (0..nb).map(|b| model.bar_fracture_energy(b)).collect();
         }
         for b in 0..nb {
             let (eps, f) = state.bar_strain_force(model, b);
@@ -492,7 +495,7 @@ impl Snapshots {
             },
             Field {
                 name: "fracture_energy",
-                data: FieldData::F64(&model.fracture_energy),
+                data: FieldData::F64(&self.fracture_energy),
             },
         ];
         if model.deck.material.young_modulus_cv > 0.0 {

@@ -117,30 +117,46 @@ fn one_value_per_cell_and_independent_cells_apart() {
     assert!(r.abs() < 4.0 / n.sqrt(), "r = {r} over {n} pairs");
 }
 
-/// The model takes the field's values: with the regions removed, each bar's `G_f` equals the
-/// field's value and its `ε_p` is `sqrt(G_f/(d_eq·E))` (Eq. 13) to rounding, and its `E·A` is
+/// The model takes the field's values: with the regions removed, each bar's `G_f` and `E` are
+/// the fields' values at its ideal midpoint (the fields evaluated here anew, from the deck's
+/// keys, at the midpoint of the bar's ideal nodes), to rounding (1e-12: `G_f` is kept as
+/// `ε_p = sqrt(G_f/(d_eq·E))`, Eq. 13, and given back as `d_eq·E·ε_p²`); its `E·A` is
 /// `E_bar·A` of its type and area share, while `ℓ0` is the perturbed length (Eq. 17).
 #[test]
 fn model_takes_the_field_values() {
     let (mut deck, _) = preset(&["material.young_modulus_cv=0.3"]);
     deck.material.region.clear();
     let model = Model::build(&deck).expect("the preset builds");
-    let d_eq = model.material.d_eq_m;
+    let m = &deck.material;
+    let origin = model.lattice.bounding_box()[0];
+    let field = |mean, cv, stream| {
+        let (c, lc, seed) = (m.correlation, m.correlation_length, deck.solver.seed);
+        WeibullField::new(mean, cv, c, lc, origin, seed, stream)
+    };
+    let g_f = field(
+        m.fracture_energy,
+        m.fracture_energy_cv,
+        Stream::FractureEnergy,
+    );
+    let young = field(m.young_modulus, m.young_modulus_cv, Stream::YoungModulus);
     let mut perturbed = 0;
     for b in 0..model.bars() {
-        let (gf, e, ep) = (
-            model.fracture_energy[b],
-            model.young_modulus[b],
-            model.critical_strain[b],
-        );
-        assert!(
-            (ep / (gf / (d_eq * e)).sqrt() - 1.0).abs() < 1e-12,
-            "bar {b}"
-        );
-        let p = model.material.of(model.bar_type(b));
-        let ea = e * p.area_m2 * model.lattice.area_factor[b];
-        assert!((model.ea[b] / ea - 1.0).abs() < 1e-12, "bar {b}: EA");
         let [i, j] = model.bar_nodes[b];
+        let (pi, pj) = (
+            model.lattice.positions[i as usize],
+            model.lattice.positions[j as usize],
+        );
+        let mid: [f64; 3] = std::array::from_fn(|c| 0.5 * (pi[c] + pj[c]));
+        // the bar index matters only to a field without correlation length
+        let (gf, e) = (g_f.value(b, mid), young.value(b, mid));
+        assert!(
+            (model.bar_fracture_energy(b) / gf - 1.0).abs() < 1e-12,
+            "bar {b}: G_f"
+        );
+        assert_eq!(model.bar_young_modulus(b), e, "bar {b}: E");
+        let p = model.material.of(model.bar_type(b));
+        let ea = e * p.area_m2 * model.lattice.area_factor(b);
+        assert!((model.ea[b] / ea - 1.0).abs() < 1e-12, "bar {b}: EA");
         let (xi, xj) = (model.x0[i as usize], model.x0[j as usize]);
         let l: f64 = (0..3).map(|c| (xj[c] - xi[c]).powi(2)).sum::<f64>().sqrt();
         assert!((model.l0[b] / l - 1.0).abs() < 1e-12, "bar {b}: l0");
@@ -151,7 +167,10 @@ fn model_takes_the_field_values() {
         perturbed * 10 > model.bars() * 9,
         "{perturbed} perturbed bars"
     );
-    let (m, c) = mean_cv(&model.fracture_energy);
+    let g: Vec<f64> = (0..model.bars())
+        .map(|b| model.bar_fracture_energy(b))
+        .collect();
+    let (m, c) = mean_cv(&g);
     assert!(
         (m / 90.0 - 1.0).abs() < 0.1 && (c / 0.6 - 1.0).abs() < 0.1,
         "G_f {m} {c}"
