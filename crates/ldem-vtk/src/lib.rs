@@ -8,7 +8,8 @@
 //! than the raw data and several times smaller than ASCII.
 //!
 //! * [`write_vtu`] writes one `.vtu` snapshot (streamed through a buffer, fast for millions of
-//!   bars);
+//!   bars); an array may be given as its values or as a function of the index
+//!   ([`FieldData::Computed`]), written as it is computed, with no array of it held;
 //! * [`read_vtu`] reads back what [`write_vtu`] writes (and the common ASCII / UInt32-header
 //!   variants), with every value converted to `f64`;
 //! * [`PvdWriter`] keeps a ParaView collection (`.pvd`) of snapshots over time, rewritten whole
@@ -29,6 +30,9 @@ pub mod replace;
 /// The values of one data array, borrowed from the caller.
 #[derive(Debug, Clone, Copy)]
 pub enum FieldData<'a> {
+    /// One `Float64` per point or cell, computed as it is written: `Computed(n, f)` writes
+    /// `f(0), …, f(n−1)`, with no array of them held (the same bytes as `F64` of those values).
+    Computed(usize, Values<'a>),
     /// One `Float64` per point or cell.
     F64(&'a [f64]),
     /// One `Float32` per point or cell.
@@ -39,10 +43,21 @@ pub enum FieldData<'a> {
     U8(&'a [u8]),
 }
 
+/// The function of a [`FieldData::Computed`] array: the value of tuple `i`.
+#[derive(Clone, Copy)]
+pub struct Values<'a>(pub &'a dyn Fn(usize) -> f64);
+
+impl fmt::Debug for Values<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("Values(fn)")
+    }
+}
+
 impl FieldData<'_> {
     /// Number of tuples (points or cells) the array holds.
     pub fn len(&self) -> usize {
         match self {
+            FieldData::Computed(n, _) => *n,
             FieldData::F64(v) => v.len(),
             FieldData::F32(v) => v.len(),
             FieldData::Vec3(v) => v.len(),
@@ -64,7 +79,7 @@ impl FieldData<'_> {
 
     fn vtk_type(&self) -> &'static str {
         match self {
-            FieldData::F64(_) | FieldData::Vec3(_) => "Float64",
+            FieldData::F64(_) | FieldData::Vec3(_) | FieldData::Computed(..) => "Float64",
             FieldData::F32(_) => "Float32",
             FieldData::U8(_) => "UInt8",
         }
@@ -319,14 +334,26 @@ fn write_payload<W: Write, T>(
     bytes_per_item: usize,
     mut fill: impl FnMut(&mut Vec<u8>, &[T]),
 ) -> io::Result<()> {
-    let total = (items.len() * bytes_per_item) as u64;
+    write_payload_of(out, items.len(), bytes_per_item, |b, range| {
+        fill(b, &items[range])
+    })
+}
+
+/// [`write_payload`] of `n` items that `fill` produces by index, a range of them at a time.
+fn write_payload_of<W: Write>(
+    out: &mut W,
+    n: usize,
+    bytes_per_item: usize,
+    mut fill: impl FnMut(&mut Vec<u8>, std::ops::Range<usize>),
+) -> io::Result<()> {
+    let total = (n * bytes_per_item) as u64;
     let mut enc = Base64Writer::new(out);
     enc.write(&total.to_le_bytes())?;
     let chunk = (B64_BLOCK_IN / bytes_per_item.max(1)).max(1);
     let mut scratch = Vec::with_capacity(chunk * bytes_per_item);
-    for part in items.chunks(chunk) {
+    for start in (0..n).step_by(chunk) {
         scratch.clear();
-        fill(&mut scratch, part);
+        fill(&mut scratch, start..(start + chunk).min(n));
         enc.write(&scratch)?;
     }
     enc.finish()
@@ -379,6 +406,9 @@ fn write_field<W: Write>(out: &mut W, f: &Field) -> io::Result<()> {
             p.iter().for_each(|x| b.extend_from_slice(&x.to_le_bytes()))
         })?,
         FieldData::U8(v) => write_payload(out, v, 1, |b, p| b.extend_from_slice(p))?,
+        FieldData::Computed(n, Values(f)) => write_payload_of(out, n, 8, |b, range| {
+            range.for_each(|i| b.extend_from_slice(&f(i).to_le_bytes()))
+        })?,
     }
     end_array(out)
 }

@@ -286,3 +286,33 @@ fn million_bar_snapshot_writes_fast() {
     assert_eq!(m.lines.len(), lines.len());
     assert!(tw.as_secs_f64() < 2.0);
 }
+
+/// A computed cell field (`FieldData::Computed`) writes the same bytes as the array of its
+/// values (`FieldData::F64`), across many of the writer's blocks and a partial last one, and
+/// reads back as those values exactly.
+#[test]
+fn a_computed_field_writes_the_bytes_of_its_values() {
+    let dir = temp_dir("computed");
+    let pts = [[0.0, 0.0, 0.0], [1.0, 0.5, 0.25]];
+    let n = 50_001;
+    let lines = vec![[0u32, 1u32]; n];
+    let value = |i: usize| (i as f64).sqrt() * 1e-3 - 7.0 / (i as f64 + 1.0);
+    let values: Vec<f64> = (0..n).map(value).collect();
+    let (held, computed) = (dir.join("held.vtu"), dir.join("computed.vtu"));
+    for (path, data) in [
+        (&held, FieldData::F64(&values)),
+        (&computed, FieldData::Computed(n, Values(&value))),
+    ] {
+        let cells = [Field { name: "v", data }];
+        write_vtu(path, &pts, &lines, &[], &cells).expect("written");
+    }
+    assert_eq!(
+        std::fs::read(&held).unwrap(),
+        std::fs::read(&computed).unwrap(),
+        "the two files differ"
+    );
+    let back = read_vtu(&computed).expect("read");
+    let v = back.cell_field("v").expect("the field");
+    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&v.values), bits(&values));
+}

@@ -152,13 +152,14 @@ const BUILD_BYTES_PER_BAR: u128 = 150;
 const BUILD_BYTES_PER_NODE: u128 = 400;
 
 /// The resident memory of `ldem run` before a model: the program, its libraries and threads.
-pub const RUN_BASE_BYTES: usize = 8_000_000;
+pub const RUN_BASE_BYTES: usize = 8_500_000;
 /// Peak resident bytes of a run per bar and per node: the model's arrays (bar nodes, E·A,
 /// lengths, strains, type, area share; the lattice kept with it), the state (largest strain,
-/// bar state; positions, velocities), the solver's layout, the snapshot buffers and the
-/// transient copies of the build. Calibrated on the measured peak (`/usr/bin/time -v ldem run`,
+/// bar state; positions, velocities), the solver's layout, the snapshots' displacements and bar
+/// types (their other fields are computed as they are written) and the transient copies of the
+/// build. Calibrated on the measured peak (`/usr/bin/time -v ldem run`,
 /// 20 snapshots) of the demo, Brazilian disk, notched beam and shear plate: docs/performance.md.
-pub const RUN_BYTES_PER_BAR: usize = 125;
+pub const RUN_BYTES_PER_BAR: usize = 92;
 /// See [`RUN_BYTES_PER_BAR`].
 pub const RUN_BYTES_PER_NODE: usize = 90;
 /// Bytes per bar more when Young's modulus is random: its value per bar is kept.

@@ -6,7 +6,7 @@ use crate::error::RunError;
 use crate::material::{envelope_force, BarType};
 use crate::model::Model;
 use crate::solver::{bar_state, BarEvent, EventKind, State, StepMeasures};
-use ldem_vtk::{Field, FieldData, PvdWriter};
+use ldem_vtk::{Field, FieldData, PvdWriter, Values};
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -381,10 +381,6 @@ pub struct Snapshots {
     pvd: PvdWriter,
     count: usize,
     displacement: Vec<[f64; 3]>,
-    damage: Vec<f64>,
-    strain: Vec<f64>,
-    force: Vec<f64>,
-    fracture_energy: Vec<f64>,
     bar_type: Vec<u8>,
 }
 
@@ -400,10 +396,6 @@ impl Snapshots {
             pvd,
             count: 0,
             displacement: Vec::new(),
-            damage: Vec::new(),
-            strain: Vec::new(),
-            force: Vec::new(),
-            fracture_energy: Vec::new(),
             bar_type: Vec::new(),
         })
     }
@@ -434,40 +426,40 @@ impl Snapshots {
     /// `displacement`, cell data `state`, `damage` (1 − secant/initial stiffness), `strain`,
     /// `force` (N), `type` (0 normal, 1 diagonal), and the bar's material: `critical_strain`
     /// (`ε_p`), `fracture_energy` (`G_f`, N/m) and, when it is random, `young_modulus` (Pa).
+    /// The bars' fields but `state` and `type` are computed as they are written, not held.
     pub fn write(&mut self, model: &Model, state: &State) -> Result<(), RunError> {
         let nb = model.bars();
         self.displacement.clear();
         self.displacement
             .extend((0..model.nodes()).map(|n| state.displacement(model, n)));
-        self.damage.resize(nb, 0.0);
-        self.strain.resize(nb, 0.0);
-        self.force.resize(nb, 0.0);
         if self.bar_type.len() != nb {
             self.bar_type = (0..nb)
                 .map(|b| (model.bar_type(b) == BarType::Diagonal) as u8)
                 .collect();
-            self.fracture_energy = (0..nb).map(|b| model.bar_fracture_energy(b)).collect();
         }
-        for b in 0..nb {
-            let (eps, f) = state.bar_strain_force(model, b);
-            self.strain[b] = eps;
-            self.force[b] = f;
+        debug_assert!(state.bar_state.iter().all(|&s| s <= bar_state::BROKEN));
+        let name = format!("snapshot_{:04}.vtu", self.count);
+        let path = self.dir.join(&name);
+        let damage = |b: usize| {
             let (ep, er, em) = (
                 model.critical_strain[b],
                 model.limit_strain[b],
                 state.max_strain[b],
             );
-            self.damage[b] = if em <= ep {
+            if em <= ep {
                 0.0
             } else if em >= er {
                 1.0
             } else {
                 1.0 - envelope_force(em, 1.0, ep, er) / em
-            };
+            }
+        };
+        let strain = |b: usize| state.bar_strain_force(model, b).0;
+        let force = |b: usize| state.bar_strain_force(model, b).1;
+        let fracture_energy = |b: usize| model.bar_fracture_energy(b);
+        fn computed<'a>(n: usize, f: &'a dyn Fn(usize) -> f64) -> FieldData<'a> {
+            FieldData::Computed(n, Values(f))
         }
-        debug_assert!(state.bar_state.iter().all(|&s| s <= bar_state::BROKEN));
-        let name = format!("snapshot_{:04}.vtu", self.count);
-        let path = self.dir.join(&name);
         let mut cells = vec![
             Field {
                 name: "state",
@@ -475,15 +467,15 @@ impl Snapshots {
             },
             Field {
                 name: "damage",
-                data: FieldData::F64(&self.damage),
+                data: computed(nb, &damage),
             },
             Field {
                 name: "strain",
-                data: FieldData::F64(&self.strain),
+                data: computed(nb, &strain),
             },
             Field {
                 name: "force",
-                data: FieldData::F64(&self.force),
+                data: computed(nb, &force),
             },
             Field {
                 name: "type",
@@ -495,7 +487,7 @@ impl Snapshots {
             },
             Field {
                 name: "fracture_energy",
-                data: FieldData::F64(&self.fracture_energy),
+                data: computed(nb, &fracture_energy),
             },
         ];
         if model.deck.material.young_modulus_cv > 0.0 {
