@@ -69,6 +69,9 @@ pub fn load_model(path: &Path, sets: &[String], announce: bool) -> Result<Model>
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read the deck file {}", path.display()))?;
     let deck = Deck::parse(&text, sets).with_context(|| format!("in {}", path.display()))?;
+    // a lattice too large for 32-bit numbers or for this machine's memory is refused before
+    // its build is announced
+    ldem::model::check_size(&deck).with_context(|| format!("in {}", path.display()))?;
     let bars = ldem::model::size_bound(&deck)[1] as f64;
     let seconds = bars * ldem::model::BUILD_SECONDS_PER_BAR;
     if announce && seconds > 30.0 {

@@ -145,11 +145,13 @@ pub struct Model {
 /// loads at well under a thousandth of the P-wave speed (the presets at 1e-3 to 1e-2 m/s).
 pub const QUASI_STATIC_FRACTION_OF_CP: f64 = 0.01;
 
-/// Bytes per bar and per node that building and running a model take at most: the model's and
-/// the state's arrays (see [`Model::memory_estimate_bytes`]) plus the lattice and the copies of
-/// the renumbering during the build.
-const BUILD_BYTES_PER_BAR: u128 = 150;
-const BUILD_BYTES_PER_NODE: u128 = 400;
+/// Bytes per bar and per node of the whole block of modules that building and running a model
+/// take at most, beside [`RUN_BASE_BYTES`]: the model's and the state's arrays (see
+/// [`Model::memory_estimate_bytes`]) plus the lattice and the copies of the renumbering during
+/// the build. 1.2–1.7 times the measured peaks of the presets and of the bench lattice
+/// (docs/performance.md, "Memory").
+const BUILD_BYTES_PER_BAR: u128 = 90;
+const BUILD_BYTES_PER_NODE: u128 = 250;
 
 /// The resident memory of `ldem run` before a model: the program, its libraries and threads.
 pub const RUN_BASE_BYTES: usize = 8_500_000;
@@ -177,10 +179,10 @@ fn available_memory() -> Option<u128> {
 /// 32 bits or whose build would need more memory than the machine has free: the counts of the
 /// whole block of modules (an upper bound for any shape cut from it) in integer arithmetic that
 /// cannot overflow.
-fn check_size(deck: &Deck) -> Result<(), ModelError> {
+pub fn check_size(deck: &Deck) -> Result<(), ModelError> {
     let [nx, ny, nz] = deck.lattice.modules.map(|n| n as u128);
     let [nodes, bars] = size_bound(deck);
-    let need = bars * BUILD_BYTES_PER_BAR + nodes * BUILD_BYTES_PER_NODE;
+    let need = RUN_BASE_BYTES as u128 + bars * BUILD_BYTES_PER_BAR + nodes * BUILD_BYTES_PER_NODE;
     let what = format!(
         "{nx} x {ny} x {nz} modules: up to {nodes} nodes and {bars} bars, about {:.3e} bytes",
         need as f64
