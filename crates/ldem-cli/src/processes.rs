@@ -160,7 +160,7 @@ mod mpi_transport {
         }
     }
 
-    /// Numbers in one message of [`Transport::gather`] (512 KiB): a block per message keeps the
+    /// Numbers in one message of [`Transport::gather_blocks`] (512 KiB): a block per message keeps the
     /// gather of any state within MPI's 32-bit counts, at one message's latency a block.
     const GATHER_BLOCK: usize = 1 << 16;
     /// The tag of those messages.
@@ -206,24 +206,26 @@ mod mpi_transport {
             world.0.all_gather_varcount_into(mine, &mut part);
         }
 
-        fn gather(&self, mine: &[f64], all: &mut Vec<f64>) {
+        fn gather_blocks(&self, mine: &[f64], take: &mut dyn FnMut(usize, &[f64])) {
             // rank by rank in blocks, not as one MPI gather: its counts and offsets are 32-bit,
-            // and the whole state of some 7e8 bars is more numbers than they reach
+            // and the whole state of some 7e8 bars is more numbers than they reach; and rank 0
+            // holds one block of the others' parts at a time
             let world = self.world();
             let root = world.0.process_at_rank(0);
-            all.clear();
             let len = mine.len() as u64;
             if self.rank == 0 {
                 let mut lens = vec![0u64; self.size];
                 root.gather_into_root(&len, &mut lens[..]);
-                all.reserve(lens.iter().sum::<u64>() as usize);
-                all.extend_from_slice(mine);
+                mine.chunks(GATHER_BLOCK).for_each(|b| take(0, b));
+                let mut block = vec![0.0; GATHER_BLOCK];
                 for (r, &n) in lens.iter().enumerate().skip(1) {
                     let from = world.0.process_at_rank(r as mpi::Rank);
-                    let start = all.len();
-                    all.resize(start + n as usize, 0.0);
-                    for block in all[start..].chunks_mut(GATHER_BLOCK) {
-                        from.receive_into_with_tag(block, GATHER_TAG);
+                    let mut left = n as usize;
+                    while left > 0 {
+                        let got = &mut block[..left.min(GATHER_BLOCK)];
+                        from.receive_into_with_tag(got, GATHER_TAG);
+                        left -= got.len();
+                        take(r, got);
                     }
                 }
             } else {

@@ -20,8 +20,16 @@ pub trait Transport: Send + Sync {
     fn size(&self) -> usize;
     /// Every rank's `mine`, concatenated in rank order, into `all` on every rank.
     fn all_gather(&self, mine: &[f64], all: &mut Vec<f64>);
-    /// The same on rank 0 only; `all` is left empty on the other ranks.
-    fn gather(&self, mine: &[f64], all: &mut Vec<f64>);
+    /// Every rank's `mine` to rank 0, in rank order, handed to `take` a block at a time:
+    /// `take(r, block)` for consecutive blocks of rank `r`'s part (rank 0's own first), so that
+    /// rank 0 need not hold them all at once; `take` is not called on the other ranks.
+    fn gather_blocks(&self, mine: &[f64], take: &mut dyn FnMut(usize, &[f64]));
+
+    /// [`Transport::all_gather`] on rank 0 only; `all` is left empty on the other ranks.
+    fn gather(&self, mine: &[f64], all: &mut Vec<f64>) {
+        all.clear();
+        self.gather_blocks(mine, &mut |_, block| all.extend_from_slice(block));
+    }
     /// Rank 0's `words` into `words` on every rank.
     fn broadcast(&self, words: &mut [u64]);
     /// Sends `to_next` to rank + 1 (nothing from the last rank) and receives into `from_prev`
@@ -172,14 +180,12 @@ impl LocalRanks {
         self.board.barrier.wait();
     }
 
-    fn collect(&self, mine: &[f64], all: &mut Vec<f64>, here: bool) {
+    fn collect(&self, mine: &[f64], all: &mut Vec<f64>) {
         self.slots()[self.rank] = mine.to_vec();
         self.board.barrier.wait();
         all.clear();
-        if here {
-            for s in self.slots().iter() {
-                all.extend_from_slice(s);
-            }
+        for s in self.slots().iter() {
+            all.extend_from_slice(s);
         }
         self.board.barrier.wait();
     }
@@ -195,11 +201,18 @@ impl Transport for LocalRanks {
     }
 
     fn all_gather(&self, mine: &[f64], all: &mut Vec<f64>) {
-        self.collect(mine, all, true);
+        self.collect(mine, all);
     }
 
-    fn gather(&self, mine: &[f64], all: &mut Vec<f64>) {
-        self.collect(mine, all, self.rank == 0);
+    fn gather_blocks(&self, mine: &[f64], take: &mut dyn FnMut(usize, &[f64])) {
+        self.slots()[self.rank] = mine.to_vec();
+        self.board.barrier.wait();
+        if self.rank == 0 {
+            for (r, part) in self.slots().iter().enumerate() {
+                take(r, part);
+            }
+        }
+        self.board.barrier.wait();
     }
 
     fn shift_up(&self, to_next: &[f64], from_prev: &mut Vec<f64>) {

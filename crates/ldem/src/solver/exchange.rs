@@ -229,39 +229,39 @@ impl Solver<'_> {
 
     /// Gathers the whole state on rank 0 (each rank sends the positions and velocities of its
     /// nodes and the history and state of its bars), for rank 0's output; nothing on one
-    /// process. Every rank calls it at the same step.
+    /// process. Rank 0 puts each block it receives in place, holding no copy of the others'
+    /// parts. Every rank calls it at the same step.
     pub fn gather_state(&mut self, state: &mut State) {
         let Some(ranks) = self.ranks.clone() else {
             return;
         };
         let mut mine = std::mem::take(&mut self.pack);
-        let mut all = std::mem::take(&mut self.unpack);
         mine.clear();
         let [n, b, ..] = self.extent(self.own.clone());
         mine.extend(state.x[n.clone()].iter().flatten());
         mine.extend(state.v[n].iter().flatten());
         mine.extend(&state.max_strain[b.clone()]);
         mine.extend(state.bar_state[b].iter().map(|&s| s as f64));
-        ranks.gather(&mine, &mut all);
-        if ranks.rank() == 0 {
-            let mut k = 0;
-            for r in 0..ranks.size() {
+        let parts: Vec<[Range<usize>; 2]> = (0..ranks.size())
+            .map(|r| {
                 let [n, b, ..] = self.extent(self.chunks_of(r));
-                for x in state.x[n.clone()].iter_mut().chain(&mut state.v[n]) {
-                    *x = [all[k], all[k + 1], all[k + 2]];
-                    k += 3;
-                }
-                let nb = b.len();
-                state.max_strain[b.clone()].copy_from_slice(&all[k..k + nb]);
-                k += nb;
-                for (s, v) in state.bar_state[b].iter_mut().zip(&all[k..k + nb]) {
-                    *s = *v as u8;
-                }
-                k += nb;
+                [n, b]
+            })
+            .collect();
+        // rank 0 keeps its own part as it is; the k-th number of rank r's part goes to its slot
+        let mut at = (0, 0);
+        ranks.gather_blocks(&mine, &mut |r, block| {
+            if at.0 != r {
+                at = (r, 0);
             }
-        }
+            if r > 0 {
+                for &value in block {
+                    put(state, &parts[r], at.1, value);
+                    at.1 += 1;
+                }
+            }
+        });
         self.pack = mine;
-        self.unpack = all;
     }
 
     /// The row checks' scan of every node ([`NodeScan`]) on rank 0, for its health checks: each
@@ -404,5 +404,23 @@ impl Neighbours {
                 .filter(|&d| node_flags[deferred[d as usize] as usize] & SHARED != 0)
                 .collect(),
         }
+    }
+}
+
+/// Puts number `k` of a rank's part of the state (its nodes `n`' positions then velocities,
+/// three numbers a node, then its bars `b`' largest strains, then their states) in `state`.
+fn put(state: &mut State, [n, b]: &[Range<usize>; 2], k: usize, value: f64) {
+    let nodes = 3 * n.len();
+    if k < 2 * nodes {
+        let (field, i) = if k < nodes {
+            (&mut state.x, k)
+        } else {
+            (&mut state.v, k - nodes)
+        };
+        field[n.start + i / 3][i % 3] = value;
+    } else if k < 2 * nodes + b.len() {
+        state.max_strain[b.start + k - 2 * nodes] = value;
+    } else {
+        state.bar_state[b.start + k - 2 * nodes - b.len()] = value as u8;
     }
 }
