@@ -23,6 +23,8 @@ use crate::output::io_error;
 use crate::ranks::Transport;
 use crate::run::{ChannelPeak, EnergySummary};
 use crate::solver::{Solver, State};
+use std::borrow::Borrow;
+use std::io::Write;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -92,9 +94,9 @@ pub struct EnergyTally {
 /// A checkpoint: taken at the start of a step, before it is made; the solver's state and each
 /// observer's ([`crate::observers`]).
 #[derive(Clone, Debug)]
-pub struct Checkpoint {
-    /// The lattice and platens.
-    pub state: State,
+pub struct Checkpoint<S: Borrow<State> = State> {
+    /// The lattice and platens (a [`State`] when read, a borrowed one when written).
+    pub state: S,
     /// Each platen's contact force of the last step, N.
     pub platen_force: Vec<[f64; 3]>,
     /// Each seated platen's moment of the last step about its axes, N·m.
@@ -141,12 +143,27 @@ pub fn fingerprint(model: &Model) -> u64 {
     h
 }
 
-/// Little-endian writer.
-struct Out(Vec<u8>);
+/// Little-endian writer into `W`, streamed (no copy of the state is built); the first error
+/// of `W` is kept and returned by [`Out::finish`].
+struct Out<W: Write> {
+    w: W,
+    error: Option<std::io::Error>,
+}
 
-impl Out {
+impl<W: Write> Out<W> {
+    fn new(w: W) -> Self {
+        Out { w, error: None }
+    }
+    fn finish(self) -> std::io::Result<()> {
+        self.error.map_or(Ok(()), Err)
+    }
+    fn bytes(&mut self, b: &[u8]) {
+        if self.error.is_none() {
+            self.error = self.w.write_all(b).err();
+        }
+    }
     fn u64(&mut self, v: u64) {
-        self.0.extend_from_slice(&v.to_le_bytes());
+        self.bytes(&v.to_le_bytes());
     }
     fn f64(&mut self, v: f64) {
         self.u64(v.to_bits());
@@ -188,6 +205,18 @@ impl In<'_> {
         let flat = self.f64s(3 * expect)?;
         Some(flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
     }
+    /// What [`Out::f64s`] wrote of exactly `out.len()` numbers, read into `out` (no copy).
+    fn f64s_into(&mut self, out: &mut [f64]) -> Option<()> {
+        (self.u64()? as usize == out.len()).then_some(())?;
+        for x in out.iter_mut() {
+            *x = self.f64()?;
+        }
+        Some(())
+    }
+    /// What [`Out::vec3s`] wrote of exactly `out.len()` vectors, read into `out` (no copy).
+    fn vec3s_into(&mut self, out: &mut [[f64; 3]]) -> Option<()> {
+        self.f64s_into(out.as_flattened_mut())
+    }
 }
 
 impl Checkpoint {
@@ -210,37 +239,79 @@ impl Checkpoint {
         generation: u64,
     ) -> Result<(), RunError> {
         let own = own_piece(solver);
-        let mut o = Out(Vec::with_capacity(
-            96 + 48 * own[0].len() + 9 * own[1].len(),
-        ));
         let [rank, _] = solver.rank_of();
-        header(&mut o, model, state.step, generation);
-        o.u64(rank as u64);
-        encode_piece(&mut o, state, own);
         let path = piece_path(run_dir, rank, generation % 2);
-        ldem_vtk::replace::replace(&path, &o.0).map_err(|e| io_error(&path, e))
+        ldem_vtk::replace::replace_with(&path, |w| {
+            let mut o = Out::new(w);
+            header(&mut o, model, state.step, generation);
+            o.u64(rank as u64);
+            encode_piece(&mut o, state, own);
+            o.finish()
+        })
+        .map_err(|e| io_error(&path, e))
     }
 
+    /// Reads the checkpoint of `run_dir` for `model` (`checkpoint.bin` and the pieces it names,
+    /// whatever the number of processes that wrote them), with one clear message when there is
+    /// none, a piece is missing, or it is not one of this model.
+    pub fn read(model: &Model, run_dir: &Path, channels: usize) -> Result<Checkpoint, RunError> {
+        let path = run_dir.join(FILE);
+        let bytes = read_file(
+            &path,
+            "no checkpoint to resume from: the run ended, or it stopped before its first \
+             checkpoint (ldem run --checkpoint-every sets how often they are taken)",
+        )?;
+        let bad = |what: &str| io_error(&path, std::io::Error::other(what.to_string()));
+        let mut r = In {
+            bytes: &bytes,
+            at: 0,
+        };
+        let [step, generation] = read_header(&mut r, model).map_err(&bad)?;
+        let damaged = || bad("the checkpoint is truncated or damaged");
+        let pieces = r.u64().ok_or_else(damaged)?;
+        let mut state = State::new(model);
+        state.step = step;
+        let mut at = decode_piece(&mut r, &mut state, [0, 0]).ok_or_else(damaged)?;
+        let mut c = decode(&mut r, model, channels, state, generation).ok_or_else(damaged)?;
+        for rank in 1..pieces as usize {
+            at = read_piece(model, run_dir, rank, &mut c.state, at, generation)?;
+        }
+        if at != [model.nodes(), model.bars()] {
+            return Err(bad(
+                "the pieces of the checkpoint do not cover the model's nodes and bars",
+            ));
+        }
+        Ok(c)
+    }
+
+    /// The path of the checkpoint of `run_dir`.
+    pub fn path(run_dir: &Path) -> PathBuf {
+        run_dir.join(FILE)
+    }
+}
+
+impl<S: Borrow<State>> Checkpoint<S> {
     /// Writes `run_dir/checkpoint.bin` whole or not at all: rank 0's piece of the state (the
     /// nodes and bars `solver` integrates) and everything else, for a run over as many ranks
     /// as `solver`'s, whose other pieces are on disk already ([`Checkpoint::write_piece`]).
     pub fn write(&self, model: &Model, run_dir: &Path, solver: &Solver) -> Result<(), RunError> {
         let (own, [_, pieces]) = (own_piece(solver), solver.rank_of());
-        let s = &self.state;
-        let mut o = Out(Vec::with_capacity(
-            256 + 48 * own[0].len() + 9 * own[1].len(),
-        ));
-        header(&mut o, model, s.step, self.generation);
-        o.u64(pieces as u64);
-        encode_piece(&mut o, s, own);
-        self.encode_rest(&mut o);
+        let s = self.state.borrow();
         let path = run_dir.join(FILE);
-        ldem_vtk::replace::replace(&path, &o.0).map_err(|e| io_error(&path, e))
+        ldem_vtk::replace::replace_with(&path, |w| {
+            let mut o = Out::new(w);
+            header(&mut o, model, s.step, self.generation);
+            o.u64(pieces as u64);
+            encode_piece(&mut o, s, own);
+            self.encode_rest(&mut o);
+            o.finish()
+        })
+        .map_err(|e| io_error(&path, e))
     }
 
     /// Everything of `checkpoint.bin` after rank 0's piece (what [`decode`] reads).
-    fn encode_rest(&self, o: &mut Out) {
-        let s = &self.state;
+    fn encode_rest(&self, o: &mut Out<impl Write>) {
+        let s = self.state.borrow();
         o.f64(s.time);
         o.f64(s.external_work);
         o.f64(s.damping_energy);
@@ -284,44 +355,6 @@ impl Checkpoint {
         }
         self.rows.iter().for_each(|&r| o.u64(r));
         o.u64(self.snapshots);
-    }
-
-    /// Reads the checkpoint of `run_dir` for `model` (`checkpoint.bin` and the pieces it names,
-    /// whatever the number of processes that wrote them), with one clear message when there is
-    /// none, a piece is missing, or it is not one of this model.
-    pub fn read(model: &Model, run_dir: &Path, channels: usize) -> Result<Checkpoint, RunError> {
-        let path = run_dir.join(FILE);
-        let bytes = read_file(
-            &path,
-            "no checkpoint to resume from: the run ended, or it stopped before its first \
-             checkpoint (ldem run --checkpoint-every sets how often they are taken)",
-        )?;
-        let bad = |what: &str| io_error(&path, std::io::Error::other(what.to_string()));
-        let mut r = In {
-            bytes: &bytes,
-            at: 0,
-        };
-        let [step, generation] = read_header(&mut r, model).map_err(&bad)?;
-        let damaged = || bad("the checkpoint is truncated or damaged");
-        let pieces = r.u64().ok_or_else(damaged)?;
-        let mut state = State::new(model);
-        state.step = step;
-        let mut at = decode_piece(&mut r, &mut state, [0, 0]).ok_or_else(damaged)?;
-        let mut c = decode(&mut r, model, channels, state, generation).ok_or_else(damaged)?;
-        for rank in 1..pieces as usize {
-            at = read_piece(model, run_dir, rank, &mut c.state, at, generation)?;
-        }
-        if at != [model.nodes(), model.bars()] {
-            return Err(bad(
-                "the pieces of the checkpoint do not cover the model's nodes and bars",
-            ));
-        }
-        Ok(c)
-    }
-
-    /// The path of the checkpoint of `run_dir`.
-    pub fn path(run_dir: &Path) -> PathBuf {
-        run_dir.join(FILE)
     }
 }
 
@@ -376,8 +409,8 @@ fn own_piece(solver: &Solver) -> [Range<usize>; 2] {
 
 /// What begins the file of a checkpoint and of each of its pieces: the magic, the version, the
 /// model's fingerprint, the step and the checkpoint's generation.
-fn header(o: &mut Out, model: &Model, step: u64, generation: u64) {
-    o.0.extend_from_slice(MAGIC);
+fn header(o: &mut Out<impl Write>, model: &Model, step: u64, generation: u64) {
+    o.bytes(MAGIC);
     o.u64(VERSION);
     o.u64(fingerprint(model));
     o.u64(step);
@@ -403,7 +436,7 @@ fn read_header(r: &mut In, model: &Model) -> Result<[u64; 2], &'static str> {
 
 /// A rank's piece of the state: its nodes and bars, their positions, velocities, largest
 /// strains and bar states.
-fn encode_piece(o: &mut Out, s: &State, [nodes, bars]: [Range<usize>; 2]) {
+fn encode_piece(o: &mut Out<impl Write>, s: &State, [nodes, bars]: [Range<usize>; 2]) {
     for v in [nodes.start, nodes.end, bars.start, bars.end] {
         o.u64(v as u64);
     }
@@ -411,7 +444,7 @@ fn encode_piece(o: &mut Out, s: &State, [nodes, bars]: [Range<usize>; 2]) {
     o.vec3s(&s.v[nodes]);
     o.f64s(s.max_strain[bars.clone()].iter().copied());
     o.u64(bars.len() as u64);
-    o.0.extend_from_slice(&s.bar_state[bars]);
+    o.bytes(&s.bar_state[bars]);
 }
 
 /// Reads into `s` a piece that starts at node and bar `from`; returns where the next begins.
@@ -419,9 +452,9 @@ fn decode_piece(r: &mut In, s: &mut State, from: [usize; 2]) -> Option<[usize; 2
     let [n0, n1, b0, b1] = [r.u64()?, r.u64()?, r.u64()?, r.u64()?].map(|v| v as usize);
     let fits = [n0, b0] == from && n0 <= n1 && n1 <= s.x.len() && b0 <= b1;
     (fits && b1 <= s.max_strain.len()).then_some(())?;
-    s.x[n0..n1].copy_from_slice(&r.vec3s(n1 - n0)?);
-    s.v[n0..n1].copy_from_slice(&r.vec3s(n1 - n0)?);
-    s.max_strain[b0..b1].copy_from_slice(&r.f64s(b1 - b0)?);
+    r.vec3s_into(&mut s.x[n0..n1])?;
+    r.vec3s_into(&mut s.v[n0..n1])?;
+    r.f64s_into(&mut s.max_strain[b0..b1])?;
     (r.u64()? as usize == b1 - b0).then_some(())?;
     s.bar_state[b0..b1].copy_from_slice(r.take(b1 - b0)?);
     Some([n1, b1])

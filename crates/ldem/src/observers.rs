@@ -434,9 +434,14 @@ impl Observers {
 
     /// Checkpoint number `generation` of `state`, before its step, with the solver's last
     /// contact forces and the observers' state (their files flushed).
-    pub fn checkpoint(&self, state: &State, solver: &Solver, generation: u64) -> Checkpoint {
+    pub fn checkpoint<'s>(
+        &self,
+        state: &'s State,
+        solver: &Solver,
+        generation: u64,
+    ) -> Checkpoint<&'s State> {
         Checkpoint {
-            state: state.clone(),
+            state,
             platen_force: solver.measures.platen_force.clone(),
             platen_moment: solver.measures.platen_moment.clone(),
             largest_work: self.health.largest_work(),
