@@ -83,9 +83,10 @@ pub struct Model {
     pub deck: Deck,
     /// Derived material constants.
     pub material: MaterialParams,
-    /// The ideal lattice: its positions, node kinds and bar types in the sweep's numbering.
+    /// The ideal lattice: its positions, bar types and area shares in the sweep's numbering.
     /// Its bars were moved into [`Model::bar_nodes`] (its `bars` is empty, so that the largest
-    /// array of the model is not held twice).
+    /// array of the model is not held twice), and what only the build reads of its nodes (their
+    /// kinds, mass shares and surface normals) is freed: those are empty too.
     pub lattice: Lattice,
     /// Initial (perturbed) node positions, m.
     pub x0: Vec<[f64; 3]>,
@@ -161,7 +162,7 @@ pub const RUN_BASE_BYTES: usize = 8_500_000;
 /// types (their other fields are computed as they are written) and the transient copies of the
 /// build. Calibrated on the measured peak (`/usr/bin/time -v ldem run`,
 /// 20 snapshots) of the demo, Brazilian disk, notched beam and shear plate: docs/performance.md.
-pub const RUN_BYTES_PER_BAR: usize = 92;
+pub const RUN_BYTES_PER_BAR: usize = 87;
 /// See [`RUN_BYTES_PER_BAR`].
 pub const RUN_BYTES_PER_NODE: usize = 90;
 /// Bytes per bar more when Young's modulus is random: its value per bar is kept.
@@ -483,6 +484,11 @@ impl Model {
             .collect::<Result<Vec<_>, _>>()?;
         warnings.extend(crate::platen::crowding_warning(&platens, &x0));
         let bar_nodes = std::mem::take(&mut lattice.bars);
+        // what only the build reads of the nodes, spent: freed before the stable-step estimate,
+        // the peak of the build's memory
+        lattice.node_kind = Vec::new();
+        lattice.mass_share = Vec::new();
+        lattice.surface_normal = Vec::new();
         let mut model = Model {
             deck: deck.clone(),
             material,
@@ -677,9 +683,6 @@ impl Model {
         }
         let lat = &mut self.lattice;
         permute(&mut lat.positions, &new_to_old);
-        permute(&mut lat.node_kind, &new_to_old);
-        permute(&mut lat.mass_share, &new_to_old);
-        permute(&mut lat.surface_normal, &new_to_old);
         permute(&mut self.x0, &new_to_old);
         permute(&mut self.mass, &new_to_old);
         permute(&mut self.constrained, &new_to_old);
