@@ -92,8 +92,8 @@ pub fn model_json(model: &Model) -> Value {
 
 /// Mean, coefficient of variation (sample standard deviation over mean), smallest and largest
 /// of the values.
-pub fn realised_stats(v: impl Iterator<Item = f64> + Clone) -> Value {
-    let n = v.clone().count() as f64;
+pub fn realised_stats(v: impl ExactSizeIterator<Item = f64> + Clone) -> Value {
+    let n = v.len() as f64;
     let mean = v.clone().sum::<f64>() / n;
     let var = v.clone().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
     let (min, max) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {

@@ -490,7 +490,7 @@ impl Snapshots {
                 data: computed(nb, &fracture_energy),
             },
         ];
-        if model.deck.material.young_modulus_cv > 0.0 {
+        if !model.young_modulus.is_empty() {
             cells.push(Field {
                 name: "young_modulus",
                 data: FieldData::F64(&model.young_modulus),
