@@ -9,7 +9,9 @@
 //!
 //! * [`write_vtu`] writes one `.vtu` snapshot (streamed through a buffer, fast for millions of
 //!   bars); an array may be given as its values or as a function of the index
-//!   ([`FieldData::Computed`]), written as it is computed, with no array of it held;
+//!   ([`FieldData::Computed`]), written as it is computed, with no array of it held, or as
+//!   values that a producer pushes in order ([`FieldData::Streamed`]: parts gathered from
+//!   other processes block by block);
 //! * [`read_vtu`] reads back what [`write_vtu`] writes (and the common ASCII / UInt32-header
 //!   variants), with every value converted to `f64`;
 //! * [`PvdWriter`] keeps a ParaView collection (`.pvd`) of snapshots over time, rewritten whole
@@ -41,6 +43,30 @@ pub enum FieldData<'a> {
     Vec3(&'a [[f64; 3]]),
     /// One `UInt8` per point or cell (e.g. a state code).
     U8(&'a [u8]),
+    /// Values that arrive in order from a producer, `components` per tuple: `Float64`, or
+    /// `UInt8` with `as_u8` (each value then a whole number 0–255). The same bytes as
+    /// `F64`, `Vec3` or `U8` of those values, however the producer splits them.
+    Streamed {
+        tuples: usize,
+        components: usize,
+        as_u8: bool,
+        produce: Producer<'a>,
+    },
+}
+
+/// The producer of a [`FieldData::Streamed`] array: it calls `push` with consecutive slices of
+/// the array's values, and returns the first error `push` gave (after it has produced the
+/// rest, when producing is a collective that others wait on).
+#[derive(Clone, Copy)]
+pub struct Producer<'a>(pub &'a dyn Fn(Push<'_>) -> io::Result<()>);
+
+/// What a [`Producer`] hands its values to.
+pub type Push<'p> = &'p mut dyn FnMut(&[f64]) -> io::Result<()>;
+
+impl fmt::Debug for Producer<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("Producer(fn)")
+    }
 }
 
 /// The function of a [`FieldData::Computed`] array: the value of tuple `i`.
@@ -62,6 +88,7 @@ impl FieldData<'_> {
             FieldData::F32(v) => v.len(),
             FieldData::Vec3(v) => v.len(),
             FieldData::U8(v) => v.len(),
+            FieldData::Streamed { tuples, .. } => *tuples,
         }
     }
 
@@ -73,6 +100,7 @@ impl FieldData<'_> {
     fn components(&self) -> usize {
         match self {
             FieldData::Vec3(_) => 3,
+            FieldData::Streamed { components, .. } => *components,
             _ => 1,
         }
     }
@@ -81,7 +109,8 @@ impl FieldData<'_> {
         match self {
             FieldData::F64(_) | FieldData::Vec3(_) | FieldData::Computed(..) => "Float64",
             FieldData::F32(_) => "Float32",
-            FieldData::U8(_) => "UInt8",
+            FieldData::U8(_) | FieldData::Streamed { as_u8: true, .. } => "UInt8",
+            FieldData::Streamed { .. } => "Float64",
         }
     }
 }
@@ -409,8 +438,53 @@ fn write_field<W: Write>(out: &mut W, f: &Field) -> io::Result<()> {
         FieldData::Computed(n, Values(f)) => write_payload_of(out, n, 8, |b, range| {
             range.for_each(|i| b.extend_from_slice(&f(i).to_le_bytes()))
         })?,
+        FieldData::Streamed {
+            tuples,
+            components,
+            as_u8,
+            produce,
+        } => write_streamed(out, f.name, tuples * components, as_u8, produce)?,
     }
     end_array(out)
+}
+
+/// The payload of a [`FieldData::Streamed`] array of `n` values: its byte count, then each
+/// value pushed, as `f64` or `u8`; an error if the producer pushes more or fewer than `n`.
+fn write_streamed<W: Write>(
+    out: &mut W,
+    name: &str,
+    n: usize,
+    as_u8: bool,
+    Producer(produce): Producer,
+) -> io::Result<()> {
+    let size = if as_u8 { 1 } else { 8 };
+    let mut enc = Base64Writer::new(out);
+    enc.write(&((n * size) as u64).to_le_bytes())?;
+    let mut pushed = 0usize;
+    let mut bytes = Vec::new();
+    let wrong = |got: usize| {
+        let what = format!("streamed field {name:?} has {got} values or more, expected {n}");
+        io::Error::new(io::ErrorKind::InvalidData, what)
+    };
+    produce(&mut |values: &[f64]| {
+        pushed += values.len();
+        if pushed > n {
+            return Err(wrong(pushed));
+        }
+        bytes.clear();
+        if as_u8 {
+            bytes.extend(values.iter().map(|&v| v as u8));
+        } else {
+            values
+                .iter()
+                .for_each(|v| bytes.extend_from_slice(&v.to_le_bytes()));
+        }
+        enc.write(&bytes)
+    })?;
+    if pushed != n {
+        return Err(wrong(pushed));
+    }
+    enc.finish()
 }
 
 fn check_len(what: &str, name: &str, got: usize, want: usize) -> io::Result<()> {

@@ -316,3 +316,83 @@ fn a_computed_field_writes_the_bytes_of_its_values() {
     let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&v.values), bits(&values));
 }
+
+/// Streamed fields (`FieldData::Streamed`, pushed in pieces of uneven length, as the parts of
+/// several processes arrive) write the same bytes as the arrays of their values: a vector
+/// field as `Vec3`, a state code as `U8`; a producer that pushes one value too few or too many
+/// is an error, not a file.
+#[test]
+fn a_streamed_field_writes_the_bytes_of_its_values() {
+    let dir = temp_dir("streamed");
+    let n = 40_003;
+    let pts: Vec<[f64; 3]> = (0..n).map(|i| [i as f64, 0.5, -0.25]).collect();
+    let lines: Vec<[u32; 2]> = (0..n as u32 - 1).map(|i| [i, i + 1]).collect();
+    let vectors: Vec<[f64; 3]> = (0..n)
+        .map(|i| [(i as f64).sqrt(), -1.0 / (i as f64 + 1.0), 1e-9 * i as f64])
+        .collect();
+    let codes: Vec<u8> = (0..lines.len()).map(|i| (i % 3) as u8).collect();
+    let flat: Vec<f64> = vectors.iter().flatten().copied().collect();
+    let as_f64: Vec<f64> = codes.iter().map(|&c| c as f64).collect();
+    // pieces of 1, 2, …, 997 values, then the rest
+    let in_pieces = |values: &[f64], push: Push| {
+        let mut at = 0;
+        for len in (1..998).cycle() {
+            let end = (at + len).min(values.len());
+            push(&values[at..end])?;
+            at = end;
+            if at == values.len() {
+                return Ok(());
+            }
+        }
+        Ok(())
+    };
+    let vector_producer = |push: Push| in_pieces(&flat, push);
+    let code_producer = |push: Push| in_pieces(&as_f64, push);
+    let (held, streamed) = (dir.join("held.vtu"), dir.join("streamed.vtu"));
+    let write = |path: &std::path::Path, point: FieldData, cell: FieldData| {
+        let points = [Field {
+            name: "u",
+            data: point,
+        }];
+        let cells = [Field {
+            name: "state",
+            data: cell,
+        }];
+        write_vtu(path, &pts, &lines, &points, &cells)
+    };
+    write(&held, FieldData::Vec3(&vectors), FieldData::U8(&codes)).expect("written");
+    let point = FieldData::Streamed {
+        tuples: n,
+        components: 3,
+        as_u8: false,
+        produce: Producer(&vector_producer),
+    };
+    let cell = FieldData::Streamed {
+        tuples: lines.len(),
+        components: 1,
+        as_u8: true,
+        produce: Producer(&code_producer),
+    };
+    write(&streamed, point, cell).expect("written");
+    assert_eq!(
+        std::fs::read(&held).unwrap(),
+        std::fs::read(&streamed).unwrap(),
+        "the two files differ"
+    );
+    // a producer one value short, and one a value over
+    for cut in [flat.len() - 1, flat.len() + 1] {
+        let mut values = flat.clone();
+        values.resize(cut, 0.0);
+        let producer = |push: Push| in_pieces(&values, push);
+        let point = FieldData::Streamed {
+            tuples: n,
+            components: 3,
+            as_u8: false,
+            produce: Producer(&producer),
+        };
+        let bad = dir.join("bad.vtu");
+        let e = write(&bad, point, FieldData::U8(&codes)).expect_err("refused");
+        assert!(e.to_string().contains("streamed field \"u\""), "{e}");
+        assert!(!bad.exists(), "a file was left");
+    }
+}

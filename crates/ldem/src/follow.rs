@@ -1,8 +1,8 @@
 //! The run loop of a rank other than 0 in a run over several processes (docs/performance.md,
 //! "Several processes"): it builds the same model and state as rank 0 (or reads them from the
 //! run folder's checkpoint), steps its part of the model as rank 0 tells it
-//! ([`Control`]), sends rank 0 the health scan of its nodes at each history row and its part
-//! of the state when asked (for a snapshot), and writes nothing but its piece of each
+//! ([`Control`]), sends rank 0 the health scan of its nodes at each history row and its parts
+//! of a snapshot's arrays when asked, and writes nothing but its piece of each
 //! checkpoint (`crate::checkpoint`).
 
 use crate::checkpoint::Checkpoint;
@@ -31,12 +31,13 @@ pub fn follow(model: &Model, out: &Path, options: &RunOptions) -> Result<Summary
     let mut events = Vec::with_capacity(1024);
     loop {
         let c = Control::receive(ranks.as_ref());
-        if c.gather {
-            solver.gather_state(&mut state);
-        }
+        // in rank 0's order: the checkpoint, then the snapshot, both of the state before the step
         if c.checkpoint > 0 {
             let written = Checkpoint::write_piece(model, out, &state, &solver, c.checkpoint);
             crate::checkpoint::pieces_written(&mut solver, out, c.checkpoint, written)?;
+        }
+        if c.snapshot {
+            crate::output::Snapshots::send_parts(&mut solver, &state);
         }
         if let Some(stop) = c.stop {
             return Ok(Summary {

@@ -25,6 +25,7 @@ pub mod random;
 pub mod ranks;
 pub mod run;
 pub mod seat;
+pub mod snapshot_state;
 pub mod solver;
 mod stability;
 

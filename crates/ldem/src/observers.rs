@@ -160,14 +160,25 @@ impl SnapshotSchedule {
     }
 
     /// Writes the snapshot due before step `s`, if one is.
-    pub fn before_step(&mut self, model: &Model, s: u64, state: &State) -> Result<(), RunError> {
+    pub fn before_step(
+        &mut self,
+        model: &Model,
+        s: u64,
+        state: &State,
+        solver: &mut Solver,
+    ) -> Result<(), RunError> {
         if self.due(model, s) {
             self.next += 1;
             if let Some(w) = self.writer.as_mut() {
-                w.write(model, state)?;
+                w.write(model, state, solver)?;
             }
         }
         Ok(())
+    }
+
+    /// Whether a snapshot is written before step `s` (one is due and the run writes them).
+    pub fn written_before(&self, model: &Model, s: u64) -> bool {
+        self.writer.is_some() && self.due(model, s)
     }
 
     /// Snapshots written.

@@ -3,10 +3,12 @@
 //! goes, so a run cut short keeps what it had.
 
 use crate::error::RunError;
-use crate::material::{envelope_force, BarType};
+use crate::material::BarType;
 use crate::model::Model;
-use crate::solver::{bar_state, BarEvent, EventKind, State, StepMeasures};
-use ldem_vtk::{Field, FieldData, PvdWriter, Values};
+use crate::snapshot_state::{StateArray, STATE_ARRAYS};
+use crate::solver::{bar_state, BarEvent, EventKind, Solver, State, StepMeasures};
+use ldem_vtk::{Field, FieldData, Producer, Push, PvdWriter, Values};
+use std::cell::{Cell, RefCell};
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -426,12 +428,23 @@ impl Snapshots {
     /// `displacement`, cell data `state`, `damage` (1 − secant/initial stiffness), `strain`,
     /// `force` (N), `type` (0 normal, 1 diagonal), and the bar's material: `critical_strain`
     /// (`ε_p`), `fracture_energy` (`G_f`, N/m) and, when it is random, `young_modulus` (Pa).
-    /// The bars' fields but `state` and `type` are computed as they are written, not held.
-    pub fn write(&mut self, model: &Model, state: &State) -> Result<(), RunError> {
+    /// The bars' fields but `state` and `type` are computed as they are written, not held. In
+    /// a run over several processes (rank 0; the others call [`Snapshots::send_parts`] at the
+    /// same step) the arrays of the state are written as the ranks' parts arrive
+    /// (`snapshot_state`), the same bytes.
+    pub fn write(
+        &mut self,
+        model: &Model,
+        state: &State,
+        solver: &mut Solver,
+    ) -> Result<(), RunError> {
         let nb = model.bars();
+        let several = solver.on_ranks_of_a_run();
         self.displacement.clear();
-        self.displacement
-            .extend((0..model.nodes()).map(|n| state.displacement(model, n)));
+        if !several {
+            self.displacement
+                .extend((0..model.nodes()).map(|n| state.displacement(model, n)));
+        }
         if self.bar_type.len() != nb {
             self.bar_type = (0..nb)
                 .map(|b| (model.bar_type(b) == BarType::Diagonal) as u8)
@@ -440,42 +453,63 @@ impl Snapshots {
         debug_assert!(state.bar_state.iter().all(|&s| s <= bar_state::BROKEN));
         let name = format!("snapshot_{:04}.vtu", self.count);
         let path = self.dir.join(&name);
-        let damage = |b: usize| {
-            let (ep, er, em) = (
-                model.critical_strain[b],
-                model.limit_strain[b],
-                state.max_strain[b],
-            );
-            if em <= ep {
-                0.0
-            } else if em >= er {
-                1.0
+        // several processes: each array of the state gathered as it is written, in the order
+        // of STATE_ARRAYS, which is the order of the fields below
+        let solver = RefCell::new(solver);
+        let gathered = Cell::new(0);
+        let producers = STATE_ARRAYS.map(|array| {
+            let (solver, gathered) = (&solver, &gathered);
+            move |push: Push| {
+                debug_assert_eq!(STATE_ARRAYS[gathered.get()], array, "fields out of order");
+                gathered.set(gathered.get() + 1);
+                let mut pushed = Ok(());
+                let mut take = |block: &[f64]| {
+                    if pushed.is_ok() {
+                        pushed = push(block);
+                    }
+                };
+                solver
+                    .borrow_mut()
+                    .gather_snapshot_array(state, array, &mut take);
+                pushed
+            }
+        });
+        let values = STATE_ARRAYS.map(|array| move |b: usize| array.bar_value(model, state, b));
+        let field = |i: usize| -> FieldData {
+            let array = STATE_ARRAYS[i];
+            if several {
+                let tuples = if array.of_nodes() { model.nodes() } else { nb };
+                FieldData::Streamed {
+                    tuples,
+                    components: array.components(),
+                    as_u8: array == StateArray::Code,
+                    produce: Producer(&producers[i]),
+                }
             } else {
-                1.0 - envelope_force(em, 1.0, ep, er) / em
+                match array {
+                    StateArray::Displacement => FieldData::Vec3(&self.displacement),
+                    StateArray::Code => FieldData::U8(&state.bar_state),
+                    _ => FieldData::Computed(nb, Values(&values[i])),
+                }
             }
         };
-        let strain = |b: usize| state.bar_strain_force(model, b).0;
-        let force = |b: usize| state.bar_strain_force(model, b).1;
         let fracture_energy = |b: usize| model.bar_fracture_energy(b);
-        fn computed<'a>(n: usize, f: &'a dyn Fn(usize) -> f64) -> FieldData<'a> {
-            FieldData::Computed(n, Values(f))
-        }
         let mut cells = vec![
             Field {
                 name: "state",
-                data: FieldData::U8(&state.bar_state),
+                data: field(1),
             },
             Field {
                 name: "damage",
-                data: computed(nb, &damage),
+                data: field(2),
             },
             Field {
                 name: "strain",
-                data: computed(nb, &strain),
+                data: field(3),
             },
             Field {
                 name: "force",
-                data: computed(nb, &force),
+                data: field(4),
             },
             Field {
                 name: "type",
@@ -487,7 +521,7 @@ impl Snapshots {
             },
             Field {
                 name: "fracture_energy",
-                data: computed(nb, &fracture_energy),
+                data: FieldData::Computed(nb, Values(&fracture_energy)),
             },
         ];
         if !model.young_modulus.is_empty() {
@@ -498,14 +532,30 @@ impl Snapshots {
         }
         let points = [Field {
             name: "displacement",
-            data: FieldData::Vec3(&self.displacement),
+            data: field(0),
         }];
-        ldem_vtk::write_vtu(&path, &model.x0, &model.bar_nodes, &points, &cells)
-            .map_err(|e| io_error(&path, e))?;
+        let written = ldem_vtk::write_vtu(&path, &model.x0, &model.bar_nodes, &points, &cells);
+        // the other ranks wait on the gathers of the arrays a failed write did not reach
+        if several {
+            for &array in &STATE_ARRAYS[gathered.get()..] {
+                solver
+                    .borrow_mut()
+                    .gather_snapshot_array(state, array, &mut |_| {});
+            }
+        }
+        written.map_err(|e| io_error(&path, e))?;
         self.pvd
             .add(state.time, &format!("snapshots/{name}"))
             .map_err(|e| io_error(&self.dir, e))?;
         self.count += 1;
         Ok(())
+    }
+
+    /// A rank other than 0 of a run over several processes: its part of each array of the
+    /// state of the snapshot rank 0 writes at this step ([`Snapshots::write`]).
+    pub fn send_parts(solver: &mut Solver, state: &State) {
+        for array in STATE_ARRAYS {
+            solver.gather_snapshot_array(state, array, &mut |_| {});
+        }
     }
 }

@@ -58,15 +58,16 @@ impl std::fmt::Debug for dyn Transport {
 
 /// What rank 0 tells the other ranks before each step, and once when the run stops: whether
 /// the step measures its energies (after it they send rank 0 the health scan of their nodes,
-/// for its history row), whether they send it their part of the state before the step (for a
-/// snapshot), whether they write their piece of a checkpoint before it, and why the run
+/// for its history row), whether they send it their parts of a snapshot's arrays before the
+/// step, whether they write their piece of a checkpoint before it, and why the run
 /// stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Control {
     /// The step measures its energies.
     pub measure: bool,
-    /// Every rank sends its part of the state to rank 0 before the step.
-    pub gather: bool,
+    /// Every rank sends rank 0 its parts of a snapshot's arrays before the step (at a stop:
+    /// of the last snapshot).
+    pub snapshot: bool,
     /// Every rank writes its piece of checkpoint number `checkpoint` before the step (0: none;
     /// `crate::checkpoint`).
     pub checkpoint: u64,
@@ -83,20 +84,20 @@ const STOPS: [Stop; 4] = [
 
 impl Control {
     /// Before a step.
-    pub fn step(measure: bool, gather: bool, checkpoint: u64) -> Control {
+    pub fn step(measure: bool, snapshot: bool, checkpoint: u64) -> Control {
         Control {
             measure,
-            gather,
+            snapshot,
             checkpoint,
             stop: None,
         }
     }
 
-    /// When the run stopped for `reason`.
-    pub fn stop(reason: Stop) -> Control {
+    /// When the run stopped for `reason`, with or without a last snapshot.
+    pub fn stop(reason: Stop, snapshot: bool) -> Control {
         Control {
             measure: false,
-            gather: true,
+            snapshot,
             checkpoint: 0,
             stop: Some(reason),
         }
@@ -109,7 +110,7 @@ impl Control {
                 .stop
                 .and_then(|s| STOPS.iter().position(|&t| t == s))
                 .map_or(0, |i| i as u64 + 1);
-            let flags = self.measure as u64 | (self.gather as u64) << 1;
+            let flags = self.measure as u64 | (self.snapshot as u64) << 1;
             r.broadcast(&mut [flags, stop, self.checkpoint]);
         }
     }
@@ -120,7 +121,7 @@ impl Control {
         ranks.broadcast(&mut w);
         Control {
             measure: w[0] & 1 != 0,
-            gather: w[0] & 2 != 0,
+            snapshot: w[0] & 2 != 0,
             checkpoint: w[2],
             stop: (w[1] > 0).then(|| STOPS[(w[1] as usize - 1).min(3)]),
         }

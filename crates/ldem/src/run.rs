@@ -274,14 +274,11 @@ fn run_in_pool(
         }
         let measure =
             s % deck.output.history_every as u64 == 0 || s + 1 == steps || finishing.is_some();
-        let gather = obs.snapshots.due(model, s);
-        // rank 0 decides; the other ranks step, send it their part of the state for a
-        // snapshot, and write their pieces of a checkpoint
+        let snapshot = obs.snapshots.written_before(model, s);
+        // rank 0 decides; the other ranks step, send it their parts of a snapshot's arrays,
+        // and write their pieces of a checkpoint
         let generation = if checkpoint { checkpoints + 1 } else { 0 };
-        Control::step(measure, gather, generation).send(&options.ranks);
-        if gather {
-            solver.gather_state(&mut state);
-        }
+        Control::step(measure, snapshot, generation).send(&options.ranks);
         if checkpoint {
             let flushed = obs.flush();
             crate::checkpoint::pieces_written(&mut solver, out, generation, flushed)?;
@@ -290,7 +287,7 @@ fn run_in_pool(
             c.write(model, out, &solver)?;
             last_checkpoint = Instant::now();
         }
-        obs.snapshots.before_step(model, s, &state)?;
+        obs.snapshots.before_step(model, s, &state, &mut solver)?;
         events.clear();
         solver.step(&mut state, measure, &mut events);
         let scan = if measure {
@@ -336,25 +333,29 @@ fn run_in_pool(
             });
         }
     }
-    Control::stop(stop).send(&options.ranks);
-    solver.gather_state(&mut state);
-    obs.flush()?;
+    // the other ranks send their parts of the last snapshot (close_folder) and stop
+    Control::stop(stop, obs.snapshots.writer.is_some()).send(&options.ranks);
+    let flushed = obs.flush();
     let wall = start.elapsed().as_secs_f64();
     summary.bar_updates_per_second =
         model.bars() as f64 * (state.step - first_step) as f64 / wall.max(1e-9);
     summary.wall_seconds = wall;
     summary.failure_time_s = failure_time;
-    close_folder(model, out, &state, obs, &mut summary, stop)?;
+    let closed = close_folder(model, out, &state, &mut solver, obs, &mut summary, stop);
+    flushed.and(closed)?;
     Ok(summary)
 }
 
 /// Ends the run folder of a run that stopped for `stop`: the summary's tallies and why it
 /// stopped, `t_norm` of `events.csv` by the run's reference time, `summary.json`, the last
-/// snapshot, and the checkpoint removed unless the run was interrupted.
+/// snapshot, and the checkpoint removed unless the run was interrupted. The last snapshot is
+/// written even when what comes before it failed: in a run over several processes the others
+/// wait on its gathers.
 fn close_folder(
     model: &Model,
     out: &Path,
     state: &State,
+    solver: &mut Solver,
     mut obs: Observers,
     summary: &mut Summary,
     stop: Stop,
@@ -395,14 +396,17 @@ fn close_folder(
     };
     // always, so that a run resumed after an interrupt (whose rows were normalised by the
     // time it reached) ends with the file of a run that was never stopped
-    renormalise_events(&out.join("events.csv"), t_ref)?;
+    let renormalised = renormalise_events(&out.join("events.csv"), t_ref);
     summary.t_norm_reference = reference.into();
     summary.t_norm_reference_s = t_ref;
     // the summary first, so that a failure writing the last snapshot cannot lose it
-    summary.write(out)?;
+    let written = renormalised.and_then(|_| summary.write(out));
     // the state at the end: one more snapshot
     if let Some(w) = obs.snapshots.writer.as_mut() {
-        w.write(model, state)?;
+        let last = w.write(model, state, solver);
+        written.and(last)?;
+    } else {
+        written?;
     }
     // an interrupted run keeps its checkpoint, to be resumed; a finished one needs none
     if stop != Stop::Interrupt {

@@ -6,9 +6,10 @@
 mod common;
 
 use ldem::checkpoint::{self, Checkpoint};
+use ldem::output::Snapshots;
 use ldem::ranks::{LocalRanks, Transport};
 use ldem::run::{run, Progress, RunOptions, Summary};
-use ldem::solver::Solver;
+use ldem::solver::{Solver, State};
 use ldem::Model;
 use ldem_scratch::{assert_same_run_folders, Scratch};
 use std::path::Path;
@@ -140,6 +141,74 @@ fn two_ranks_of_two_threads_each_write_the_run_folder_of_one_process() {
     let s = run_with(&m, hybrid.path(), [2, 2], false, false);
     assert!(s.completed && s.processes == 2 && s.threads == 2);
     assert_same_run_folders(one.path(), hybrid.path());
+}
+
+/// A checkpoint before every step, and snapshots before some of them: at those steps each rank
+/// writes its piece of the checkpoint and then sends rank 0 its parts of the snapshot, in the
+/// order rank 0 takes them (checked: with the other ranks sending the snapshot first, the run
+/// hangs).
+#[test]
+fn checkpoints_at_the_steps_of_snapshots_give_the_run_folder_of_one_process() {
+    let sets = ["output.checkpoint_every=1e-9", "solver.duration=5e-6"].map(String::from);
+    let m = Model::build(&ldem::Deck::parse(TINY_DISK, &sets).unwrap()).unwrap();
+    let one = Scratch::new("every-step-1");
+    run_on(&m, one.path(), 1, false);
+    let two = Scratch::new("every-step-2");
+    let s = run_on(&m, two.path(), 2, false);
+    assert!(s.completed && s.processes == 2);
+    assert_same_run_folders(one.path(), two.path());
+}
+
+/// Rank 0 writes a snapshot from the others' parts, never from its own copy of their state:
+/// with every largest strain and bar state of rank 1's bars and the positions of its nodes
+/// (but the halo of rank 0's bars) spoilt in rank 0's copy, the snapshot of two ranks after 300 steps is the one-process file byte for
+/// byte.
+#[test]
+fn rank_0_writes_a_snapshot_without_the_others_state() {
+    let m = tiny_disk();
+    let steps = 300;
+    let step = |solver: &mut Solver, state: &mut State| {
+        let mut events = Vec::new();
+        for _ in 0..steps {
+            solver.step(state, false, &mut events);
+        }
+    };
+    let one = Scratch::new("snapshot-1");
+    let mut solver = Solver::new(&m);
+    let mut state = State::new(&m);
+    step(&mut solver, &mut state);
+    let mut snapshots = Snapshots::create(one.path()).unwrap();
+    snapshots.write(&m, &state, &mut solver).unwrap();
+    let two = Scratch::new("snapshot-2");
+    std::thread::scope(|s| {
+        for r in LocalRanks::group(2) {
+            let (m, dir) = (&m, two.path());
+            s.spawn(move || {
+                let rank = r.rank();
+                let mut solver = Solver::on_ranks(m, &[], Some(Arc::new(r)));
+                let mut state = State::new(m);
+                step(&mut solver, &mut state);
+                if rank == 1 {
+                    let (nodes, bars) = (solver.owned_nodes(), solver.owned_bars());
+                    return (nodes, bars, Snapshots::send_parts(&mut solver, &state));
+                }
+                // rank 1's bars, and its nodes but those that rank 0's bars end on (the halo,
+                // whose positions rank 0 receives every step)
+                let b1 = solver.owned_bars().end..m.bars();
+                let halo_end = m.bar_nodes[..b1.start].iter().map(|b| b[1] + 1).max();
+                let n1 = halo_end.unwrap() as usize..m.nodes();
+                assert!(n1.len() > m.nodes() / 4, "most of rank 1's nodes spoilt");
+                state.x[n1.clone()].fill([f64::NAN; 3]);
+                state.max_strain[b1.clone()].fill(f64::NAN);
+                state.bar_state[b1.clone()].fill(7);
+                let mut snapshots = Snapshots::create(dir).unwrap();
+                (n1, b1, snapshots.write(m, &state, &mut solver).unwrap())
+            });
+        }
+    });
+    let file = Path::new("snapshots/snapshot_0000.vtu");
+    let read = |dir: &Path| std::fs::read(dir.join(file)).unwrap();
+    assert!(read(one.path()) == read(two.path()), "the snapshots differ");
 }
 
 /// The prism of decks/prism_on_boundary.toml, checked to have rank 1 of 2 start on the plane

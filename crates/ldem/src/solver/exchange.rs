@@ -18,8 +18,9 @@
 //! The bytes a rank sends per step are thus those of the bars across one plane of the cut
 //! plus its shared surface nodes, not of its volume. Free nodes of other ranks are read only
 //! by the contact's scan of a block (`solver::refresh`: the positions of the due blocks go to
-//! every rank first, [`Solver::share_blocks`]) and by rank 0's output
-//! ([`Solver::gather_state`]: at snapshots and the end). At a history row, the
+//! every rank first, [`Solver::share_blocks`]); a snapshot's arrays of the state are computed by
+//! each rank for its own nodes and bars and handed to rank 0's writer in rank order
+//! ([`Solver::gather_snapshot_array`]). At a history row, the
 //! health checks' look at every node is a scan of each rank's own nodes that rank 0 merges
 //! ([`Solver::scan_nodes`]).
 
@@ -29,6 +30,7 @@ use super::{BarEvent, EventKind, Solver, State, SHARED};
 use crate::error::ModelError;
 use crate::health::NodeScan;
 use crate::ranks::Transport;
+use crate::snapshot_state::StateArray;
 use std::ops::Range;
 
 impl Solver<'_> {
@@ -227,8 +229,34 @@ impl Solver<'_> {
         self.unpack = all;
     }
 
+    /// Whether the run is spread over several ranks (this is one of them).
+    pub fn on_ranks_of_a_run(&self) -> bool {
+        self.ranks.is_some()
+    }
+
+    /// The snapshot array `array` of every rank to rank 0, for its writer: each rank computes
+    /// the values of its own nodes or bars, and rank 0's `take` gets them in rank order, a
+    /// block at a time (its own first; on the other ranks `take` is not called; on one process
+    /// it gets the whole array). Every rank calls it for the same arrays in the same order.
+    pub fn gather_snapshot_array(
+        &mut self,
+        state: &State,
+        array: StateArray,
+        take: &mut dyn FnMut(&[f64]),
+    ) {
+        let mut mine = std::mem::take(&mut self.pack);
+        mine.clear();
+        let own = [self.owned_nodes(), self.owned_bars()];
+        array.fill(self.model, state, own, &mut mine);
+        match self.ranks.clone() {
+            Some(ranks) => ranks.gather_blocks(&mine, &mut |_, block| take(block)),
+            None => take(&mine),
+        }
+        self.pack = mine;
+    }
+
     /// Gathers the whole state on rank 0 (each rank sends the positions and velocities of its
-    /// nodes and the history and state of its bars), for rank 0's output; nothing on one
+    /// nodes and the history and state of its bars), for `ldem bench`'s counts; nothing on one
     /// process. Rank 0 puts each block it receives in place, holding no copy of the others'
     /// parts. Every rank calls it at the same step.
     pub fn gather_state(&mut self, state: &mut State) {
