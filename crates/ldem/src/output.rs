@@ -455,32 +455,21 @@ impl Snapshots {
         let path = self.dir.join(&name);
         // several processes: each array of the state gathered as it is written, in the order
         // of STATE_ARRAYS, which is the order of the fields below
-        let solver = RefCell::new(solver);
-        let gathered = Cell::new(0);
+        let gathered = Gathered {
+            solver: RefCell::new(solver),
+            state,
+            done: Cell::new(0),
+        };
         let producers = STATE_ARRAYS.map(|array| {
-            let (solver, gathered) = (&solver, &gathered);
-            move |push: Push| {
-                debug_assert_eq!(STATE_ARRAYS[gathered.get()], array, "fields out of order");
-                gathered.set(gathered.get() + 1);
-                let mut pushed = Ok(());
-                let mut take = |block: &[f64]| {
-                    if pushed.is_ok() {
-                        pushed = push(block);
-                    }
-                };
-                solver
-                    .borrow_mut()
-                    .gather_snapshot_array(state, array, &mut take);
-                pushed
-            }
+            let gathered = &gathered;
+            move |push: Push| gathered.produce(array, push)
         });
         let values = STATE_ARRAYS.map(|array| move |b: usize| array.bar_value(model, state, b));
-        let field = |i: usize| -> FieldData {
+        let field = |i: usize| {
             let array = STATE_ARRAYS[i];
-            if several {
-                let tuples = if array.of_nodes() { model.nodes() } else { nb };
+            let data = if several {
                 FieldData::Streamed {
-                    tuples,
+                    tuples: if array.of_nodes() { model.nodes() } else { nb },
                     components: array.components(),
                     as_u8: array == StateArray::Code,
                     produce: Producer(&producers[i]),
@@ -491,57 +480,19 @@ impl Snapshots {
                     StateArray::Code => FieldData::U8(&state.bar_state),
                     _ => FieldData::Computed(nb, Values(&values[i])),
                 }
+            };
+            Field {
+                name: array.name(),
+                data,
             }
         };
         let fracture_energy = |b: usize| model.bar_fracture_energy(b);
-        let mut cells = vec![
-            Field {
-                name: "state",
-                data: field(1),
-            },
-            Field {
-                name: "damage",
-                data: field(2),
-            },
-            Field {
-                name: "strain",
-                data: field(3),
-            },
-            Field {
-                name: "force",
-                data: field(4),
-            },
-            Field {
-                name: "type",
-                data: FieldData::U8(&self.bar_type),
-            },
-            Field {
-                name: "critical_strain",
-                data: FieldData::F64(&model.critical_strain),
-            },
-            Field {
-                name: "fracture_energy",
-                data: FieldData::Computed(nb, Values(&fracture_energy)),
-            },
-        ];
-        if !model.young_modulus.is_empty() {
-            cells.push(Field {
-                name: "young_modulus",
-                data: FieldData::F64(&model.young_modulus),
-            });
-        }
-        let points = [Field {
-            name: "displacement",
-            data: field(0),
-        }];
-        let written = ldem_vtk::write_vtu(&path, &model.x0, &model.bar_nodes, &points, &cells);
+        let mut cells: Vec<Field> = (1..STATE_ARRAYS.len()).map(field).collect();
+        cells.extend(material_fields(model, &self.bar_type, &fracture_energy));
+        let written = ldem_vtk::write_vtu(&path, &model.x0, &model.bar_nodes, &[field(0)], &cells);
         // the other ranks wait on the gathers of the arrays a failed write did not reach
         if several {
-            for &array in &STATE_ARRAYS[gathered.get()..] {
-                solver
-                    .borrow_mut()
-                    .gather_snapshot_array(state, array, &mut |_| {});
-            }
+            gathered.finish();
         }
         written.map_err(|e| io_error(&path, e))?;
         self.pvd
@@ -556,6 +507,68 @@ impl Snapshots {
     pub fn send_parts(solver: &mut Solver, state: &State) {
         for array in STATE_ARRAYS {
             solver.gather_snapshot_array(state, array, &mut |_| {});
+        }
+    }
+}
+
+/// The cell fields of a snapshot that hold the bars' material: `type`, `critical_strain`,
+/// `fracture_energy` and, when it is random, `young_modulus`.
+fn material_fields<'a>(
+    model: &'a Model,
+    bar_type: &'a [u8],
+    fracture_energy: &'a dyn Fn(usize) -> f64,
+) -> Vec<Field<'a>> {
+    let mut fields = vec![
+        Field {
+            name: "type",
+            data: FieldData::U8(bar_type),
+        },
+        Field {
+            name: "critical_strain",
+            data: FieldData::F64(&model.critical_strain),
+        },
+        Field {
+            name: "fracture_energy",
+            data: FieldData::Computed(model.bars(), Values(fracture_energy)),
+        },
+    ];
+    if !model.young_modulus.is_empty() {
+        fields.push(Field {
+            name: "young_modulus",
+            data: FieldData::F64(&model.young_modulus),
+        });
+    }
+    fields
+}
+
+/// Rank 0's gathers of a snapshot's arrays of the state, in the order of [`STATE_ARRAYS`]:
+/// `done` of them so far.
+struct Gathered<'s, 'm> {
+    solver: RefCell<&'s mut Solver<'m>>,
+    state: &'s State,
+    done: Cell<usize>,
+}
+
+impl Gathered<'_, '_> {
+    /// Gathers `array`, the next one, into `push`; the first error of `push` after the gather
+    /// has run to its end (the other ranks wait on all of it).
+    fn produce(&self, array: StateArray, push: Push) -> std::io::Result<()> {
+        debug_assert_eq!(STATE_ARRAYS[self.done.get()], array, "fields out of order");
+        self.done.set(self.done.get() + 1);
+        let mut pushed = Ok(());
+        let mut take = |block: &[f64]| {
+            if pushed.is_ok() {
+                pushed = push(block);
+            }
+        };
+        (self.solver.borrow_mut()).gather_snapshot_array(self.state, array, &mut take);
+        pushed
+    }
+
+    /// The gathers a failed write did not reach, their values dropped.
+    fn finish(&self) {
+        for &array in &STATE_ARRAYS[self.done.get()..] {
+            (self.solver.borrow_mut()).gather_snapshot_array(self.state, array, &mut |_| {});
         }
     }
 }

@@ -58,6 +58,17 @@ impl StateArray {
         }
     }
 
+    /// The array's name in the snapshot.
+    pub fn name(self) -> &'static str {
+        match self {
+            StateArray::Displacement => "displacement",
+            StateArray::Code => "state",
+            StateArray::Damage => "damage",
+            StateArray::Strain => "strain",
+            StateArray::Force => "force",
+        }
+    }
+
     /// Whether the array is one of the nodes (else of the bars).
     pub fn of_nodes(self) -> bool {
         self == StateArray::Displacement
