@@ -208,8 +208,9 @@ mod mpi_transport {
 
         fn gather_blocks(&self, mine: &[f64], take: &mut dyn FnMut(usize, &[f64])) {
             // rank by rank in blocks, not as one MPI gather: its counts and offsets are 32-bit,
-            // and the whole state of some 7e8 bars is more numbers than they reach; and rank 0
-            // holds one block of the others' parts at a time
+            // which a snapshot's array of more than 2^31 bars (or the whole state of some 7e8
+            // bars, `ldem bench`'s gather) overflows; and rank 0 holds one block of the others'
+            // parts at a time
             let world = self.world();
             let root = world.0.process_at_rank(0);
             let len = mine.len() as u64;

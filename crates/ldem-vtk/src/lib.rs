@@ -460,29 +460,53 @@ fn write_streamed<W: Write>(
     let size = if as_u8 { 1 } else { 8 };
     let mut enc = Base64Writer::new(out);
     enc.write(&((n * size) as u64).to_le_bytes())?;
+    let invalid = |what: String| io::Error::new(io::ErrorKind::InvalidData, what);
     let mut pushed = 0usize;
     let mut bytes = Vec::new();
-    let wrong = |got: usize| {
-        let what = format!("streamed field {name:?} has {got} values or more, expected {n}");
-        io::Error::new(io::ErrorKind::InvalidData, what)
-    };
-    produce(&mut |values: &[f64]| {
+    // the first error is kept here too, whatever the producer returns
+    let mut failed: Option<io::Error> = None;
+    let produced = produce(&mut |values: &[f64]| {
         pushed += values.len();
-        if pushed > n {
-            return Err(wrong(pushed));
-        }
-        bytes.clear();
-        if as_u8 {
-            bytes.extend(values.iter().map(|&v| v as u8));
-        } else {
-            values
+        let step = if failed.is_some() {
+            Ok(())
+        } else if pushed > n {
+            Err(invalid(format!(
+                "streamed field {name:?} has {pushed} values or more, expected {n}"
+            )))
+        } else if as_u8
+            && values
                 .iter()
-                .for_each(|v| bytes.extend_from_slice(&v.to_le_bytes()));
+                .any(|&v| !(0.0..=255.0).contains(&v) || v.fract() != 0.0)
+        {
+            Err(invalid(format!(
+                "streamed field {name:?} of UInt8 has a value that is not a whole number 0-255"
+            )))
+        } else {
+            bytes.clear();
+            if as_u8 {
+                bytes.extend(values.iter().map(|&v| v as u8));
+            } else {
+                (values.iter()).for_each(|v| bytes.extend_from_slice(&v.to_le_bytes()));
+            }
+            enc.write(&bytes)
+        };
+        match step {
+            Err(e) if failed.is_none() => {
+                let kept = io::Error::new(e.kind(), e.to_string());
+                failed = Some(e);
+                Err(kept)
+            }
+            _ => Ok(()),
         }
-        enc.write(&bytes)
-    })?;
+    });
+    if let Some(e) = failed {
+        return Err(e);
+    }
+    produced?;
     if pushed != n {
-        return Err(wrong(pushed));
+        return Err(invalid(format!(
+            "streamed field {name:?} has only {pushed} values, expected {n}"
+        )));
     }
     enc.finish()
 }

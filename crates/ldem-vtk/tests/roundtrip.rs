@@ -395,4 +395,18 @@ fn a_streamed_field_writes_the_bytes_of_its_values() {
         assert!(e.to_string().contains("streamed field \"u\""), "{e}");
         assert!(!bad.exists(), "a file was left");
     }
+    // a state code that is no whole number of 0-255
+    let mut spoilt = as_f64.clone();
+    spoilt[lines.len() / 2] = 7.5;
+    let producer = |push: Push| in_pieces(&spoilt, push);
+    let cell = FieldData::Streamed {
+        tuples: lines.len(),
+        components: 1,
+        as_u8: true,
+        produce: Producer(&producer),
+    };
+    let bad = dir.join("bad.vtu");
+    let e = write(&bad, FieldData::Vec3(&vectors), cell).expect_err("refused");
+    assert!(e.to_string().contains("not a whole number 0-255"), "{e}");
+    assert!(!bad.exists(), "a file was left");
 }

@@ -439,7 +439,7 @@ impl Snapshots {
         solver: &mut Solver,
     ) -> Result<(), RunError> {
         let nb = model.bars();
-        let several = solver.on_ranks_of_a_run();
+        let several = solver.spread_over_ranks();
         self.displacement.clear();
         if !several {
             self.displacement
@@ -450,7 +450,9 @@ impl Snapshots {
                 .map(|b| (model.bar_type(b) == BarType::Diagonal) as u8)
                 .collect();
         }
-        debug_assert!(state.bar_state.iter().all(|&s| s <= bar_state::BROKEN));
+        // (this process's bars: on rank 0 of several, the others' copies are stale)
+        let own = solver.owned_bars();
+        debug_assert!(state.bar_state[own].iter().all(|&s| s <= bar_state::BROKEN));
         let name = format!("snapshot_{:04}.vtu", self.count);
         let path = self.dir.join(&name);
         // several processes: each array of the state gathered as it is written, in the order
@@ -487,12 +489,17 @@ impl Snapshots {
             }
         };
         let fracture_energy = |b: usize| model.bar_fracture_energy(b);
-        let mut cells: Vec<Field> = (1..STATE_ARRAYS.len()).map(field).collect();
+        let of_nodes = |nodes: bool| {
+            (0..STATE_ARRAYS.len()).filter(move |&i| STATE_ARRAYS[i].of_nodes() == nodes)
+        };
+        let points: Vec<Field> = of_nodes(true).map(field).collect();
+        let mut cells: Vec<Field> = of_nodes(false).map(field).collect();
         cells.extend(material_fields(model, &self.bar_type, &fracture_energy));
-        let written = ldem_vtk::write_vtu(&path, &model.x0, &model.bar_nodes, &[field(0)], &cells);
+        let written = ldem_vtk::write_vtu(&path, &model.x0, &model.bar_nodes, &points, &cells);
         // the other ranks wait on the gathers of the arrays a failed write did not reach
         if several {
-            gathered.finish();
+            let left = &STATE_ARRAYS[gathered.done.get()..];
+            drop_gathers(gathered.solver.into_inner(), state, left);
         }
         written.map_err(|e| io_error(&path, e))?;
         self.pvd
@@ -505,9 +512,7 @@ impl Snapshots {
     /// A rank other than 0 of a run over several processes: its part of each array of the
     /// state of the snapshot rank 0 writes at this step ([`Snapshots::write`]).
     pub fn send_parts(solver: &mut Solver, state: &State) {
-        for array in STATE_ARRAYS {
-            solver.gather_snapshot_array(state, array, &mut |_| {});
-        }
+        drop_gathers(solver, state, &STATE_ARRAYS);
     }
 }
 
@@ -553,7 +558,9 @@ impl Gathered<'_, '_> {
     /// Gathers `array`, the next one, into `push`; the first error of `push` after the gather
     /// has run to its end (the other ranks wait on all of it).
     fn produce(&self, array: StateArray, push: Push) -> std::io::Result<()> {
-        debug_assert_eq!(STATE_ARRAYS[self.done.get()], array, "fields out of order");
+        // the other ranks send the arrays in this order: a field out of it would take one
+        // array's values for another's
+        assert_eq!(STATE_ARRAYS[self.done.get()], array, "fields out of order");
         self.done.set(self.done.get() + 1);
         let mut pushed = Ok(());
         let mut take = |block: &[f64]| {
@@ -564,11 +571,12 @@ impl Gathered<'_, '_> {
         (self.solver.borrow_mut()).gather_snapshot_array(self.state, array, &mut take);
         pushed
     }
+}
 
-    /// The gathers a failed write did not reach, their values dropped.
-    fn finish(&self) {
-        for &array in &STATE_ARRAYS[self.done.get()..] {
-            (self.solver.borrow_mut()).gather_snapshot_array(self.state, array, &mut |_| {});
-        }
+/// The gathers of `arrays` of a snapshot, their values dropped: a rank other than 0 sends its
+/// parts, and rank 0 lets the others finish those a failed write did not reach.
+fn drop_gathers(solver: &mut Solver, state: &State, arrays: &[StateArray]) {
+    for &array in arrays {
+        solver.gather_snapshot_array(state, array, &mut |_| {});
     }
 }

@@ -2,7 +2,7 @@
 //! displacement, each bar's state code, damage `1 − k_secant/k_0` (its envelope, docs/theory.md
 //! §4), strain and axial force. A process computes them for its own nodes and bars; in a run
 //! over several processes rank 0 writes each array as the ranks' parts arrive, in rank order,
-//! so that it never holds the others' state (`output::Snapshots::write`).
+//! so that it never reads its stale copy of the others' state (`output::Snapshots::write`).
 
 use crate::material::envelope_force;
 use crate::model::Model;

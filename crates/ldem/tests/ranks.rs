@@ -143,7 +143,8 @@ fn two_ranks_of_two_threads_each_write_the_run_folder_of_one_process() {
     assert_same_run_folders(one.path(), hybrid.path());
 }
 
-/// A checkpoint before every step, and snapshots before some of them: at those steps each rank
+/// A checkpoint before every step (`checkpoint_every` is in wall-clock seconds, and no step
+/// takes less than a nanosecond), and snapshots before some of them: at those steps each rank
 /// writes its piece of the checkpoint and then sends rank 0 its parts of the snapshot, in the
 /// order rank 0 takes them (checked: with the other ranks sending the snapshot first, the run
 /// hangs).
@@ -189,8 +190,7 @@ fn rank_0_writes_a_snapshot_without_the_others_state() {
                 let mut state = State::new(m);
                 step(&mut solver, &mut state);
                 if rank == 1 {
-                    let (nodes, bars) = (solver.owned_nodes(), solver.owned_bars());
-                    return (nodes, bars, Snapshots::send_parts(&mut solver, &state));
+                    return Snapshots::send_parts(&mut solver, &state);
                 }
                 // rank 1's bars, and its nodes but those that rank 0's bars end on (the halo,
                 // whose positions rank 0 receives every step)
@@ -202,7 +202,7 @@ fn rank_0_writes_a_snapshot_without_the_others_state() {
                 state.max_strain[b1.clone()].fill(f64::NAN);
                 state.bar_state[b1.clone()].fill(7);
                 let mut snapshots = Snapshots::create(dir).unwrap();
-                (n1, b1, snapshots.write(m, &state, &mut solver).unwrap())
+                snapshots.write(m, &state, &mut solver).unwrap();
             });
         }
     });

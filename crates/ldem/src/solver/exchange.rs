@@ -230,7 +230,7 @@ impl Solver<'_> {
     }
 
     /// Whether the run is spread over several ranks (this is one of them).
-    pub fn on_ranks_of_a_run(&self) -> bool {
+    pub fn spread_over_ranks(&self) -> bool {
         self.ranks.is_some()
     }
 
