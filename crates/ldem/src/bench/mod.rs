@@ -177,8 +177,7 @@ pub fn run_bench(
             solver.step(&mut state, s % 100 == 0, &mut events);
         }
         let wall = start.elapsed().as_secs_f64();
-        // the bar states of every rank, for the counts below (nothing on one process)
-        solver.gather_state(&mut state);
+        let (bars_damaged, bars_broken) = solver.bar_counts(&state);
         let rate = model.bars() as f64 * steps as f64 / wall;
         let bpb = solver.bytes_per_bar_update();
         let peak = peak_memory_bytes();
@@ -195,8 +194,8 @@ pub fn run_bench(
             peak_memory_bytes: peak,
             peak_memory_per_bar: peak as f64 / model.bars() as f64,
             events: events.len(),
-            bars_damaged: state.bar_counts().0,
-            bars_broken: state.bar_counts().1,
+            bars_damaged,
+            bars_broken,
             chunks: solver.chunks(),
             halo_bars: solver.halo_bars(),
             deferred_nodes: solver.deferred_nodes(),

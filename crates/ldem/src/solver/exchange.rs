@@ -26,7 +26,7 @@
 
 use super::contact::NO_PLATEN;
 use super::layout::Chunk;
-use super::{BarEvent, EventKind, Solver, State, SHARED};
+use super::{bar_state, BarEvent, EventKind, Solver, State, SHARED};
 use crate::error::ModelError;
 use crate::health::NodeScan;
 use crate::ranks::Transport;
@@ -255,41 +255,24 @@ impl Solver<'_> {
         self.pack = mine;
     }
 
-    /// Gathers the whole state on rank 0 (each rank sends the positions and velocities of its
-    /// nodes and the history and state of its bars), for `ldem bench`'s counts; nothing on one
-    /// process. Rank 0 puts each block it receives in place, holding no copy of the others'
-    /// parts. Every rank calls it at the same step.
-    pub fn gather_state(&mut self, state: &mut State) {
-        let Some(ranks) = self.ranks.clone() else {
-            return;
+    /// The damaged (not broken) and the broken bars of the whole model, on every rank: each
+    /// rank counts its own bars, and the counts are summed over the ranks (`ldem bench`).
+    pub fn bar_counts(&mut self, state: &State) -> (usize, usize) {
+        let own = self.owned_bars();
+        let count = |s: u8| {
+            state.bar_state[own.clone()]
+                .iter()
+                .filter(|&&b| b == s)
+                .count()
         };
-        let mut mine = std::mem::take(&mut self.pack);
-        mine.clear();
-        let [n, b, ..] = self.extent(self.own.clone());
-        mine.extend(state.x[n.clone()].iter().flatten());
-        mine.extend(state.v[n].iter().flatten());
-        mine.extend(&state.max_strain[b.clone()]);
-        mine.extend(state.bar_state[b].iter().map(|&s| s as f64));
-        let parts: Vec<[Range<usize>; 2]> = (0..ranks.size())
-            .map(|r| {
-                let [n, b, ..] = self.extent(self.chunks_of(r));
-                [n, b]
-            })
-            .collect();
-        // rank 0 keeps its own part as it is; the k-th number of rank r's part goes to its slot
-        let mut at = (0, 0);
-        ranks.gather_blocks(&mine, &mut |r, block| {
-            if at.0 != r {
-                at = (r, 0);
-            }
-            if r > 0 {
-                for &value in block {
-                    put(state, &parts[r], at.1, value);
-                    at.1 += 1;
-                }
-            }
-        });
-        self.pack = mine;
+        let mine = [count(bar_state::DAMAGED), count(bar_state::BROKEN)];
+        let Some(ranks) = self.ranks.clone() else {
+            return mine.into();
+        };
+        let mut all = Vec::new();
+        ranks.all_gather(&mine.map(|c| c as f64), &mut all);
+        let sum = |k: usize| all.iter().skip(k).step_by(2).sum::<f64>() as usize;
+        (sum(0), sum(1))
     }
 
     /// The row checks' scan of every node ([`NodeScan`]) on rank 0, for its health checks: each
@@ -432,23 +415,5 @@ impl Neighbours {
                 .filter(|&d| node_flags[deferred[d as usize] as usize] & SHARED != 0)
                 .collect(),
         }
-    }
-}
-
-/// Puts number `k` of a rank's part of the state (its nodes `n`' positions then velocities,
-/// three numbers a node, then its bars `b`' largest strains, then their states) in `state`.
-fn put(state: &mut State, [n, b]: &[Range<usize>; 2], k: usize, value: f64) {
-    let nodes = 3 * n.len();
-    if k < 2 * nodes {
-        let (field, i) = if k < nodes {
-            (&mut state.x, k)
-        } else {
-            (&mut state.v, k - nodes)
-        };
-        field[n.start + i / 3][i % 3] = value;
-    } else if k < 2 * nodes + b.len() {
-        state.max_strain[b.start + k - 2 * nodes] = value;
-    } else {
-        state.bar_state[b.start + k - 2 * nodes - b.len()] = value as u8;
     }
 }
