@@ -33,7 +33,8 @@ pub const STATE_ARRAYS: [StateArray; 5] = [
     StateArray::Force,
 ];
 
-/// Damage of bar `b`: 0 below `ε_p`, 1 at and beyond `ε_r`, `1 − σ_envelope/(E·ε_max)` between.
+/// Damage of bar `b`: 0 below `ε_p`, 1 at and beyond `ε_r`, and between them
+/// `1 − σ_envelope/(E·ε_max)`.
 pub fn bar_damage(model: &Model, state: &State, b: usize) -> f64 {
     let (ep, er, em) = (
         model.critical_strain[b],

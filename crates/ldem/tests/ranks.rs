@@ -162,8 +162,8 @@ fn checkpoints_at_the_steps_of_snapshots_give_the_run_folder_of_one_process() {
 
 /// Rank 0 writes a snapshot from the others' parts, never from its own copy of their state:
 /// with every largest strain and bar state of rank 1's bars and the positions of its nodes
-/// (but the halo of rank 0's bars) spoilt in rank 0's copy, the snapshot of two ranks after 300 steps is the one-process file byte for
-/// byte.
+/// (but the halo of rank 0's bars) spoilt in rank 0's copy, the snapshot of two ranks after
+/// 300 steps is the one-process file byte for byte.
 #[test]
 fn rank_0_writes_a_snapshot_without_the_others_state() {
     let m = tiny_disk();
