@@ -24,7 +24,8 @@ use crate::ranks::Transport;
 use crate::run::{ChannelPeak, EnergySummary};
 use crate::solver::{Solver, State};
 use std::borrow::Borrow;
-use std::io::Write;
+use std::fs::File;
+use std::io::{BufReader, Read, Write};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -178,32 +179,49 @@ impl<W: Write> Out<W> {
     }
 }
 
-/// Little-endian reader that refuses to read past the end.
-struct In<'a> {
-    bytes: &'a [u8],
-    at: usize,
+/// Little-endian reader of a file, read as it is decoded (never held whole), that refuses to
+/// read past its end; the first I/O error other than the end of the file is kept for the
+/// message.
+struct In<R: Read> {
+    r: R,
+    error: Option<std::io::Error>,
 }
 
-impl In<'_> {
-    fn take(&mut self, n: usize) -> Option<&[u8]> {
-        let s = self.bytes.get(self.at..self.at.checked_add(n)?)?;
-        self.at += n;
-        Some(s)
+impl<R: Read> In<R> {
+    /// Exactly `out.len()` bytes into `out`.
+    fn fill(&mut self, out: &mut [u8]) -> Option<()> {
+        match self.r.read_exact(out) {
+            Ok(()) => Some(()),
+            Err(e) => {
+                if e.kind() != std::io::ErrorKind::UnexpectedEof {
+                    self.error.get_or_insert(e);
+                }
+                None
+            }
+        }
+    }
+    /// Whether the file ends here.
+    fn at_end(&mut self) -> bool {
+        let mut one = [0u8; 1];
+        matches!(self.r.read(&mut one), Ok(0))
     }
     fn u64(&mut self) -> Option<u64> {
-        Some(u64::from_le_bytes(self.take(8)?.try_into().ok()?))
+        let mut b = [0u8; 8];
+        self.fill(&mut b)?;
+        Some(u64::from_le_bytes(b))
     }
     fn f64(&mut self) -> Option<f64> {
         Some(f64::from_bits(self.u64()?))
     }
     fn f64s(&mut self, expect: usize) -> Option<Vec<f64>> {
-        let n = self.u64()? as usize;
-        (n == expect).then_some(())?;
-        (0..n).map(|_| self.f64()).collect()
+        let mut v = vec![0.0; expect];
+        self.f64s_into(&mut v)?;
+        Some(v)
     }
     fn vec3s(&mut self, expect: usize) -> Option<Vec<[f64; 3]>> {
-        let flat = self.f64s(3 * expect)?;
-        Some(flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+        let mut v = vec![[0.0; 3]; expect];
+        self.vec3s_into(&mut v)?;
+        Some(v)
     }
     /// What [`Out::f64s`] wrote of exactly `out.len()` numbers, read into `out` (no copy).
     fn f64s_into(&mut self, out: &mut [f64]) -> Option<()> {
@@ -216,6 +234,12 @@ impl In<'_> {
     /// What [`Out::vec3s`] wrote of exactly `out.len()` vectors, read into `out` (no copy).
     fn vec3s_into(&mut self, out: &mut [[f64; 3]]) -> Option<()> {
         self.f64s_into(out.as_flattened_mut())
+    }
+    /// The error of a file that could not be decoded: its I/O error if reading failed, else
+    /// `what`.
+    fn failure(&mut self, path: &Path, what: &str) -> RunError {
+        let e = (self.error.take()).unwrap_or_else(|| std::io::Error::other(what.to_string()));
+        io_error(path, e)
     }
 }
 
@@ -256,30 +280,25 @@ impl Checkpoint {
     /// none, a piece is missing, or it is not one of this model.
     pub fn read(model: &Model, run_dir: &Path, channels: usize) -> Result<Checkpoint, RunError> {
         let path = run_dir.join(FILE);
-        let bytes = read_file(
+        let mut r = open(
             &path,
             "no checkpoint to resume from: the run ended, or it stopped before its first \
              checkpoint (ldem run --checkpoint-every sets how often they are taken)",
         )?;
-        let bad = |what: &str| io_error(&path, std::io::Error::other(what.to_string()));
-        let mut r = In {
-            bytes: &bytes,
-            at: 0,
-        };
-        let [step, generation] = read_header(&mut r, model).map_err(&bad)?;
-        let damaged = || bad("the checkpoint is truncated or damaged");
-        let pieces = r.u64().ok_or_else(damaged)?;
+        let [step, generation] = read_header(&mut r, model).map_err(|w| r.failure(&path, w))?;
+        let damaged = "the checkpoint is truncated or damaged";
+        let pieces = r.u64().ok_or_else(|| r.failure(&path, damaged))?;
         let mut state = State::new(model);
         state.step = step;
-        let mut at = decode_piece(&mut r, &mut state, [0, 0]).ok_or_else(damaged)?;
-        let mut c = decode(&mut r, model, channels, state, generation).ok_or_else(damaged)?;
+        let decoded = decode_piece(&mut r, &mut state, [0, 0])
+            .and_then(|at| Some((at, decode(&mut r, model, channels, state, generation)?)));
+        let (mut at, mut c) = decoded.ok_or_else(|| r.failure(&path, damaged))?;
         for rank in 1..pieces as usize {
             at = read_piece(model, run_dir, rank, &mut c.state, at, generation)?;
         }
         if at != [model.nodes(), model.bars()] {
-            return Err(bad(
-                "the pieces of the checkpoint do not cover the model's nodes and bars",
-            ));
+            let what = "the pieces of the checkpoint do not cover the model's nodes and bars";
+            return Err(io_error(&path, std::io::Error::other(what)));
         }
         Ok(c)
     }
@@ -418,8 +437,9 @@ fn header(o: &mut Out<impl Write>, model: &Model, step: u64, generation: u64) {
 }
 
 /// Reads [`header`]: the step and the generation, or why the file is not of this model.
-fn read_header(r: &mut In, model: &Model) -> Result<[u64; 2], &'static str> {
-    if r.take(8) != Some(MAGIC.as_slice()) || r.u64() != Some(VERSION) {
+fn read_header(r: &mut In<impl Read>, model: &Model) -> Result<[u64; 2], &'static str> {
+    let mut magic = [0u8; 8];
+    if r.fill(&mut magic).is_none() || &magic != MAGIC || r.u64() != Some(VERSION) {
         return Err("not a checkpoint of this version of ldem");
     }
     if r.u64() != Some(fingerprint(model)) {
@@ -448,7 +468,7 @@ fn encode_piece(o: &mut Out<impl Write>, s: &State, [nodes, bars]: [Range<usize>
 }
 
 /// Reads into `s` a piece that starts at node and bar `from`; returns where the next begins.
-fn decode_piece(r: &mut In, s: &mut State, from: [usize; 2]) -> Option<[usize; 2]> {
+fn decode_piece(r: &mut In<impl Read>, s: &mut State, from: [usize; 2]) -> Option<[usize; 2]> {
     let [n0, n1, b0, b1] = [r.u64()?, r.u64()?, r.u64()?, r.u64()?].map(|v| v as usize);
     let fits = [n0, b0] == from && n0 <= n1 && n1 <= s.x.len() && b0 <= b1;
     (fits && b1 <= s.max_strain.len()).then_some(())?;
@@ -456,19 +476,23 @@ fn decode_piece(r: &mut In, s: &mut State, from: [usize; 2]) -> Option<[usize; 2
     r.vec3s_into(&mut s.v[n0..n1])?;
     r.f64s_into(&mut s.max_strain[b0..b1])?;
     (r.u64()? as usize == b1 - b0).then_some(())?;
-    s.bar_state[b0..b1].copy_from_slice(r.take(b1 - b0)?);
+    r.fill(&mut s.bar_state[b0..b1])?;
     Some([n1, b1])
 }
 
-/// The bytes of `path`, or an error that says `missing` when there is no such file.
-fn read_file(path: &Path, missing: &str) -> Result<Vec<u8>, RunError> {
-    std::fs::read(path).map_err(|e| {
+/// A reader of `path`, or an error that says `missing` when there is no such file.
+fn open(path: &Path, missing: &str) -> Result<In<BufReader<File>>, RunError> {
+    let file = File::open(path).map_err(|e| {
         let why = if e.kind() == std::io::ErrorKind::NotFound {
             std::io::Error::other(missing.to_string())
         } else {
             e
         };
         io_error(path, why)
+    })?;
+    Ok(In {
+        r: BufReader::new(file),
+        error: None,
     })
 }
 
@@ -487,13 +511,9 @@ fn read_piece(
         "a piece of the checkpoint is missing: {FILE} was written by a run over several \
          processes, each of which wrote a piece beside it; resume from the whole run folder"
     );
-    let bytes = read_file(&path, &missing)?;
+    let mut r = open(&path, &missing)?;
     let bad = |what: &str| io_error(&path, std::io::Error::other(what.to_string()));
-    let mut r = In {
-        bytes: &bytes,
-        at: 0,
-    };
-    let [step, g] = read_header(&mut r, model).map_err(&bad)?;
+    let [step, g] = read_header(&mut r, model).map_err(|w| r.failure(&path, w))?;
     let of = r.u64();
     if [step, g] != [state.step, generation] || of != Some(rank as u64) {
         return Err(bad(&format!(
@@ -503,14 +523,13 @@ fn read_piece(
             state.step
         )));
     }
-    decode_piece(&mut r, state, from)
-        .filter(|_| r.at == r.bytes.len())
-        .ok_or_else(|| bad("the piece of the checkpoint is truncated or damaged"))
+    let decoded = decode_piece(&mut r, state, from).filter(|_| r.at_end());
+    decoded.ok_or_else(|| r.failure(&path, "the piece of the checkpoint is truncated or damaged"))
 }
 
 /// The rest of `checkpoint.bin` after rank 0's piece, into a checkpoint of `state`.
 fn decode(
-    r: &mut In,
+    r: &mut In<impl Read>,
     model: &Model,
     channels: usize,
     mut state: State,
@@ -566,7 +585,7 @@ fn decode(
     };
     let rows = [r.u64()?, r.u64()?, r.u64()?];
     let snapshots = r.u64()?;
-    (r.at == r.bytes.len()).then_some(())?;
+    r.at_end().then_some(())?;
     Some(Checkpoint {
         state,
         platen_force,

@@ -1,0 +1,82 @@
+//! A checkpoint read back from its file (`ldem run --resume`): the reader decodes the file as it
+//! reads it, and every way a file can be wrong gets one message that names the file. That the
+//! state read back is the state written is checked by the resume tests, bitwise
+//! (`tests/ranks.rs`, and `a_killed_run_resumes_to_the_same_files` of the command line).
+
+mod common;
+
+use ldem::checkpoint::{Checkpoint, FILE};
+use ldem::observers::Peaks;
+use ldem::run::{run, RunOptions};
+use ldem::Model;
+use ldem_scratch::Scratch;
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+const TINY: &str = include_str!("decks/tiny_tension.toml");
+
+/// The model of the tiny prism, with `sets` applied.
+fn tiny(sets: &[&str]) -> Model {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Model::build(&ldem::Deck::parse(TINY, &sets).unwrap()).unwrap()
+}
+
+/// A run of `model` into `out` interrupted before its first step, which writes a checkpoint
+/// of the state at rest and keeps it.
+fn interrupted(model: &Model, out: &Path) {
+    let options = RunOptions {
+        threads: 1,
+        interrupt: Some(Arc::new(AtomicBool::new(true))),
+        ..Default::default()
+    };
+    let summary = run(model, out, &options, &mut |_| {}).expect("run");
+    assert_eq!(summary.stopped_by, "interrupt");
+}
+
+/// The error of reading the checkpoint of `dir` for `model`, as text.
+fn error_of(model: &Model, dir: &Path) -> String {
+    let channels = Peaks::names(model).len();
+    match Checkpoint::read(model, dir, channels) {
+        Ok(_) => panic!("{} read as a checkpoint", dir.display()),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// The checkpoint reads back; cut short by one byte, or with one byte more, it is "truncated or
+/// damaged"; of a deck with another fracture energy, "of another deck or model"; eight bytes of
+/// something else are "not a checkpoint"; and a folder without one says there is none. Each
+/// message names `checkpoint.bin`.
+#[test]
+fn a_checkpoint_that_is_cut_short_lengthened_foreign_or_missing_is_refused_by_name() {
+    let model = tiny(&["output.checkpoint_every=1e3"]);
+    let scratch = Scratch::new("checkpoint-read");
+    interrupted(&model, scratch.path());
+    let path = Checkpoint::path(scratch.path());
+    let bytes = std::fs::read(&path).expect("the interrupted run keeps its checkpoint");
+    let channels = Peaks::names(&model).len();
+    let read = Checkpoint::read(&model, scratch.path(), channels).expect("it reads back");
+    assert_eq!((read.state.step, read.generation), (0, 1));
+
+    let cases: [(&str, Vec<u8>); 3] = [
+        ("truncated or damaged", bytes[..bytes.len() - 1].to_vec()),
+        ("truncated or damaged", [bytes.as_slice(), &[0]].concat()),
+        ("not a checkpoint of this version", b"LDEMCKPX".to_vec()),
+    ];
+    for (what, content) in cases {
+        std::fs::write(&path, &content).unwrap();
+        let e = error_of(&model, scratch.path());
+        assert!(
+            e.contains(what) && e.contains(FILE),
+            "{} bytes: {e}",
+            content.len()
+        );
+    }
+    std::fs::write(&path, &bytes).unwrap();
+    let other = tiny(&["output.checkpoint_every=1e3", "material.fracture_energy=31"]);
+    let e = error_of(&other, scratch.path());
+    assert!(e.contains("of another deck or model"), "{e}");
+    std::fs::remove_file(&path).unwrap();
+    let e = error_of(&model, scratch.path());
+    assert!(e.contains("no checkpoint to resume from"), "{e}");
+}
