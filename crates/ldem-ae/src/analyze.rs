@@ -267,6 +267,10 @@ pub struct SensorSummary {
     pub hits: usize,
     /// Hits closed by the maximum duration.
     pub hits_at_max_duration: usize,
+    /// The hits over the most the hit definition and lockout times allow after the first hit,
+    /// one per HDT + HLT: the share of the time the detector was dead
+    /// ([`counting_bound_share`]; 0 with fewer than two hits).
+    pub counting_bound_share: f64,
     /// Sum of the hits' energies (energy unit).
     pub total_energy: f64,
     /// Magnitude statistics.
@@ -333,6 +337,49 @@ pub struct AnalyzeSummary {
     pub warnings: Vec<String>,
     /// Files written, relative to the run folder.
     pub files: Vec<String>,
+}
+
+/// Above this share of the counting bound a sensor's hit count is said to be the
+/// acquisition's. The detector is dead for at least `τ` = HDT + HLT after each hit, so it
+/// records at most one hit per `τ`; a dead-time counter that records `m` hits a second of `λ`
+/// bursts (`m = λ/(1 + λτ)`, non-paralysable) misses the share `m·τ` of them. Past a quarter the
+/// count follows the acquisition's timing more than the sources.
+pub const SATURATED_SHARE: f64 = 0.25;
+
+/// Fewest hits for a share of the counting bound to be a rate, not two hits close together.
+const SATURATED_MIN_HITS: usize = 10;
+
+/// `hits × dead / (t_end − first hit)`: the share of the record after the first hit during
+/// which the detector, dead for `dead` seconds after each hit, could not have opened another;
+/// 0 with fewer than two hits.
+pub fn counting_bound_share(hit_times: &[f64], t_end: f64, dead: f64) -> f64 {
+    match hit_times.first() {
+        Some(&t0) if hit_times.len() > 1 && t_end > t0 => {
+            (hit_times.len() as f64 * dead / (t_end - t0)).min(1.0)
+        }
+        _ => 0.0,
+    }
+}
+
+/// The one warning of the sensors whose hits fill more than [`SATURATED_SHARE`] of the
+/// counting bound (name and share), none if there are none.
+fn saturation_warning(saturated: &[(String, f64)], dead: f64) -> Option<String> {
+    let (lo, hi) = saturated.iter().fold((1.0f64, 0.0f64), |(lo, hi), (_, s)| {
+        (lo.min(*s), hi.max(*s))
+    });
+    let names: Vec<&str> = saturated.iter().map(|(n, _)| n.as_str()).collect();
+    (!saturated.is_empty()).then(|| {
+        format!(
+            "{}: the hits are {:.0}-{:.0} % of the most that one hit per HDT + HLT = {:.0} us \
+             allows after the first: the emission is continuous, and the hit count (and rate, \
+             and hits per cluster) follows the acquisition's timing more than the sources; read \
+             the cumulative hit energy (ae/cumulative.csv) or the bar-event catalogue",
+            names.join(", "),
+            100.0 * lo,
+            100.0 * hi,
+            dead * 1e6
+        )
+    })
 }
 
 /// Formats a float for CSV: plain decimals in a readable range, exponent form outside it.
@@ -623,7 +670,7 @@ pub fn analyze_run(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSumma
     let sensors_path = run_dir.join("sensors.csv");
     let events_path = run_dir.join("events.csv");
     let mut missing = Vec::new();
-    let warnings: Vec<String> = [&sensors_path, &events_path]
+    let mut warnings: Vec<String> = [&sensors_path, &events_path]
         .iter()
         .filter(|p| p.is_file() && io::ends_mid_line(p))
         .map(|p| {
@@ -677,6 +724,7 @@ pub fn analyze_run(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSumma
     });
 
     let mut sensor_summaries = Vec::new();
+    let mut saturated: Vec<(String, f64)> = Vec::new();
     let mut all_hits: Vec<SensorHit> = Vec::new();
     let mut bt_rows: Vec<(String, bvalue::WindowB)> = Vec::new();
     if let Some(w) = &waves {
@@ -778,6 +826,11 @@ pub fn analyze_run(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSumma
             let win = windows(&times, &mags, stats.mc, opts);
             let nwin = win.len();
             bt_rows.extend(win.into_iter().map(|v| (ch.name.clone(), v)));
+            let dead = opts.hdt_s + opts.hlt_s;
+            let share = counting_bound_share(&times, t.last().copied().unwrap_or(0.0), dead);
+            if times.len() >= SATURATED_MIN_HITS && share > SATURATED_SHARE {
+                saturated.push((ch.name.clone(), share));
+            }
             sensor_summaries.push(SensorSummary {
                 name: ch.name.clone(),
                 sample_rate_hz: w.sample_rate_hz,
@@ -794,6 +847,7 @@ pub fn analyze_run(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSumma
                     .iter()
                     .filter(|h| h.ended_by == HitEnd::MaxDuration)
                     .count(),
+                counting_bound_share: share,
                 total_energy,
                 bvalue: stats,
                 ra_af: classes,
@@ -801,6 +855,8 @@ pub fn analyze_run(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSumma
             });
         }
     }
+
+    warnings.extend(saturation_warning(&saturated, opts.hdt_s + opts.hlt_s));
 
     // Catalogue.
     let mut clusters = Vec::new();

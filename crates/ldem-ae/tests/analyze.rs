@@ -335,3 +335,64 @@ fn hits_of_four_sensors_locate_their_source() {
         "the catalogue's one rupture event, at the source"
     );
 }
+
+/// The share of the counting bound (one hit per HDT + HLT after the first hit), and its
+/// warning. Five separate bursts in 10 ms fill 5 × 150 µs of the 7 ms after the first (at
+/// 3 ms): a share of 0.107, within 1e-3 (a hit starts within 5 µs of its burst), and no warning.
+/// A continuous emission fills more than a quarter: bursts at random times, 16 per millisecond
+/// on average for 20 ms, each ringing longer than the time to the next. There the floating
+/// threshold makes hits at a rate near the bound, whatever the bursts' rate, and the analysis
+/// says so once, naming the sensor.
+#[test]
+fn a_hit_count_near_its_counting_bound_is_flagged() {
+    let dir = temp_run("bound");
+    write_sensors(&dir);
+    write_events(&dir);
+    let s = analyze_run(&dir, &AnalyzeOptions::default()).unwrap();
+    let expected = 5.0 * 150e-6 / (10e-3 - 3e-3);
+    for sensor in &s.sensors {
+        assert!(
+            (sensor.counting_bound_share - expected).abs() < 1e-3,
+            "{sensor:?}"
+        );
+    }
+    assert!(
+        !s.warnings.iter().any(|w| w.contains("HDT + HLT")),
+        "{:?}",
+        s.warnings
+    );
+
+    let dense = temp_run("bound-dense");
+    let mut rng = Pcg64::seed_from_u64(7);
+    let n = 40_000;
+    let onsets: Vec<(f64, f64)> = (0..320)
+        .map(|_| (rng.gen_range(1e-3..20e-3), rng.gen_range(0.1..1.0)))
+        .collect();
+    let mut text = String::from("time_s,S1\n");
+    for i in 0..n {
+        let t = (i + 1) as f64 / FS;
+        let mut a: f64 = rng.gen_range(-1e-3..1e-3);
+        for &(tb, amp) in &onsets {
+            let tau = t - tb;
+            if (0.0..400e-6).contains(&tau) {
+                a += amp * (-tau / 80e-6).exp() * (2.0 * std::f64::consts::PI * 1e5 * tau).sin();
+            }
+        }
+        writeln!(text, "{t:.7e},{a:.6e}").unwrap();
+    }
+    fs::write(dense.join("sensors.csv"), text).unwrap();
+    let s = analyze_run(&dense, &AnalyzeOptions::default()).unwrap();
+    let share = s.sensors[0].counting_bound_share;
+    println!("{} hits, share {share:.3}", s.sensors[0].hits);
+    assert!(share > ldem_ae::analyze::SATURATED_SHARE, "share {share}");
+    let flagged: Vec<_> = s
+        .warnings
+        .iter()
+        .filter(|w| w.contains("HDT + HLT"))
+        .collect();
+    assert!(
+        flagged.len() == 1 && flagged[0].starts_with("S1:"),
+        "{:?}",
+        s.warnings
+    );
+}

@@ -5,7 +5,8 @@
 
 use crate::fig::*;
 use crate::figures::{
-    ae_runs, distinct, load_axis, load_layer, run_prefix, time_unit, why_no_ae_figure, Built, Ctx,
+    ae_runs, ae_unit, distinct, load_axis, load_layer, run_prefix, time_unit, why_no_ae_figure,
+    Built, Ctx,
 };
 use crate::load::AeFile;
 use crate::plot::*;
@@ -17,7 +18,7 @@ pub fn ae_amplitude_time(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
     let tu = time_unit(ctx.runs);
     let (mut layers, mut k) = (Vec::new(), 0);
     let (mut tmax, mut alo, mut ahi, mut fmax) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
-    let mut unit = None;
+    let unit = ae_unit(ctx, &runs, "amplitude_db");
     for &i in &runs {
         let r = &ctx.runs[i];
         let ae = r.ae.as_ref().expect("ae_runs");
@@ -27,13 +28,6 @@ pub fn ae_amplitude_time(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         else {
             continue;
         };
-        unit = unit.or_else(|| {
-            ae.summary
-                .as_ref()?
-                .pointer("/units/amplitude_db")?
-                .as_str()
-                .map(String::from)
-        });
         for s in distinct(sensor) {
             let pts: Vec<(f64, f64)> = (0..h.rows)
                 .filter(|&j| sensor[j] == s && t[j].is_finite() && a[j].is_finite())

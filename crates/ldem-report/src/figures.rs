@@ -1316,7 +1316,7 @@ fn sources(t: &Table) -> Vec<String> {
 /// (a run cut short before its first hit), or none of its rows can be drawn.
 fn why_no_ae(ctx: &Ctx, file: AeFile) -> String {
     let (what, unusable) = match file {
-        AeFile::Cumulative => ("cumulative-hits figure", "has no usable row"),
+        AeFile::Cumulative => ("cumulative-hits or hit-energy figure", "has no usable row"),
         AeFile::Bvalue => ("b-value figure", "has no window with a finite b-value"),
         AeFile::Hits => ("RA–AF figure", "has no hit with both ra and af_hz"),
     };
@@ -1352,11 +1352,30 @@ pub(crate) fn distinct(v: &[String]) -> Vec<String> {
     out
 }
 
+/// The unit `ae/ae_summary.json` gives the column `key` in (`"units"`), from the first of `runs`
+/// that says.
+pub(crate) fn ae_unit(ctx: &Ctx, runs: &[usize], key: &str) -> Option<String> {
+    runs.iter().find_map(|&i| {
+        let summary = ctx.runs[i].ae.as_ref()?.summary.as_ref()?;
+        summary
+            .pointer(&format!("/units/{key}"))?
+            .as_str()
+            .map(String::from)
+    })
+}
+
+/// `ae_cumulative_hits` and `ae_cumulative_energy`: the cumulative count of the hits of each
+/// source over time, and the log10 of the sensors' cumulative hit energy (the catalogue's, in
+/// J, is another quantity and left out), each with the load on the right axis. The energy is on
+/// a log scale because the split of a specimen holds nearly all of it (10⁸–10¹⁰ times what came
+/// before on the Brazilian disk), and it follows the sources where a saturated count does not
+/// (docs/user-guide.md, "Read the hits' energy, not their count").
 pub fn ae_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
     let runs = ae_runs(ctx);
     let tu = time_unit(ctx.runs);
-    let mut layers = Vec::new();
+    let (mut counts, mut energies) = (Vec::new(), Vec::new());
     let (mut tmax, mut nmax, mut fmax) = (0.0f64, 0.0f64, 0.0f64);
+    let (mut elo, mut ehi) = (f64::INFINITY, f64::NEG_INFINITY);
     let mut k = 0;
     for &i in &runs {
         let r = &ctx.runs[i];
@@ -1366,51 +1385,79 @@ pub fn ae_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         let (Some(t), Some(n)) = (c.col("time_s"), c.col("cumulative_hits")) else {
             continue;
         };
+        let energy = c.col("cumulative_energy");
         let src = sources(c);
         for s in distinct(&src) {
-            let mut pts: Vec<(f64, f64)> = (0..c.rows)
-                .filter(|&j| src[j] == s)
-                .map(|j| (t[j], n[j]))
-                .collect();
-            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            if let Some(b) = bounds(pts.iter().map(|p| &p.0)) {
-                tmax = tmax.max(b.1);
+            let mut rows: Vec<usize> = (0..c.rows).filter(|&j| src[j] == s).collect();
+            rows.sort_by(|&a, &b| t[a].total_cmp(&t[b]));
+            let pts: Vec<(f64, f64)> = rows.iter().map(|&j| (t[j] * tu.factor, n[j])).collect();
+            if let Some(&(t_last, _)) = pts.last() {
+                tmax = tmax.max(t_last / tu.factor);
             }
             nmax = nmax.max(bounds(pts.iter().map(|p| &p.1)).map(|b| b.1).unwrap_or(0.0));
-            let pts = pts.into_iter().map(|(t, v)| (t * tu.factor, v)).collect();
             let label = format!("{}{}", run_prefix(ctx, r), s);
-            layers.push(Layer::time_line(label, pts, color(k)));
+            if let Some(e) = energy.filter(|_| s != "catalogue") {
+                let logs: Vec<(f64, f64)> = (rows.iter())
+                    .filter(|&&j| e[j] > 0.0 && e[j].is_finite())
+                    .map(|&j| (t[j] * tu.factor, e[j].log10()))
+                    .collect();
+                if let Some(b) = bounds(logs.iter().map(|p| &p.1)) {
+                    (elo, ehi) = (elo.min(b.0), ehi.max(b.1));
+                    energies.push(Layer::time_line(label.clone(), logs, color(k)));
+                }
+            }
+            counts.push(Layer::time_line(label, pts, color(k)));
             k += 1;
         }
         if let Some(l) = &r.load {
             fmax = fmax.max(bounds(&l.force).map(|b| b.1).unwrap_or(0.0));
         }
     }
-    if layers.is_empty() {
+    if counts.is_empty() {
         return Err(why_no_ae(ctx, AeFile::Cumulative));
     }
     let fu = si_unit(fmax, "N");
-    let load_layers: Vec<Layer> = runs
-        .iter()
-        .filter_map(|&i| load_layer(ctx, i, &tu, &fu))
-        .collect();
-    let mut p = Panel::new(
-        format!("time ({})", tu.label),
-        "cumulative hits",
-        0.0..(tmax * tu.factor).max(1e-300),
-        from_zero(0.0, nmax),
-    );
-    p.layers = layers;
-    if !load_layers.is_empty() && fmax > 0.0 {
-        p.secondary = Some(load_axis(&fu, fmax, load_layers));
-    }
-    Ok(vec![Built::new(
+    let with_load = |mut p: Panel| {
+        let load_layers: Vec<Layer> = (runs.iter())
+            .filter_map(|&i| load_layer(ctx, i, &tu, &fu))
+            .collect();
+        if !load_layers.is_empty() && fmax > 0.0 {
+            p.secondary = Some(load_axis(&fu, fmax, load_layers));
+        }
+        p
+    };
+    let xr = 0.0..(tmax * tu.factor).max(1e-300);
+    let time = format!("time ({})", tu.label);
+    let mut p = Panel::new(&time, "cumulative hits", xr.clone(), from_zero(0.0, nmax));
+    p.layers = counts;
+    let mut out = vec![Built::new(
         "ae_cumulative_hits",
         "Cumulative number of AE hits of each source (a sensor, or the bar-event catalogue) over time, from \
          ae/cumulative.csv, with the load on the right axis."
             .into(),
-        Fig::single("Cumulative AE hits", p),
-    )])
+        Fig::single("Cumulative AE hits", with_load(p)),
+    )];
+    if !energies.is_empty() {
+        let unit = ae_unit(ctx, &runs, "cumulative_energy").unwrap_or_else(|| "energy unit".into());
+        let pad = 0.05 * (ehi - elo).max(1.0);
+        let mut p = Panel::new(
+            time,
+            format!("log10 of the cumulative hit energy ({unit})"),
+            xr,
+            (elo - pad)..(ehi + pad),
+        );
+        p.layers = energies;
+        out.push(Built::new(
+            "ae_cumulative_energy",
+            "The log10 of each sensor's cumulative hit energy over time, from ae/cumulative.csv, \
+             with the load on the right axis. Read activity here rather than in the hit count: \
+             under a continuous emission the count follows the acquisition's timing (at most one \
+             hit per HDT + HLT), the energy the sources."
+                .into(),
+            Fig::single("Cumulative AE hit energy", with_load(p)),
+        ));
+    }
+    Ok(out)
 }
 
 pub fn ae_bvalue(ctx: &mut Ctx) -> Result<Vec<Built>, String> {

@@ -188,7 +188,7 @@ pub fn compare(
 
 /// The file stems of every figure a report can draw, in the order of the page. In compare mode
 /// a figure drawn once per run ends in `_1`, `_2`, … (`damage_locations_2`).
-pub const FIGURES: [&str; 14] = [
+pub const FIGURES: [&str; 15] = [
     "load_displacement",
     "energy_balance",
     "ae_signals",
@@ -199,6 +199,7 @@ pub const FIGURES: [&str; 14] = [
     "damage_state_sequence",
     "events_cumulative",
     "ae_cumulative_hits",
+    "ae_cumulative_energy",
     "ae_amplitude_time",
     "ae_located_events",
     "ae_bvalue",

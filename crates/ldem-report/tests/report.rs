@@ -293,7 +293,7 @@ fn ae_files_with_only_their_header_say_they_have_no_rows() {
     assert_eq!(
         out.problems,
         [
-            "ae/cumulative.csv has no rows: no cumulative-hits figure",
+            "ae/cumulative.csv has no rows: no cumulative-hits or hit-energy figure",
             "ae/hits.csv has no rows: no hit-amplitude figure",
             "ae/bvalue_time.csv has no rows: no b-value figure",
             "ae/hits.csv has no rows: no RA–AF figure",
@@ -302,6 +302,7 @@ fn ae_files_with_only_their_header_say_they_have_no_rows() {
     let names: Vec<&str> = out.figures.iter().map(|f| f.name.as_str()).collect();
     let from_ae = [
         "ae_cumulative_hits",
+        "ae_cumulative_energy",
         "ae_amplitude_time",
         "ae_bvalue",
         "ae_ra_af",
