@@ -373,7 +373,8 @@ fn saturation_warning(saturated: &[(String, f64)], dead: f64) -> Option<String> 
             "{}: the hits are {:.0}-{:.0} % of the most that one hit per HDT + HLT = {:.0} us \
              allows after the first: the emission is continuous, and the hit count (and rate, \
              and hits per cluster) follows the acquisition's timing more than the sources; read \
-             the cumulative hit energy (ae/cumulative.csv) or the bar-event catalogue",
+             the cumulative hit energy (ae/cumulative.csv, figure ae_cumulative_energy) or the \
+             bar-event catalogue",
             names.join(", "),
             100.0 * lo,
             100.0 * hi,

@@ -241,9 +241,12 @@ fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<
         // The AE analysis of the run's sensors and bar events (RUN_DIR/ae/), whose figures the
         // report shows; `ldem ae analyze RUN_DIR` redoes it with other options.
         match ldem_ae::analyze::analyze_run(&out, &ldem_ae::analyze::AnalyzeOptions::default()) {
-            Ok(_) => {
+            Ok(ae) => {
                 if !args.quiet {
                     eprintln!("AE analysis written to {}", out.join("ae").display());
+                    for w in &ae.warnings {
+                        eprintln!("warning (AE analysis): {w}");
+                    }
                 }
             }
             Err(e) => eprintln!("warning: the AE analysis could not be done: {e}"),
