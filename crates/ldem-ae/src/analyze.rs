@@ -725,6 +725,8 @@ pub fn analyze_run(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSumma
     });
 
     let mut sensor_summaries = Vec::new();
+    // the counting bound's dead time after each hit, and the sensors that fill it
+    let dead = opts.hdt_s + opts.hlt_s;
     let mut saturated: Vec<(String, f64)> = Vec::new();
     let mut all_hits: Vec<SensorHit> = Vec::new();
     let mut bt_rows: Vec<(String, bvalue::WindowB)> = Vec::new();
@@ -827,7 +829,6 @@ pub fn analyze_run(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSumma
             let win = windows(&times, &mags, stats.mc, opts);
             let nwin = win.len();
             bt_rows.extend(win.into_iter().map(|v| (ch.name.clone(), v)));
-            let dead = opts.hdt_s + opts.hlt_s;
             let share = counting_bound_share(&times, t.last().copied().unwrap_or(0.0), dead);
             if times.len() >= SATURATED_MIN_HITS && share > SATURATED_SHARE {
                 saturated.push((ch.name.clone(), share));
@@ -857,7 +858,7 @@ pub fn analyze_run(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSumma
         }
     }
 
-    warnings.extend(saturation_warning(&saturated, opts.hdt_s + opts.hlt_s));
+    warnings.extend(saturation_warning(&saturated, dead));
 
     // Catalogue.
     let mut clusters = Vec::new();

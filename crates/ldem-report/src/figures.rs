@@ -1391,8 +1391,8 @@ pub fn ae_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
             let mut rows: Vec<usize> = (0..c.rows).filter(|&j| src[j] == s).collect();
             rows.sort_by(|&a, &b| t[a].total_cmp(&t[b]));
             let pts: Vec<(f64, f64)> = rows.iter().map(|&j| (t[j] * tu.factor, n[j])).collect();
-            if let Some(&(t_last, _)) = pts.last() {
-                tmax = tmax.max(t_last / tu.factor);
+            if let Some(&j) = rows.last() {
+                tmax = tmax.max(t[j]);
             }
             nmax = nmax.max(bounds(pts.iter().map(|p| &p.1)).map(|b| b.1).unwrap_or(0.0));
             let label = format!("{}{}", run_prefix(ctx, r), s);

@@ -200,10 +200,16 @@ impl<R: Read> In<R> {
             }
         }
     }
-    /// Whether the file ends here.
+    /// Whether the file ends here (a read error is kept, as by [`In::fill`]).
     fn at_end(&mut self) -> bool {
         let mut one = [0u8; 1];
-        matches!(self.r.read(&mut one), Ok(0))
+        match self.r.read(&mut one) {
+            Ok(n) => n == 0,
+            Err(e) => {
+                self.error.get_or_insert(e);
+                false
+            }
+        }
     }
     fn u64(&mut self) -> Option<u64> {
         let mut b = [0u8; 8];

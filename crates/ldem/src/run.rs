@@ -402,12 +402,8 @@ fn close_folder(
     // the summary first, so that a failure writing the last snapshot cannot lose it
     let written = renormalised.and_then(|_| summary.write(out));
     // the state at the end: one more snapshot
-    if let Some(w) = obs.snapshots.writer.as_mut() {
-        let last = w.write(model, state, solver);
-        written.and(last)?;
-    } else {
-        written?;
-    }
+    let last = (obs.snapshots.writer.as_mut()).map_or(Ok(()), |w| w.write(model, state, solver));
+    written.and(last)?;
     // an interrupted run keeps its checkpoint, to be resumed; a finished one needs none
     if stop != Stop::Interrupt {
         crate::checkpoint::remove(out);

@@ -26,7 +26,7 @@
 
 use super::contact::NO_PLATEN;
 use super::layout::Chunk;
-use super::{bar_state, BarEvent, EventKind, Solver, State, SHARED};
+use super::{BarEvent, EventKind, Solver, State, SHARED};
 use crate::error::ModelError;
 use crate::health::NodeScan;
 use crate::ranks::Transport;
@@ -258,19 +258,12 @@ impl Solver<'_> {
     /// The damaged (not broken) and the broken bars of the whole model, on every rank: each
     /// rank counts its own bars, and the counts are summed over the ranks (`ldem bench`).
     pub fn bar_counts(&mut self, state: &State) -> (usize, usize) {
-        let own = self.owned_bars();
-        let count = |s: u8| {
-            state.bar_state[own.clone()]
-                .iter()
-                .filter(|&&b| b == s)
-                .count()
-        };
-        let mine = [count(bar_state::DAMAGED), count(bar_state::BROKEN)];
+        let mine = state.bar_counts_in(self.owned_bars());
         let Some(ranks) = self.ranks.clone() else {
-            return mine.into();
+            return mine;
         };
         let mut all = Vec::new();
-        ranks.all_gather(&mine.map(|c| c as f64), &mut all);
+        ranks.all_gather(&[mine.0 as f64, mine.1 as f64], &mut all);
         let sum = |k: usize| all.iter().skip(k).step_by(2).sum::<f64>() as usize;
         (sum(0), sum(1))
     }

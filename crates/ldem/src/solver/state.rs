@@ -88,17 +88,14 @@ impl State {
 
     /// Number of damaged (not broken) and of broken bars.
     pub fn bar_counts(&self) -> (usize, usize) {
-        let broken = self
-            .bar_state
-            .iter()
-            .filter(|&&s| s == bar_state::BROKEN)
-            .count();
-        let damaged = self
-            .bar_state
-            .iter()
-            .filter(|&&s| s == bar_state::DAMAGED)
-            .count();
-        (damaged, broken)
+        self.bar_counts_in(0..self.bar_state.len())
+    }
+
+    /// The same among the bars `bars`.
+    pub fn bar_counts_in(&self, bars: std::ops::Range<usize>) -> (usize, usize) {
+        let states = &self.bar_state[bars];
+        let count = |code: u8| states.iter().filter(|&&s| s == code).count();
+        (count(bar_state::DAMAGED), count(bar_state::BROKEN))
     }
 }
 
