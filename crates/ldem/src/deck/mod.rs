@@ -659,7 +659,7 @@ pub fn with_suggestion(message: &str) -> String {
         return message.trim_end().to_string();
     };
     let candidates: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
-    let best = candidates.iter().min_by_key(|c| edit_distance(unknown, c));
+    let best = candidates.iter().min_by_key(|c| strsim::levenshtein(unknown, c));
     match best {
         Some(b) => format!(
             "{}\nunknown key `{unknown}`: did you mean `{b}`?",
@@ -685,22 +685,6 @@ fn explain_variants(message: &str) -> String {
         );
     }
     m
-}
-
-/// Levenshtein distance between two strings.
-pub fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, cb) in b.iter().enumerate() {
-            cur[j + 1] = (prev[j] + (ca != *cb) as usize)
-                .min(prev[j + 1] + 1)
-                .min(cur[j] + 1);
-        }
-        prev = cur;
-    }
-    prev[b.len()]
 }
 
 /// Piecewise-linear interpolation in a `[[t, v], …]` table, constant outside it.
