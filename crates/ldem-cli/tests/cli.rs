@@ -2,6 +2,7 @@
 //! `ldem check --json` works on every preset, each preset runs a few hundred steps, `--set`
 //! reaches model.json, and bad input gives one clear message and a non-zero exit, never a panic.
 
+use ldem_scratch::Edit;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -261,35 +262,35 @@ fn bad_input_gives_one_clear_message() {
         assert_refused(&ldem(&["check", deck.to_str().unwrap()]), needles);
     };
     check(
-        &TINY.replace("poisson_ratio", "poisson_ration"),
+        &TINY.edited("poisson_ratio", "poisson_ration"),
         &["poisson_ration", "did you mean `poisson_ratio`"],
     );
     check(
-        &TINY.replace("young_modulus = 30e9", "young_modulus = -30e9"),
+        &TINY.edited("young_modulus = 30e9", "young_modulus = -30e9"),
         &["material.young_modulus", "positive"],
     );
     check(
-        &TINY.replace("poisson_ratio = 0.25", "poisson_ratio = 0.6"),
+        &TINY.edited("poisson_ratio = 0.25", "poisson_ratio = 0.6"),
         &["material.poisson_ratio", "0.5"],
     );
     // K_r < 1: a module far longer than L_cr
     check(
-        &TINY.replace("module_length = 0.01", "module_length = 5.0"),
+        &TINY.edited("module_length = 0.01", "module_length = 5.0"),
         &["K_r", "L_cr", "module length"],
     );
     check(
-        &TINY.replace("duration = 1.5e-3", "duration = 1.5e-3\ntime_step = 1e-3"),
+        &TINY.edited("duration = 1.5e-3", "duration = 1.5e-3\ntime_step = 1e-3"),
         &["solver.time_step", "stability limit"],
     );
     check(
-        &TINY.replace(
+        &TINY.edited(
             "nodes = { face = \"z+\" }",
             "nodes = { box = [[5.0, 5.0, 5.0], [6.0, 6.0, 6.0]] }",
         ),
         &["boundary[1] (top).nodes", "no node"],
     );
     check(
-        &TINY.replace(
+        &TINY.edited(
             "[[boundary]]\nname = \"bottom\"",
             "[[boundary]]\nname = \"bottom\"\nunknown_thing = 1",
         ),
@@ -338,8 +339,8 @@ fn a_signal_ends_the_run_cleanly(signal: &str) {
     let deck = write_deck(
         &dir,
         &TINY
-            .replace("duration = 1.5e-3", "duration = 2.0")
-            .replace("modules = [3, 3, 8]", "modules = [10, 10, 20]"),
+            .edited("duration = 1.5e-3", "duration = 2.0")
+            .edited("modules = [3, 3, 8]", "modules = [10, 10, 20]"),
     );
     let out = dir.join("run");
     let mut child = Command::new(env!("CARGO_BIN_EXE_ldem"))
@@ -754,7 +755,7 @@ fn a_sensor_keeps_its_own_acquisition_chain() {
     let dir = tmp("chain");
     let s2 = "\n[[sensor]]\nname = \"S2\"\nat = [0.03, 0.015, 0.04]\n\
               acquisition = { band = \"none\", threshold = 50.0 }\n";
-    let text = TINY.replace("[output]", &format!("{s2}\n[output]"));
+    let text = TINY.edited("[output]", &format!("{s2}\n[output]"));
     let deck = write_deck(&dir, &text);
     let out = dir.join("run");
     let r = ldem_run(&deck, &out, &[]);
@@ -797,7 +798,7 @@ fn a_sensor_keeps_its_own_acquisition_chain() {
         );
     }
     assert_eq!(ae[1]["threshold"], 50.0);
-    let bad = write_deck(&dir, &text.replace("band = \"none\"", "band = [2e5, 1e5]"));
+    let bad = write_deck(&dir, &text.edited("band = \"none\"", "band = [2e5, 1e5]"));
     let refused = ldem(&["check", bad.to_str().unwrap()]);
     assert_refused(&refused, &["sensor[1].acquisition.band", "0 < low < high"]);
 }

@@ -2,10 +2,13 @@
 //! temporary folder, with a name no other test (of this or another process) uses, removed with
 //! everything in it when the [`Scratch`] is dropped — at the end of the test, and also when the
 //! test fails, since a panic drops it as it unwinds. The tests leave nothing behind. And
-//! [`assert_same_run_folders`], for the runs over several processes.
+//! [`assert_same_run_folders`], for the runs over several processes, and [`Edit`], for edits of a
+//! test's deck text that fail when the text has changed.
 
 mod compare;
+mod edit;
 pub use compare::assert_same_run_folders;
+pub use edit::Edit;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -5,6 +5,7 @@ use common::*;
 use ldem::material::{delta_phi, MaterialParams};
 use ldem::solver::{Solver, State};
 use ldem::{Deck, Model, ModelError};
+use ldem_scratch::Edit;
 
 fn block_deck(n: [usize; 3], l: f64, extra: &str) -> String {
     block(n, l) + extra
@@ -20,7 +21,7 @@ fn elastic_tensor_of_the_lattice() {
         let e = 30e9;
         let l = 0.01;
         let text = block_deck([1, 1, 1], l, "")
-            .replace("poisson_ratio = 0.25", &format!("poisson_ratio = {nu}"))
+            .edited("poisson_ratio = 0.25", &format!("poisson_ratio = {nu}"))
             + "[solver]\nduration = 1e-5\n";
         let m = model(&text);
         let mut c = [[[[0.0f64; 3]; 3]; 3]; 3];
@@ -293,7 +294,7 @@ fn total_mass() {
     let m = model(&text);
     let total: f64 = m.mass.iter().sum();
     assert!((total / (2400.0 * 105.0 * l.powi(3)) - 1.0).abs() < 1e-12);
-    let text = block_deck([10, 10, 2], l, "").replace(
+    let text = block_deck([10, 10, 2], l, "").edited(
         "[material]",
         "shape = { cylinder = { axis = \"z\", center = [0.05, 0.05], radius = 0.05 } }\n[material]",
     ) + "[solver]\nduration = 1e-3\n";

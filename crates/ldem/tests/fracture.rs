@@ -3,6 +3,7 @@
 mod common;
 use common::*;
 use ldem::solver::{EventKind, Solver, State};
+use ldem_scratch::Edit;
 
 /// A 4×4×12 prism of the tests' concrete, G_f deterministic.
 fn prism() -> String {
@@ -63,7 +64,7 @@ fn fracture_energy_of_a_plane_is_gf_times_area() {
 fn direct_tension_to_separation() {
     let l = 0.01;
     let band = 0.9;
-    let text = prism().replace(
+    let text = prism().edited(
         "duration = 1e-5",
         "duration = 3e-3\ndamping = 2e4\ntime_step = \"auto\"",
     ) + &format!(
@@ -165,12 +166,12 @@ critical_strain_factor = {band}
 #[test]
 fn identical_with_one_and_two_threads() {
     let text = prism()
-        .replace("modules = [4, 4, 12]", "modules = [6, 6, 40]")
-        .replace(
+        .edited("modules = [4, 4, 12]", "modules = [6, 6, 40]")
+        .edited(
             "fracture_energy_cv = 0.0",
             "fracture_energy_cv = 0.6\ncorrelation_length = 0.02\nmesh_perturbation_cv = 0.05",
         )
-        .replace(
+        .edited(
             "duration = 1e-5",
             "duration = 1e-3\ndamping = 2e4\nseed = 42",
         )

@@ -4,6 +4,7 @@
 use ldem::run::{run, RunOptions, Summary};
 use ldem::solver::{Solver, State};
 use ldem::{Deck, Model};
+use ldem_scratch::Edit;
 
 const PRESS: &str = include_str!("decks/platen_press.toml");
 const PLATE: &str = include_str!("decks/plate_force_platens.toml");
@@ -451,8 +452,8 @@ fn fit_slope(w: &[(f64, f64)]) -> f64 {
 /// section is 1–2 % soft, the platen's face half-layers bend too). The balance closes within 1 %.
 #[test]
 fn a_platen_on_a_spherical_seat_tilts_until_its_load_passes_the_seat() {
-    let seated = PRESS.replace("point = [0.03, 0.03, 0.12]", "point = [0.035, 0.03, 0.12]");
-    let free = seated.replace("name = \"top\"\n", "name = \"top\"\nrotation = \"free\"\n");
+    let seated = PRESS.edited("point = [0.03, 0.03, 0.12]", "point = [0.035, 0.03, 0.12]");
+    let free = seated.edited("name = \"top\"\n", "name = \"top\"\nrotation = \"free\"\n");
     let set = ["solver.duration=5e-3".to_string()];
     let (x_fixed, _, _) = held_press(&seated, &set);
     let (x_free, f, tilt) = held_press(&free, &set);

@@ -5,6 +5,7 @@
 
 use ldem::run::{run, RunOptions};
 use ldem::{Deck, Model};
+use ldem_scratch::Edit;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
@@ -204,7 +205,7 @@ fn interrupted_run_keeps_its_files() {
 /// history's last row is its last step (issue 13, 6: it was up to `history_every` steps stale).
 #[test]
 fn failure_stops_the_run_and_renormalises_time() {
-    let text = TINY.replace(
+    let text = TINY.edited(
         "duration = 1.5e-3",
         "duration = 0.02\nfailure_load_fraction = 0.2\nfailure_boundary = \"top\"",
     );
@@ -244,7 +245,7 @@ fn failure_stops_the_run_and_renormalises_time() {
 /// (issue 13, 8: only two files were written).
 #[test]
 fn more_snapshots_than_steps_writes_one_a_step() {
-    let text = TINY.replace("snapshots = 4", "snapshots = 1000");
+    let text = TINY.edited("snapshots = 4", "snapshots = 1000");
     let deck = Deck::parse(&text, &["solver.duration=1e-5".to_string()]).unwrap();
     let model = Model::build(&deck).unwrap();
     assert!(model.steps < 1000);

@@ -6,6 +6,7 @@ use common::*;
 use ldem::run::{run, RunOptions};
 use ldem::solver::{Solver, State};
 use ldem::{Deck, Model, ModelError};
+use ldem_scratch::Edit;
 
 const TENSION: &str = include_str!("decks/tiny_tension.toml");
 
@@ -160,14 +161,14 @@ fn the_stable_step_with_stiffness_damping() {
     let undamped = model(&base).stable_time_step;
     let omega = 2.0 / undamped;
     let beta = 1.0 / omega; // ξ = 0.5
-    let with_beta = base.replace(
+    let with_beta = base.edited(
         "duration = 1.0\n",
         &format!("duration = 1.0\nstiffness_damping = {beta}\n"),
     );
     let m = model(&with_beta);
     let expected = undamped * ((1.0f64 + 0.25).sqrt() - 0.5);
     assert!((m.stable_time_step / expected - 1.0).abs() < 1e-12);
-    let refused = with_beta.replace(
+    let refused = with_beta.edited(
         "duration = 1.0\n",
         &format!("duration = 1.0\ntime_step = {}\n", 1.1 * m.stable_time_step),
     );
