@@ -79,175 +79,30 @@ impl<'m> Solver<'m> {
         added: &[Vec<u32>],
         ranks: Option<Arc<dyn Transport>>,
     ) -> Self {
-        let nn = model.nodes();
-        let nb = model.bars();
-        assert!(
-            nn < u32::MAX as usize && nb < u32::MAX as usize,
-            "too large a model"
-        );
-        assert!(
-            model.l0.len() == nb
-                && model.inv_l0.len() == nb
-                && model.ea.len() == nb
-                && model.critical_strain.len() == nb
-                && model.limit_strain.len() == nb
-                && model.mass.len() == nn
-                && model.constrained.len() == nn,
-            "model arrays of inconsistent lengths"
-        );
-        // The sweep relies on this order (it makes its unchecked indexing sound).
-        let mut prev = 0u32;
-        let mut band = 0usize;
-        for &[a, c] in &model.bar_nodes {
-            assert!(
-                a < c && (c as usize) < nn && a >= prev,
-                "bars not in sweep order"
-            );
-            prev = a;
-            band = band.max((c - a) as usize);
-        }
-        // first bar of each node (CSR by first node)
-        let mut first_bar = vec![0usize; nn + 1];
-        for &[a, _] in &model.bar_nodes {
-            first_bar[a as usize + 1] += 1;
-        }
-        for n in 0..nn {
-            first_bar[n + 1] += first_bar[n];
-        }
-        // Chunk size: at least BAR_CHUNK bars and BAND_FACTOR bands; a multiple of 4 chunks
-        // when there are several, for an even split on 1, 2 or 4 threads.
-        let band_bars = band * nb / nn.max(1);
-        let target = BAR_CHUNK.max(BAND_FACTOR * band_bars);
-        let mut nchunks = nb.div_ceil(target).max(1);
-        if nchunks > 1 {
-            nchunks = nchunks.next_multiple_of(4).min(nb.div_ceil(BAR_CHUNK));
-        }
-        // more if the deck asks (for more processes), of BAR_CHUNK bars at least
-        if let Some(asked) = model.deck.solver.sweep_chunks {
-            nchunks = nchunks.max(asked.min(nb.div_ceil(BAR_CHUNK)));
-        }
-        let per_chunk = nb.div_ceil(nchunks).max(1);
-        let mut chunks = Vec::with_capacity(nchunks);
-        let (mut n0, mut halo0, mut tile0) = (0usize, 0usize, 0usize);
-        let mut halo_nodes = Vec::new();
-        while n0 < nn {
-            let b0 = first_bar[n0];
-            let mut n1 = n0 + 1;
-            while n1 < nn && first_bar[n1] < b0 + per_chunk {
-                n1 += 1;
-            }
-            if chunks.len() + 1 == nchunks {
-                n1 = nn;
-            }
-            let b1 = first_bar[n1];
-            for &[_, c] in &model.bar_nodes[b0..b1] {
-                if c as usize >= n1 {
-                    halo_nodes.push(c);
-                }
-            }
-            chunks.push(Chunk {
-                n0,
-                n1,
-                b0,
-                b1,
-                halo0,
-                halo1: halo_nodes.len(),
-                tile0,
-                deferred0: 0,
-                deferred1: 0,
-                ring0: 0,
-            });
-            halo0 = halo_nodes.len();
-            tile0 += (b1 - b0).div_ceil(TILE);
-            n0 = n1;
-        }
-        let mut node_flags = model.constrained.clone();
-        for &c in &halo_nodes {
-            node_flags[c as usize] |= DEFERRED;
-        }
+        let band = check_sweep_order(model);
+        let Cut {
+            mut chunks,
+            halo_nodes,
+            tiles,
+        } = cut_chunks(model, band);
         // the nodes the passes after the sweep read (gauges at every step), on every rank
         let candidates = platen_candidates(model, added);
-        let shared = (model.prescribed.iter().map(|p| p.node))
-            .chain(model.sensors.iter().map(|s| s.node))
-            .chain(model.gauges.iter().flat_map(|g| g.nodes()))
-            .chain(model.loads.iter().flat_map(|l| l.nodes.iter().copied()))
-            .chain(candidates.iter().flatten().map(|c| c.0));
-        for n in shared {
-            node_flags[n as usize] |= DEFERRED | SHARED;
-        }
-        let deferred: Vec<u32> = (0..nn as u32)
-            .filter(|&n| node_flags[n as usize] & DEFERRED != 0)
-            .collect();
-        // Rings: a node's slot is live from its first bar in the sweep to its integration at
-        // the end of a batch; the ring is longer than the longest such stretch of nodes.
-        let mut span = 1usize;
-        for ch in chunks.iter_mut() {
-            ch.deferred0 = deferred.partition_point(|&d| (d as usize) < ch.n0);
-            ch.deferred1 = deferred.partition_point(|&d| (d as usize) < ch.n1);
-            let mut next = ch.n0;
-            let mut j = ch.b0;
-            while j < ch.b1 {
-                let end = (j + BATCH).min(ch.b1);
-                let a_next = if end < ch.b1 {
-                    model.bar_nodes[end][0] as usize
-                } else {
-                    ch.n1
-                };
-                let mut top = a_next.max(next + 1) - 1;
-                for &[_, c] in &model.bar_nodes[j..end] {
-                    if (c as usize) < ch.n1 {
-                        top = top.max(c as usize);
-                    }
-                }
-                span = span.max(top + 1 - next);
-                next = a_next;
-                j = end;
-            }
-        }
-        let ring = (span + 1).next_power_of_two();
-        for (i, ch) in chunks.iter_mut().enumerate() {
-            ch.ring0 = ring * i;
-        }
+        let (node_flags, deferred) = mark_deferred(model, &halo_nodes, &candidates);
+        let ring = place_rings(model, &mut chunks, &deferred);
+        let nn = model.nodes();
         let mut slot_of = vec![u32::MAX; nn];
         for (i, &n) in deferred.iter().enumerate() {
             slot_of[n as usize] = i as u32;
         }
-        let mut deferred_halo_offsets = vec![0u32; deferred.len() + 1];
-        for &c in &halo_nodes {
-            deferred_halo_offsets[slot_of[c as usize] as usize + 1] += 1;
-        }
-        for i in 0..deferred.len() {
-            deferred_halo_offsets[i + 1] += deferred_halo_offsets[i];
-        }
-        let mut fill = deferred_halo_offsets.clone();
-        let mut deferred_halo = vec![0u32; halo_nodes.len()];
-        for (h, &c) in halo_nodes.iter().enumerate() {
-            let i = slot_of[c as usize] as usize;
-            deferred_halo[fill[i] as usize] = h as u32;
-            fill[i] += 1;
-        }
+        let (deferred_halo_offsets, deferred_halo) =
+            halo_lists(&halo_nodes, &slot_of, deferred.len());
         let nd = deferred.len();
         let nchunks_built = chunks.len();
-        // a node near several platens (a corner) touches each, up to PLATENS_PER_NODE (the
-        // model warns of a node near more)
-        let mut slot_platen = vec![[contact::NO_PLATEN; contact::PLATENS_PER_NODE]; nd];
-        let mut slot_cap = vec![[0.0; contact::PLATENS_PER_NODE]; nd];
-        let platen_slots: Vec<Vec<(u32, u8)>> = candidates
-            .iter()
-            .enumerate()
-            .map(|(j, list)| {
-                list.iter()
-                    .filter_map(|&(n, cap)| {
-                        let d = slot_of[n as usize];
-                        let slots = &mut slot_platen[d as usize];
-                        let kk = slots.iter().position(|&p| p == contact::NO_PLATEN)?;
-                        slots[kk] = j as u16;
-                        slot_cap[d as usize][kk] = cap;
-                        Some((d, kk as u8))
-                    })
-                    .collect()
-            })
-            .collect();
+        let PlatenSlots {
+            platen_slots,
+            slot_platen,
+            slot_cap,
+        } = platen_slots(&candidates, &slot_of, nd);
         let own = ranks.as_ref().map_or(0..chunks.len(), |r| {
             crate::ranks::owned_chunks(r.rank(), r.size(), chunks.len())
         });
@@ -282,7 +137,7 @@ impl<'m> Solver<'m> {
             rings: vec![[0.0; 3]; ring * nchunks_built],
             ring_mask: ring - 1,
             halo: vec![[0.0; 3]; halo_nodes.len()],
-            tile_flags: vec![0; tile0],
+            tile_flags: vec![0; tiles],
             deferred_halo_offsets,
             deferred_halo,
             deferred_force: vec![[0.0; 3]; nd],
@@ -344,5 +199,240 @@ impl<'m> Solver<'m> {
                 ..Default::default()
             },
         }
+    }
+}
+
+/// Checks the model's arrays and the sweep's order of the bars (by first node, each bar's
+/// second node after its first: what makes the sweep's unchecked indexing sound), and returns
+/// the band, the largest node distance of a bar.
+fn check_sweep_order(model: &Model) -> usize {
+    let nn = model.nodes();
+    let nb = model.bars();
+    assert!(
+        nn < u32::MAX as usize && nb < u32::MAX as usize,
+        "too large a model"
+    );
+    assert!(
+        model.l0.len() == nb
+            && model.inv_l0.len() == nb
+            && model.ea.len() == nb
+            && model.critical_strain.len() == nb
+            && model.limit_strain.len() == nb
+            && model.mass.len() == nn
+            && model.constrained.len() == nn,
+        "model arrays of inconsistent lengths"
+    );
+    let mut prev = 0u32;
+    let mut band = 0usize;
+    for &[a, c] in &model.bar_nodes {
+        assert!(
+            a < c && (c as usize) < nn && a >= prev,
+            "bars not in sweep order"
+        );
+        prev = a;
+        band = band.max((c - a) as usize);
+    }
+    band
+}
+
+/// The first bar of each node, and one past the last node's (bars by first node).
+fn first_bars(model: &Model) -> Vec<usize> {
+    let nn = model.nodes();
+    let mut first_bar = vec![0usize; nn + 1];
+    for &[a, _] in &model.bar_nodes {
+        first_bar[a as usize + 1] += 1;
+    }
+    for n in 0..nn {
+        first_bar[n + 1] += first_bar[n];
+    }
+    first_bar
+}
+
+/// The number of chunks: at least [`BAR_CHUNK`] bars and [`BAND_FACTOR`] bands each; a
+/// multiple of 4 when there are several, for an even split on 1, 2 or 4 threads; more if the
+/// deck asks (`solver.sweep_chunks`, for more processes), of `BAR_CHUNK` bars at least.
+fn chunk_count(model: &Model, band: usize) -> usize {
+    let (nn, nb) = (model.nodes(), model.bars());
+    let band_bars = band * nb / nn.max(1);
+    let target = BAR_CHUNK.max(BAND_FACTOR * band_bars);
+    let mut nchunks = nb.div_ceil(target).max(1);
+    if nchunks > 1 {
+        nchunks = nchunks.next_multiple_of(4).min(nb.div_ceil(BAR_CHUNK));
+    }
+    if let Some(asked) = model.deck.solver.sweep_chunks {
+        nchunks = nchunks.max(asked.min(nb.div_ceil(BAR_CHUNK)));
+    }
+    nchunks
+}
+
+/// The sweep cut into chunks: each chunk, the halo node of each bar that crosses into a later
+/// chunk (chunk by chunk, in bar order), and the number of event tiles.
+struct Cut {
+    chunks: Vec<Chunk>,
+    halo_nodes: Vec<u32>,
+    tiles: usize,
+}
+
+/// Cuts the nodes into chunks of about equal numbers of bars ([`chunk_count`]).
+fn cut_chunks(model: &Model, band: usize) -> Cut {
+    let (nn, nb) = (model.nodes(), model.bars());
+    let first_bar = first_bars(model);
+    let nchunks = chunk_count(model, band);
+    let per_chunk = nb.div_ceil(nchunks).max(1);
+    let mut chunks = Vec::with_capacity(nchunks);
+    let (mut n0, mut halo0, mut tile0) = (0usize, 0usize, 0usize);
+    let mut halo_nodes = Vec::new();
+    while n0 < nn {
+        let b0 = first_bar[n0];
+        let mut n1 = n0 + 1;
+        while n1 < nn && first_bar[n1] < b0 + per_chunk {
+            n1 += 1;
+        }
+        if chunks.len() + 1 == nchunks {
+            n1 = nn;
+        }
+        let b1 = first_bar[n1];
+        for &[_, c] in &model.bar_nodes[b0..b1] {
+            if c as usize >= n1 {
+                halo_nodes.push(c);
+            }
+        }
+        chunks.push(Chunk {
+            n0,
+            n1,
+            b0,
+            b1,
+            halo0,
+            halo1: halo_nodes.len(),
+            tile0,
+            deferred0: 0,
+            deferred1: 0,
+            ring0: 0,
+        });
+        halo0 = halo_nodes.len();
+        tile0 += (b1 - b0).div_ceil(TILE);
+        n0 = n1;
+    }
+    Cut {
+        chunks,
+        halo_nodes,
+        tiles: tile0,
+    }
+}
+
+/// Each node's flags (the model's constraints, [`DEFERRED`] for the halo nodes and the shared
+/// ones, [`SHARED`] for those the passes after the sweep read on every rank: prescribed,
+/// sensor, gauge, load and platen nodes), and the deferred nodes in increasing order.
+fn mark_deferred(
+    model: &Model,
+    halo_nodes: &[u32],
+    candidates: &[Vec<(u32, f64)>],
+) -> (Vec<u8>, Vec<u32>) {
+    let mut node_flags = model.constrained.clone();
+    for &c in halo_nodes {
+        node_flags[c as usize] |= DEFERRED;
+    }
+    let shared = (model.prescribed.iter().map(|p| p.node))
+        .chain(model.sensors.iter().map(|s| s.node))
+        .chain(model.gauges.iter().flat_map(|g| g.nodes()))
+        .chain(model.loads.iter().flat_map(|l| l.nodes.iter().copied()))
+        .chain(candidates.iter().flatten().map(|c| c.0));
+    for n in shared {
+        node_flags[n as usize] |= DEFERRED | SHARED;
+    }
+    let deferred: Vec<u32> = (0..model.nodes() as u32)
+        .filter(|&n| node_flags[n as usize] & DEFERRED != 0)
+        .collect();
+    (node_flags, deferred)
+}
+
+/// Sets each chunk's range of deferred nodes and its ring of node forces, and returns the
+/// ring's length. A node's slot is live from its first bar in the sweep to its integration at
+/// the end of a batch; the ring is longer than the longest such stretch of nodes.
+fn place_rings(model: &Model, chunks: &mut [Chunk], deferred: &[u32]) -> usize {
+    let mut span = 1usize;
+    for ch in chunks.iter_mut() {
+        ch.deferred0 = deferred.partition_point(|&d| (d as usize) < ch.n0);
+        ch.deferred1 = deferred.partition_point(|&d| (d as usize) < ch.n1);
+        let mut next = ch.n0;
+        let mut j = ch.b0;
+        while j < ch.b1 {
+            let end = (j + BATCH).min(ch.b1);
+            let a_next = if end < ch.b1 {
+                model.bar_nodes[end][0] as usize
+            } else {
+                ch.n1
+            };
+            let mut top = a_next.max(next + 1) - 1;
+            for &[_, c] in &model.bar_nodes[j..end] {
+                if (c as usize) < ch.n1 {
+                    top = top.max(c as usize);
+                }
+            }
+            span = span.max(top + 1 - next);
+            next = a_next;
+            j = end;
+        }
+    }
+    let ring = (span + 1).next_power_of_two();
+    for (i, ch) in chunks.iter_mut().enumerate() {
+        ch.ring0 = ring * i;
+    }
+    ring
+}
+
+/// For each of the `nd` deferred nodes (by its slot, `slot_of`), the halo slots that end on it:
+/// offsets (CSR) and the halo slots, in halo order.
+fn halo_lists(halo_nodes: &[u32], slot_of: &[u32], nd: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut offsets = vec![0u32; nd + 1];
+    for &c in halo_nodes {
+        offsets[slot_of[c as usize] as usize + 1] += 1;
+    }
+    for i in 0..nd {
+        offsets[i + 1] += offsets[i];
+    }
+    let mut fill = offsets.clone();
+    let mut halo = vec![0u32; halo_nodes.len()];
+    for (h, &c) in halo_nodes.iter().enumerate() {
+        let i = slot_of[c as usize] as usize;
+        halo[fill[i] as usize] = h as u32;
+        fill[i] += 1;
+    }
+    (offsets, halo)
+}
+
+/// Which platens each deferred node may touch, with the gap each one's cap fills, and each
+/// platen's candidates as (deferred slot, index among that node's platens).
+struct PlatenSlots {
+    platen_slots: Vec<Vec<(u32, u8)>>,
+    slot_platen: Vec<[u16; contact::PLATENS_PER_NODE]>,
+    slot_cap: Vec<[f64; contact::PLATENS_PER_NODE]>,
+}
+
+/// A node near several platens (a corner) touches each, up to
+/// [`contact::PLATENS_PER_NODE`] (the model warns of a node near more).
+fn platen_slots(candidates: &[Vec<(u32, f64)>], slot_of: &[u32], nd: usize) -> PlatenSlots {
+    let mut slot_platen = vec![[contact::NO_PLATEN; contact::PLATENS_PER_NODE]; nd];
+    let mut slot_cap = vec![[0.0; contact::PLATENS_PER_NODE]; nd];
+    let platen_slots = candidates
+        .iter()
+        .enumerate()
+        .map(|(j, list)| {
+            list.iter()
+                .filter_map(|&(n, cap)| {
+                    let d = slot_of[n as usize];
+                    let slots = &mut slot_platen[d as usize];
+                    let kk = slots.iter().position(|&p| p == contact::NO_PLATEN)?;
+                    slots[kk] = j as u16;
+                    slot_cap[d as usize][kk] = cap;
+                    Some((d, kk as u8))
+                })
+                .collect()
+        })
+        .collect();
+    PlatenSlots {
+        platen_slots,
+        slot_platen,
+        slot_cap,
     }
 }
