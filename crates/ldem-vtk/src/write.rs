@@ -1,0 +1,349 @@
+//! The writer of `.vtu` snapshots ([`write_vtu`]): the XML of an unstructured grid of lines,
+//! each data array inline as the base64 (the `base64` crate's standard alphabet, padded) of one
+//! UInt64 byte count and the little-endian values, streamed through a buffer a block at a time.
+
+use std::fs::File;
+use std::io::{self, BufWriter, Write};
+use std::path::Path;
+
+use base64::engine::general_purpose::STANDARD;
+use base64::write::EncoderWriter;
+
+use crate::{replace, Field, FieldData, Producer, Values};
+
+/// Input bytes of a data array encoded per block (a multiple of 3, so that every block but the
+/// last encodes whole).
+const BLOCK_BYTES: usize = 3 * 16 * 1024;
+
+/// `s` with the five XML special characters escaped, for an attribute value.
+pub(crate) fn xml_escape(s: &str) -> String {
+    let mut o = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => o.push_str("&amp;"),
+            '<' => o.push_str("&lt;"),
+            '>' => o.push_str("&gt;"),
+            '"' => o.push_str("&quot;"),
+            '\'' => o.push_str("&apos;"),
+            _ => o.push(c),
+        }
+    }
+    o
+}
+
+/// Writes the values produced by `fill` (called with a scratch buffer for each chunk of up to
+/// `chunk` items) as one base64 binary payload, preceded by its UInt64 byte count.
+fn write_payload<W: Write, T>(
+    out: &mut W,
+    items: &[T],
+    bytes_per_item: usize,
+    mut fill: impl FnMut(&mut Vec<u8>, &[T]),
+) -> io::Result<()> {
+    write_payload_of(out, items.len(), bytes_per_item, |b, range| {
+        fill(b, &items[range])
+    })
+}
+
+/// [`write_payload`] of `n` items that `fill` produces by index, a range of them at a time.
+fn write_payload_of<W: Write>(
+    out: &mut W,
+    n: usize,
+    bytes_per_item: usize,
+    mut fill: impl FnMut(&mut Vec<u8>, std::ops::Range<usize>),
+) -> io::Result<()> {
+    let total = (n * bytes_per_item) as u64;
+    let mut enc = EncoderWriter::new(out, &STANDARD);
+    enc.write_all(&total.to_le_bytes())?;
+    let chunk = (BLOCK_BYTES / bytes_per_item.max(1)).max(1);
+    let mut scratch = Vec::with_capacity(chunk * bytes_per_item);
+    for start in (0..n).step_by(chunk) {
+        scratch.clear();
+        fill(&mut scratch, start..(start + chunk).min(n));
+        enc.write_all(&scratch)?;
+    }
+    enc.finish().map(|_| ())
+}
+
+fn begin_array<W: Write>(
+    out: &mut W,
+    vtk_type: &str,
+    name: &str,
+    components: usize,
+) -> io::Result<()> {
+    write!(
+        out,
+        "        <DataArray type=\"{}\" Name=\"{}\"",
+        vtk_type,
+        xml_escape(name)
+    )?;
+    if components != 1 {
+        write!(out, " NumberOfComponents=\"{}\"", components)?;
+    }
+    write!(out, " format=\"binary\">\n          ")
+}
+
+fn end_array<W: Write>(out: &mut W) -> io::Result<()> {
+    out.write_all(b"\n        </DataArray>\n")
+}
+
+fn write_f64s<W: Write>(out: &mut W, v: &[f64]) -> io::Result<()> {
+    write_payload(out, v, 8, |b, p| {
+        p.iter().for_each(|x| b.extend_from_slice(&x.to_le_bytes()))
+    })
+}
+
+fn write_vec3s<W: Write>(out: &mut W, v: &[[f64; 3]]) -> io::Result<()> {
+    write_payload(out, v, 24, |b, p| {
+        p.iter().for_each(|x| {
+            b.extend_from_slice(&x[0].to_le_bytes());
+            b.extend_from_slice(&x[1].to_le_bytes());
+            b.extend_from_slice(&x[2].to_le_bytes());
+        })
+    })
+}
+
+fn write_field<W: Write>(out: &mut W, f: &Field) -> io::Result<()> {
+    begin_array(out, f.data.vtk_type(), f.name, f.data.components())?;
+    match f.data {
+        FieldData::F64(v) => write_f64s(out, v)?,
+        FieldData::Vec3(v) => write_vec3s(out, v)?,
+        FieldData::F32(v) => write_payload(out, v, 4, |b, p| {
+            p.iter().for_each(|x| b.extend_from_slice(&x.to_le_bytes()))
+        })?,
+        FieldData::U8(v) => write_payload(out, v, 1, |b, p| b.extend_from_slice(p))?,
+        FieldData::Computed(n, Values(f)) => write_payload_of(out, n, 8, |b, range| {
+            range.for_each(|i| b.extend_from_slice(&f(i).to_le_bytes()))
+        })?,
+        FieldData::Streamed {
+            tuples,
+            components,
+            as_u8,
+            produce,
+        } => write_streamed(out, f.name, tuples * components, as_u8, produce)?,
+    }
+    end_array(out)
+}
+
+/// The payload of a [`FieldData::Streamed`] array of `n` values: its byte count, then each
+/// value pushed, as `f64` or `u8`; an error if the producer pushes more or fewer than `n`.
+fn write_streamed<W: Write>(
+    out: &mut W,
+    name: &str,
+    n: usize,
+    as_u8: bool,
+    Producer(produce): Producer,
+) -> io::Result<()> {
+    let size = if as_u8 { 1 } else { 8 };
+    let mut enc = EncoderWriter::new(out, &STANDARD);
+    enc.write_all(&((n * size) as u64).to_le_bytes())?;
+    let invalid = |what: String| io::Error::new(io::ErrorKind::InvalidData, what);
+    let mut pushed = 0usize;
+    let mut bytes = Vec::new();
+    // the first error is kept here too, whatever the producer returns
+    let mut failed: Option<io::Error> = None;
+    let produced = produce(&mut |values: &[f64]| {
+        pushed += values.len();
+        let step = if failed.is_some() {
+            Ok(())
+        } else if pushed > n {
+            Err(invalid(format!(
+                "streamed field {name:?} has {pushed} values or more, expected {n}"
+            )))
+        } else if as_u8
+            && values
+                .iter()
+                .any(|&v| !(0.0..=255.0).contains(&v) || v.fract() != 0.0)
+        {
+            Err(invalid(format!(
+                "streamed field {name:?} of UInt8 has a value that is not a whole number 0-255"
+            )))
+        } else {
+            bytes.clear();
+            if as_u8 {
+                bytes.extend(values.iter().map(|&v| v as u8));
+            } else {
+                (values.iter()).for_each(|v| bytes.extend_from_slice(&v.to_le_bytes()));
+            }
+            enc.write_all(&bytes)
+        };
+        match step {
+            Err(e) if failed.is_none() => {
+                let kept = io::Error::new(e.kind(), e.to_string());
+                failed = Some(e);
+                Err(kept)
+            }
+            _ => Ok(()),
+        }
+    });
+    if let Some(e) = failed {
+        return Err(e);
+    }
+    produced?;
+    if pushed != n {
+        return Err(invalid(format!(
+            "streamed field {name:?} has only {pushed} values, expected {n}"
+        )));
+    }
+    enc.finish().map(|_| ())
+}
+
+fn check_len(what: &str, name: &str, got: usize, want: usize) -> io::Result<()> {
+    if got != want {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!(
+                "{} field {:?} has {} values, expected {}",
+                what, name, got, want
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Writes one .vtu file: points, lines (pairs of point indices), point data, cell data.
+///
+/// Each point field must have one tuple per point and each cell field one tuple per line;
+/// a line must name existing points. Otherwise an `InvalidInput` error is returned and nothing
+/// is written.
+pub fn write_vtu(
+    path: &Path,
+    points: &[[f64; 3]],
+    lines: &[[u32; 2]],
+    point_fields: &[Field],
+    cell_fields: &[Field],
+) -> io::Result<()> {
+    for f in point_fields {
+        check_len("point", f.name, f.data.len(), points.len())?;
+    }
+    for f in cell_fields {
+        check_len("cell", f.name, f.data.len(), lines.len())?;
+    }
+    if let Some(bad) = lines
+        .iter()
+        .find(|l| l[0] as usize >= points.len() || l[1] as usize >= points.len())
+    {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!(
+                "line {:?} names a point beyond the {} points",
+                bad,
+                points.len()
+            ),
+        ));
+    }
+    replace::replace_with(path, |w| {
+        write_vtu_body(w, points, lines, point_fields, cell_fields)
+    })
+}
+
+/// The XML of [`write_vtu`], checked arguments.
+fn write_vtu_body(
+    w: &mut BufWriter<File>,
+    points: &[[f64; 3]],
+    lines: &[[u32; 2]],
+    point_fields: &[Field],
+    cell_fields: &[Field],
+) -> io::Result<()> {
+    w.write_all(b"<?xml version=\"1.0\"?>\n")?;
+    w.write_all(
+        b"<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n",
+    )?;
+    w.write_all(b"  <UnstructuredGrid>\n")?;
+    writeln!(
+        w,
+        "    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
+        points.len(),
+        lines.len()
+    )?;
+
+    // point data
+    let scalars = point_fields
+        .iter()
+        .find(|f| f.data.components() == 1)
+        .map(|f| f.name);
+    let vectors = point_fields
+        .iter()
+        .find(|f| f.data.components() == 3)
+        .map(|f| f.name);
+    write!(w, "      <PointData")?;
+    if let Some(s) = scalars {
+        write!(w, " Scalars=\"{}\"", xml_escape(s))?;
+    }
+    if let Some(v) = vectors {
+        write!(w, " Vectors=\"{}\"", xml_escape(v))?;
+    }
+    w.write_all(b">\n")?;
+    for f in point_fields {
+        write_field(w, f)?;
+    }
+    w.write_all(b"      </PointData>\n")?;
+
+    let scalars = cell_fields
+        .iter()
+        .find(|f| f.data.components() == 1)
+        .map(|f| f.name);
+    write!(w, "      <CellData")?;
+    if let Some(s) = scalars {
+        write!(w, " Scalars=\"{}\"", xml_escape(s))?;
+    }
+    w.write_all(b">\n")?;
+    for f in cell_fields {
+        write_field(w, f)?;
+    }
+    w.write_all(b"      </CellData>\n")?;
+
+    // points
+    w.write_all(b"      <Points>\n")?;
+    begin_array(w, "Float64", "Points", 3)?;
+    write_vec3s(w, points)?;
+    end_array(w)?;
+    w.write_all(b"      </Points>\n")?;
+
+    // cells
+    w.write_all(b"      <Cells>\n")?;
+    let small =
+        points.len() <= i32::MAX as usize && lines.len().saturating_mul(2) <= i32::MAX as usize;
+    if small {
+        begin_array(w, "Int32", "connectivity", 1)?;
+        write_payload(w, lines, 8, |b, p| {
+            p.iter().for_each(|l| {
+                b.extend_from_slice(&(l[0] as i32).to_le_bytes());
+                b.extend_from_slice(&(l[1] as i32).to_le_bytes());
+            })
+        })?;
+        end_array(w)?;
+        begin_array(w, "Int32", "offsets", 1)?;
+        let mut k = 0i32;
+        write_payload(w, lines, 4, |b, p| {
+            for _ in p {
+                k += 2;
+                b.extend_from_slice(&k.to_le_bytes());
+            }
+        })?;
+        end_array(w)?;
+    } else {
+        begin_array(w, "Int64", "connectivity", 1)?;
+        write_payload(w, lines, 16, |b, p| {
+            p.iter().for_each(|l| {
+                b.extend_from_slice(&(l[0] as i64).to_le_bytes());
+                b.extend_from_slice(&(l[1] as i64).to_le_bytes());
+            })
+        })?;
+        end_array(w)?;
+        begin_array(w, "Int64", "offsets", 1)?;
+        let mut k = 0i64;
+        write_payload(w, lines, 8, |b, p| {
+            for _ in p {
+                k += 2;
+                b.extend_from_slice(&k.to_le_bytes());
+            }
+        })?;
+        end_array(w)?;
+    }
+    begin_array(w, "UInt8", "types", 1)?;
+    write_payload(w, lines, 1, |b, p| b.resize(p.len(), 3u8))?;
+    end_array(w)?;
+    w.write_all(b"      </Cells>\n")?;
+
+    w.write_all(b"    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n")
+}
