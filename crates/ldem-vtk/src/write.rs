@@ -304,41 +304,13 @@ fn write_vtu_body(
     let small =
         points.len() <= i32::MAX as usize && lines.len().saturating_mul(2) <= i32::MAX as usize;
     if small {
-        begin_array(w, "Int32", "connectivity", 1)?;
-        write_payload(w, lines, 8, |b, p| {
-            p.iter().for_each(|l| {
-                b.extend_from_slice(&(l[0] as i32).to_le_bytes());
-                b.extend_from_slice(&(l[1] as i32).to_le_bytes());
-            })
+        write_cells(w, lines, "Int32", 4, |b, v| {
+            b.extend_from_slice(&(v as i32).to_le_bytes())
         })?;
-        end_array(w)?;
-        begin_array(w, "Int32", "offsets", 1)?;
-        let mut k = 0i32;
-        write_payload(w, lines, 4, |b, p| {
-            for _ in p {
-                k += 2;
-                b.extend_from_slice(&k.to_le_bytes());
-            }
-        })?;
-        end_array(w)?;
     } else {
-        begin_array(w, "Int64", "connectivity", 1)?;
-        write_payload(w, lines, 16, |b, p| {
-            p.iter().for_each(|l| {
-                b.extend_from_slice(&(l[0] as i64).to_le_bytes());
-                b.extend_from_slice(&(l[1] as i64).to_le_bytes());
-            })
+        write_cells(w, lines, "Int64", 8, |b, v| {
+            b.extend_from_slice(&v.to_le_bytes())
         })?;
-        end_array(w)?;
-        begin_array(w, "Int64", "offsets", 1)?;
-        let mut k = 0i64;
-        write_payload(w, lines, 8, |b, p| {
-            for _ in p {
-                k += 2;
-                b.extend_from_slice(&k.to_le_bytes());
-            }
-        })?;
-        end_array(w)?;
     }
     begin_array(w, "UInt8", "types", 1)?;
     write_payload(w, lines, 1, |b, p| b.resize(p.len(), 3u8))?;
@@ -346,4 +318,32 @@ fn write_vtu_body(
     w.write_all(b"      </Cells>\n")?;
 
     w.write_all(b"    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n")
+}
+
+/// The `connectivity` and `offsets` arrays of `lines` as the integer type `int_type` of `size`
+/// bytes, whose little-endian bytes `put` appends.
+fn write_cells<W: Write>(
+    w: &mut W,
+    lines: &[[u32; 2]],
+    int_type: &str,
+    size: usize,
+    put: impl Fn(&mut Vec<u8>, i64),
+) -> io::Result<()> {
+    begin_array(w, int_type, "connectivity", 1)?;
+    write_payload(w, lines, 2 * size, |b, p| {
+        p.iter().for_each(|l| {
+            put(b, l[0] as i64);
+            put(b, l[1] as i64);
+        })
+    })?;
+    end_array(w)?;
+    begin_array(w, int_type, "offsets", 1)?;
+    let mut k = 0i64;
+    write_payload(w, lines, size, |b, p| {
+        for _ in p {
+            k += 2;
+            put(b, k);
+        }
+    })?;
+    end_array(w)
 }

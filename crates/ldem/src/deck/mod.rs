@@ -659,7 +659,9 @@ pub fn with_suggestion(message: &str) -> String {
         return message.trim_end().to_string();
     };
     let candidates: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
-    let best = candidates.iter().min_by_key(|c| strsim::levenshtein(unknown, c));
+    let best = candidates
+        .iter()
+        .min_by_key(|c| strsim::levenshtein(unknown, c));
     match best {
         Some(b) => format!(
             "{}\nunknown key `{unknown}`: did you mean `{b}`?",
