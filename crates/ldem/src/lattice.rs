@@ -135,9 +135,25 @@ fn in_shape(p: [f64; 3], shape: &Option<ShapeDeck>, tol: f64) -> bool {
     }
 }
 
-impl Lattice {
-    /// Builds the lattice of a `[lattice]` deck section.
-    pub fn build(deck: &LatticeDeck) -> Lattice {
+/// The block of modules, in lattice coordinates, that covers the specimen (the whole rotated
+/// block and a module more on each side when the lattice is rotated), and which of them are
+/// kept: those whose centre lies in the block and the shape.
+struct Grid {
+    /// Module length, m.
+    l: f64,
+    /// The lattice index of the first module along each axis.
+    lo: [i64; 3],
+    /// Modules along each axis.
+    dims: [usize; 3],
+    /// The lattice's rotation and the centre of the block it turns about.
+    rot: [[f64; 3]; 3],
+    centre: [f64; 3],
+    /// Whether each module (by [`Grid::module`]) is kept.
+    kept: Vec<bool>,
+}
+
+impl Grid {
+    fn new(deck: &LatticeDeck) -> Grid {
         let l = deck.module_length;
         let tol = GEOMETRY_TOLERANCE * l;
         let n = deck.modules;
@@ -147,11 +163,6 @@ impl Lattice {
         ];
         let centre = [block[1][0] / 2.0, block[1][1] / 2.0, block[1][2] / 2.0];
         let rot = rotation_matrix(deck.rotation_axis, deck.rotation_deg);
-        let to_space = |q: [f64; 3]| {
-            let r = mat_vec(&rot, [q[0] - centre[0], q[1] - centre[1], q[2] - centre[2]]);
-            [r[0] + centre[0], r[1] + centre[1], r[2] + centre[2]]
-        };
-        // Module index range covering the block in lattice coordinates.
         let (lo, hi) = if deck.rotation_deg == 0.0 {
             ([0i64; 3], [n[0] as i64, n[1] as i64, n[2] as i64])
         } else {
@@ -177,44 +188,126 @@ impl Lattice {
             (hi[1] - lo[1]) as usize,
             (hi[2] - lo[2]) as usize,
         ];
-        let midx = |i: usize, j: usize, k: usize| (i * dims[1] + j) * dims[2] + k;
-        let cdims = [dims[0] + 1, dims[1] + 1, dims[2] + 1];
-        let cidx = |i: usize, j: usize, k: usize| (i * cdims[1] + j) * cdims[2] + k;
-        let lattice_point = |i: f64, j: f64, k: f64| {
-            [
-                (lo[0] as f64 + i) * l,
-                (lo[1] as f64 + j) * l,
-                (lo[2] as f64 + k) * l,
-            ]
+        let mut grid = Grid {
+            l,
+            lo,
+            dims,
+            rot,
+            centre,
+            kept: vec![false; dims[0] * dims[1] * dims[2]],
         };
-        // 1. Modules kept: centre inside the block and the shape.
-        let mut kept = vec![false; dims[0] * dims[1] * dims[2]];
         for i in 0..dims[0] {
             for j in 0..dims[1] {
                 for k in 0..dims[2] {
-                    let c = to_space(lattice_point(
-                        i as f64 + 0.5,
-                        j as f64 + 0.5,
-                        k as f64 + 0.5,
-                    ));
-                    kept[midx(i, j, k)] = in_box(c, &block, tol) && in_shape(c, &deck.shape, tol);
+                    let (c, m) = (grid.module_centre(i, j, k), grid.module(i, j, k));
+                    grid.kept[m] = in_box(c, &block, tol) && in_shape(c, &deck.shape, tol);
                 }
             }
         }
-        let is_kept = |i: i64, j: i64, k: i64| {
-            i >= 0
-                && j >= 0
-                && k >= 0
-                && (i as usize) < dims[0]
-                && (j as usize) < dims[1]
-                && (k as usize) < dims[2]
-                && kept[midx(i as usize, j as usize, k as usize)]
+        grid
+    }
+
+    /// Index of module `(i, j, k)`, x slowest.
+    fn module(&self, i: usize, j: usize, k: usize) -> usize {
+        (i * self.dims[1] + j) * self.dims[2] + k
+    }
+
+    /// Corners along each axis.
+    fn corner_dims(&self) -> [usize; 3] {
+        [self.dims[0] + 1, self.dims[1] + 1, self.dims[2] + 1]
+    }
+
+    /// Index of corner `(i, j, k)`, x slowest.
+    fn corner(&self, i: usize, j: usize, k: usize) -> usize {
+        let c = self.corner_dims();
+        (i * c[1] + j) * c[2] + k
+    }
+
+    /// The lattice point at `(i, j, k)` module lengths from the first module, unrotated.
+    fn point(&self, i: f64, j: f64, k: f64) -> [f64; 3] {
+        [
+            (self.lo[0] as f64 + i) * self.l,
+            (self.lo[1] as f64 + j) * self.l,
+            (self.lo[2] as f64 + k) * self.l,
+        ]
+    }
+
+    /// A lattice point turned about the block's centre.
+    fn to_space(&self, q: [f64; 3]) -> [f64; 3] {
+        let c = self.centre;
+        let r = mat_vec(&self.rot, [q[0] - c[0], q[1] - c[1], q[2] - c[2]]);
+        [r[0] + c[0], r[1] + c[1], r[2] + c[2]]
+    }
+
+    /// The centre of module `(i, j, k)` in space.
+    fn module_centre(&self, i: usize, j: usize, k: usize) -> [f64; 3] {
+        self.to_space(self.point(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5))
+    }
+
+    /// Whether module `(i, j, k)` (any integers) is in the grid and kept.
+    fn is_kept(&self, i: i64, j: i64, k: i64) -> bool {
+        let d = self.dims;
+        i >= 0
+            && j >= 0
+            && k >= 0
+            && (i as usize) < d[0]
+            && (j as usize) < d[1]
+            && (k as usize) < d[2]
+            && self.kept[self.module(i as usize, j as usize, k as usize)]
+    }
+
+    /// The kept modules, of the four around the edge from corner `c` along `axis`.
+    fn modules_around_edge(&self, c: [usize; 3], axis: usize) -> u8 {
+        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+        let mut count = 0;
+        for du in 0..2 {
+            for dv in 0..2 {
+                let mut m = [c[0] as i64, c[1] as i64, c[2] as i64];
+                m[u] += du - 1;
+                m[v] += dv - 1;
+                if self.is_kept(m[0], m[1], m[2]) {
+                    count += 1;
+                }
+            }
+        }
+        count
+    }
+}
+
+impl Lattice {
+    /// Builds the lattice of a `[lattice]` deck section: the modules of the block (rotated)
+    /// whose centres lie in the block and the shape, their corner nodes and then their centre
+    /// nodes, the edge bars and then each module's centre bars and diagonals, less the bars that
+    /// cross a cut and the nodes left without bars.
+    pub fn build(deck: &LatticeDeck) -> Lattice {
+        let grid = Grid::new(deck);
+        let mut lat = Lattice {
+            module_length: deck.module_length,
+            positions: Vec::new(),
+            node_kind: Vec::new(),
+            mass_share: Vec::new(),
+            surface_normal: Vec::new(),
+            bars: Vec::new(),
+            bar_type: Vec::new(),
+            area_quarters: Vec::new(),
+            modules: 0,
+            rotation: grid.rot,
         };
-        // 2. Corner nodes of kept modules, then centre nodes.
-        let mut positions = Vec::new();
-        let mut node_kind = Vec::new();
-        let mut mass_share = Vec::new();
-        let mut surface_normal = Vec::new();
+        let corner_id = lat.add_corner_nodes(&grid);
+        let centre_id = lat.add_centre_nodes(&grid);
+        lat.add_edge_bars(&grid, &corner_id);
+        lat.add_centre_bars(&grid, &centre_id, &corner_id);
+        for cut in &deck.cut {
+            lat.remove_bars_crossing(&cut.bounds);
+        }
+        lat.remove_nodes_without_bars();
+        lat
+    }
+
+    /// The corner nodes of the kept modules, by corner index (x slowest): their ids in
+    /// `grid.corner` order (`u32::MAX` where no kept module touches the corner).
+    fn add_corner_nodes(&mut self, grid: &Grid) -> Vec<u32> {
+        let cdims = grid.corner_dims();
         let mut corner_id = vec![u32::MAX; cdims[0] * cdims[1] * cdims[2]];
         for i in 0..cdims[0] {
             for j in 0..cdims[1] {
@@ -224,7 +317,7 @@ impl Lattice {
                     let mut normal = [0.0; 3];
                     for d in 0..8 {
                         let (di, dj, dk) = ((d & 1) as i64, ((d >> 1) & 1) as i64, (d >> 2) as i64);
-                        if is_kept(ii - 1 + di, jj - 1 + dj, kk - 1 + dk) {
+                        if grid.is_kept(ii - 1 + di, jj - 1 + dj, kk - 1 + dk) {
                             count += 1;
                         } else {
                             // the missing module lies towards (di−½, dj−½, dk−½)
@@ -236,47 +329,53 @@ impl Lattice {
                     if count == 0 {
                         continue;
                     }
-                    corner_id[cidx(i, j, k)] = positions.len() as u32;
-                    positions.push(to_space(lattice_point(i as f64, j as f64, k as f64)));
-                    node_kind.push(NodeKind::Corner);
-                    mass_share.push(count as f64 / 16.0);
+                    corner_id[grid.corner(i, j, k)] = self.positions.len() as u32;
+                    self.positions
+                        .push(grid.to_space(grid.point(i as f64, j as f64, k as f64)));
+                    self.node_kind.push(NodeKind::Corner);
+                    self.mass_share.push(count as f64 / 16.0);
                     let nn = (normal.iter().map(|x| x * x).sum::<f64>()).sqrt();
-                    surface_normal.push(if count < 8 && nn > 0.0 {
-                        mat_vec(&rot, [normal[0] / nn, normal[1] / nn, normal[2] / nn])
+                    self.surface_normal.push(if count < 8 && nn > 0.0 {
+                        mat_vec(&grid.rot, [normal[0] / nn, normal[1] / nn, normal[2] / nn])
                     } else {
                         [0.0; 3]
                     });
                 }
             }
         }
-        let mut centre_id = vec![u32::MAX; kept.len()];
-        let mut modules = 0;
+        corner_id
+    }
+
+    /// The centre nodes of the kept modules, by module index: their ids in `grid.module` order
+    /// (`u32::MAX` for a module left out).
+    fn add_centre_nodes(&mut self, grid: &Grid) -> Vec<u32> {
+        let dims = grid.dims;
+        let mut centre_id = vec![u32::MAX; grid.kept.len()];
         for i in 0..dims[0] {
             for j in 0..dims[1] {
                 for k in 0..dims[2] {
-                    if kept[midx(i, j, k)] {
-                        centre_id[midx(i, j, k)] = positions.len() as u32;
-                        positions.push(to_space(lattice_point(
-                            i as f64 + 0.5,
-                            j as f64 + 0.5,
-                            k as f64 + 0.5,
-                        )));
-                        node_kind.push(NodeKind::Centre);
-                        mass_share.push(0.5);
-                        surface_normal.push([0.0; 3]);
-                        modules += 1;
+                    if grid.kept[grid.module(i, j, k)] {
+                        centre_id[grid.module(i, j, k)] = self.positions.len() as u32;
+                        self.positions.push(grid.module_centre(i, j, k));
+                        self.node_kind.push(NodeKind::Centre);
+                        self.mass_share.push(0.5);
+                        self.surface_normal.push([0.0; 3]);
+                        self.modules += 1;
                     }
                 }
             }
         }
-        // 3. Bars: edges (area share = kept modules around / 4), centre–centre, diagonals.
-        let mut bars = Vec::new();
-        let mut bar_type = Vec::new();
-        let mut area_quarters = Vec::new();
+        centre_id
+    }
+
+    /// The edge bars between corner nodes, each with the share of its area that the kept
+    /// modules around it give (in quarters).
+    fn add_edge_bars(&mut self, grid: &Grid, corner_id: &[u32]) {
+        let cdims = grid.corner_dims();
         for i in 0..cdims[0] {
             for j in 0..cdims[1] {
                 for k in 0..cdims[2] {
-                    let a = corner_id[cidx(i, j, k)];
+                    let a = corner_id[grid.corner(i, j, k)];
                     if a == u32::MAX {
                         continue;
                     }
@@ -286,35 +385,30 @@ impl Lattice {
                         if e[axis] >= cdims[axis] {
                             continue;
                         }
-                        let b = corner_id[cidx(e[0], e[1], e[2])];
+                        let b = corner_id[grid.corner(e[0], e[1], e[2])];
                         if b == u32::MAX {
                             continue;
                         }
-                        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-                        let mut count = 0;
-                        for du in 0..2 {
-                            for dv in 0..2 {
-                                let mut m = [i as i64, j as i64, k as i64];
-                                m[u] += du - 1;
-                                m[v] += dv - 1;
-                                if is_kept(m[0], m[1], m[2]) {
-                                    count += 1;
-                                }
-                            }
-                        }
+                        let count = grid.modules_around_edge([i, j, k], axis);
                         if count > 0 {
-                            bars.push([a, b]);
-                            bar_type.push(BarType::Normal);
-                            area_quarters.push(count);
+                            self.bars.push([a, b]);
+                            self.bar_type.push(BarType::Normal);
+                            self.area_quarters.push(count);
                         }
                     }
                 }
             }
         }
+    }
+
+    /// Each kept module's bars to the centres of its neighbours along +x, +y, +z, then its
+    /// eight diagonals to its corners.
+    fn add_centre_bars(&mut self, grid: &Grid, centre_id: &[u32], corner_id: &[u32]) {
+        let dims = grid.dims;
         for i in 0..dims[0] {
             for j in 0..dims[1] {
                 for k in 0..dims[2] {
-                    let c = centre_id[midx(i, j, k)];
+                    let c = centre_id[grid.module(i, j, k)];
                     if c == u32::MAX {
                         continue;
                     }
@@ -322,40 +416,24 @@ impl Lattice {
                         let mut e = [i, j, k];
                         e[axis] += 1;
                         if e[axis] < dims[axis] {
-                            let d = centre_id[midx(e[0], e[1], e[2])];
+                            let d = centre_id[grid.module(e[0], e[1], e[2])];
                             if d != u32::MAX {
-                                bars.push([c, d]);
-                                bar_type.push(BarType::Normal);
-                                area_quarters.push(4);
+                                self.bars.push([c, d]);
+                                self.bar_type.push(BarType::Normal);
+                                self.area_quarters.push(4);
                             }
                         }
                     }
                     for d in 0..8 {
-                        let corner = corner_id[cidx(i + (d & 1), j + ((d >> 1) & 1), k + (d >> 2))];
-                        bars.push([c, corner]);
-                        bar_type.push(BarType::Diagonal);
-                        area_quarters.push(4);
+                        let corner =
+                            corner_id[grid.corner(i + (d & 1), j + ((d >> 1) & 1), k + (d >> 2))];
+                        self.bars.push([c, corner]);
+                        self.bar_type.push(BarType::Diagonal);
+                        self.area_quarters.push(4);
                     }
                 }
             }
         }
-        let mut lat = Lattice {
-            module_length: l,
-            positions,
-            node_kind,
-            mass_share,
-            surface_normal,
-            bars,
-            bar_type,
-            area_quarters,
-            modules,
-            rotation: rot,
-        };
-        for cut in &deck.cut {
-            lat.remove_bars_crossing(&cut.bounds);
-        }
-        lat.remove_nodes_without_bars();
-        lat
     }
 
     /// Removes the nodes that no bar joins (corner nodes inside a notch slot, which would keep
