@@ -89,10 +89,23 @@ pub fn run(args: CheckArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&j)?);
         return Ok(());
     }
+    print_rows(&model.deck.title, &j);
+    print_bar_types(&j["material"]);
+    print_random_field(&j["random_field"]);
+    for w in j["warnings"].as_array().into_iter().flatten() {
+        println!("warning: {}", w.as_str().unwrap_or_default());
+    }
+    print_estimates(&j);
+    print_items(&j);
+    Ok(())
+}
+
+/// The model's numbers, a row each.
+fn print_rows(title: &str, j: &Value) {
     let f = |k: &str| j[k].as_f64().unwrap_or(f64::NAN);
     let m = &j["material"];
     let mf = |k: &str| m[k].as_f64().unwrap_or(f64::NAN);
-    println!("{}", model.deck.title);
+    println!("{title}");
     println!("{}", "-".repeat(72));
     let rows: Vec<(String, String)> = vec![
         ("Total number of nodes".into(), format!("{}", j["nodes"])),
@@ -180,6 +193,10 @@ pub fn run(args: CheckArgs) -> Result<()> {
     for (k, v) in rows {
         println!("{k:<44} {v}");
     }
+}
+
+/// The two bar types' geometry and law.
+fn print_bar_types(m: &Value) {
     println!("\n{:<20} {:>13} {:>13}", "bar type", "normal", "diagonal");
     for (k, label) in [
         ("length_m", "length (m)"),
@@ -196,10 +213,11 @@ pub fn run(args: CheckArgs) -> Result<()> {
             m["diagonal"][k].as_f64().unwrap_or(f64::NAN)
         );
     }
-    print_random_field(&j["random_field"]);
-    for w in j["warnings"].as_array().into_iter().flatten() {
-        println!("warning: {}", w.as_str().unwrap_or_default());
-    }
+}
+
+/// The memory and wall time the run will need.
+fn print_estimates(j: &Value) {
+    let f = |k: &str| j[k].as_f64().unwrap_or(f64::NAN);
     println!();
     println!(
         "{:<44} {}",
@@ -212,6 +230,10 @@ pub fn run(args: CheckArgs) -> Result<()> {
         human_seconds(f("estimated_wall_seconds")),
         j["estimate_threads"]
     );
+}
+
+/// The boundaries, loads, platens, gauges and sensors, a line each.
+fn print_items(j: &Value) {
     for b in j["boundaries"].as_array().into_iter().flatten() {
         println!(
             "boundary {:<16} {} nodes",
@@ -256,7 +278,6 @@ pub fn run(args: CheckArgs) -> Result<()> {
             s["direction"]
         );
     }
-    Ok(())
 }
 
 /// The random fields: asked for, and realised over the bars (mean, CV, range).
