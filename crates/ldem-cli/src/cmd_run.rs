@@ -4,7 +4,7 @@
 use crate::load_model;
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use ldem::run::{run, Progress, RunOptions};
+use ldem::run::{run, Progress, RunOptions, Summary};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -111,22 +111,8 @@ pub fn execute(args: RunArgs) -> Result<i32> {
 
 fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<i32> {
     let root = processes.is_root();
-    // Ctrl-C, SIGTERM (kill, batch schedulers) and SIGHUP stop the run cleanly; set before the
-    // model is built, so that a signal then exits with 130 too.
-    let interrupt = Arc::new(AtomicBool::new(false));
-    {
-        let flag = interrupt.clone();
-        // A second signal while the folder is being closed is ignored by the same handler.
-        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
-    }
-    let (deck, out) = match (&args.resume, &args.deck) {
-        (Some(dir), _) => (dir.join("deck.toml"), dir.clone()),
-        (None, Some(d)) => (
-            d.clone(),
-            args.out.clone().unwrap_or_else(|| default_out(d)),
-        ),
-        (None, None) => bail!("give a deck, or --resume RUN_DIR"),
-    };
+    let interrupt = interrupt_flag();
+    let (deck, out) = deck_and_out(&args)?;
     let model = load_model(&deck, &args.set, root && !args.quiet)?;
     // (over several processes the signal may reach them on either side of this test: the run
     // loop of process 0 then stops at its first step, for all of them)
@@ -152,17 +138,6 @@ fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<
     if args.resume.is_none() {
         prepare_out(&out, args.overwrite)?;
     }
-    let terminal = std::io::stderr().is_terminal();
-    let bar = (!args.quiet && terminal).then(|| {
-        let b = ProgressBar::new(model.steps);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{bar:30} {pos}/{len} steps  {msg}  [{elapsed_precise} < {eta_precise}]",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        b
-    });
     if !args.quiet {
         eprintln!(
             "{}: {} nodes, {} bars, {} steps of {:.3e} s -> {}",
@@ -174,18 +149,82 @@ fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<
             out.display()
         );
     }
-    let mut last_line = Instant::now();
-    let quiet = args.quiet;
-    let mut on_progress = |p: &Progress| {
+    let mut progress = ProgressLine::new(model.steps, args.quiet);
+    let summary = run(&model, &out, &opts, &mut |p| progress.show(p))
+        .with_context(|| format!("run of {}", deck.display()))?;
+    progress.finish();
+    if !args.quiet {
+        print_outcome(&summary);
+    }
+    if let Some(i) = &summary.instability {
+        eprintln!("error: the run stopped ({}): {}", i.kind, i.message);
+    }
+    let report_failed = !args.no_report && !analyse_and_report(&out, args.quiet);
+    if !args.quiet {
+        eprintln!("run folder: {}", out.display());
+    }
+    Ok(exit_status(&summary, report_failed))
+}
+
+/// The flag that Ctrl-C, SIGTERM (kill, batch schedulers) and SIGHUP set, to stop the run
+/// cleanly; set before the model is built, so that a signal then exits with 130 too.
+fn interrupt_flag() -> Arc<AtomicBool> {
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let flag = interrupt.clone();
+    // A second signal while the folder is being closed is ignored by the same handler.
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    interrupt
+}
+
+/// The deck and the run folder: those of the folder resumed, or the deck given and its folder.
+fn deck_and_out(args: &RunArgs) -> Result<(PathBuf, PathBuf)> {
+    Ok(match (&args.resume, &args.deck) {
+        (Some(dir), _) => (dir.join("deck.toml"), dir.clone()),
+        (None, Some(d)) => (
+            d.clone(),
+            args.out.clone().unwrap_or_else(|| default_out(d)),
+        ),
+        (None, None) => bail!("give a deck, or --resume RUN_DIR"),
+    })
+}
+
+/// The run's progress: a bar on a terminal, else a line every 10 s; nothing when quiet.
+struct ProgressLine {
+    bar: Option<ProgressBar>,
+    quiet: bool,
+    last_line: Instant,
+}
+
+impl ProgressLine {
+    fn new(steps: u64, quiet: bool) -> ProgressLine {
+        let terminal = std::io::stderr().is_terminal();
+        let bar = (!quiet && terminal).then(|| {
+            let b = ProgressBar::new(steps);
+            b.set_style(
+                ProgressStyle::with_template(
+                    "{bar:30} {pos}/{len} steps  {msg}  [{elapsed_precise} < {eta_precise}]",
+                )
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            b
+        });
+        ProgressLine {
+            bar,
+            quiet,
+            last_line: Instant::now(),
+        }
+    }
+
+    fn show(&mut self, p: &Progress) {
         let msg = format!(
             "{:.0} steps/s  peak {:.4e} N  broken {}  damaged {}",
             p.steps_per_second, p.peak_force, p.bars_broken, p.bars_damaged
         );
-        if let Some(b) = &bar {
+        if let Some(b) = &self.bar {
             b.set_position(p.step);
             b.set_message(msg);
-        } else if !quiet && last_line.elapsed().as_secs_f64() >= 10.0 {
-            last_line = Instant::now();
+        } else if !self.quiet && self.last_line.elapsed().as_secs_f64() >= 10.0 {
+            self.last_line = Instant::now();
             let left = (p.steps - p.step) as f64 / p.steps_per_second.max(1e-9);
             eprintln!(
                 "step {}/{} ({:.1} %), t = {:.4e} s, {msg}, {:.0} s left",
@@ -196,81 +235,79 @@ fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<
                 left
             );
         }
-    };
-    let summary = run(&model, &out, &opts, &mut on_progress)
-        .with_context(|| format!("run of {}", deck.display()))?;
-    if let Some(b) = &bar {
-        b.finish_and_clear();
     }
-    if !args.quiet {
-        eprintln!(
-            "{} after {} steps ({:.4e} s simulated) in {:.1} s: {:.3e} bar updates/s on {}",
-            match summary.stopped_by.as_str() {
-                "failure" => "failure",
-                "interrupt" => "interrupted",
-                "instability" => "STOPPED by an instability",
-                _ => "done",
-            },
-            summary.steps,
-            summary.simulated_time_s,
-            summary.wall_seconds,
-            summary.bar_updates_per_second,
-            match summary.processes {
-                1 => format!("{} threads", summary.threads),
-                p => format!("{p} processes of {} threads", summary.threads),
-            }
-        );
-        for (name, c) in &summary.channels {
-            eprintln!(
-                "  {name}: peak force {:.4e} N at {:.4e} s, displacement {:.4e} m",
-                c.peak_force_n, c.peak_time_s, c.displacement_at_peak_m
-            );
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
         }
+    }
+}
+
+/// How the run ended, its peaks, bars and energy balance, in words.
+fn print_outcome(summary: &Summary) {
+    eprintln!(
+        "{} after {} steps ({:.4e} s simulated) in {:.1} s: {:.3e} bar updates/s on {}",
+        match summary.stopped_by.as_str() {
+            "failure" => "failure",
+            "interrupt" => "interrupted",
+            "instability" => "STOPPED by an instability",
+            _ => "done",
+        },
+        summary.steps,
+        summary.simulated_time_s,
+        summary.wall_seconds,
+        summary.bar_updates_per_second,
+        match summary.processes {
+            1 => format!("{} threads", summary.threads),
+            p => format!("{p} processes of {} threads", summary.threads),
+        }
+    );
+    for (name, c) in &summary.channels {
         eprintln!(
-            "  bars damaged {}, broken {}; energy balance error {:.2} %",
-            summary.bars_damaged,
-            summary.bars_broken,
-            100.0 * summary.energy.balance_error
+            "  {name}: peak force {:.4e} N at {:.4e} s, displacement {:.4e} m",
+            c.peak_force_n, c.peak_time_s, c.displacement_at_peak_m
         );
     }
-    if let Some(i) = &summary.instability {
-        eprintln!("error: the run stopped ({}): {}", i.kind, i.message);
-    }
-    let mut report_failed = false;
-    if !args.no_report {
-        // The AE analysis of the run's sensors and bar events (RUN_DIR/ae/), whose figures the
-        // report shows; `ldem ae analyze RUN_DIR` redoes it with other options.
-        match ldem_ae::analyze::analyze_run(&out, &ldem_ae::analyze::AnalyzeOptions::default()) {
-            Ok(ae) => {
-                if !args.quiet {
-                    eprintln!("AE analysis written to {}", out.join("ae").display());
-                    for w in &ae.warnings {
-                        eprintln!("warning (AE analysis): {w}");
-                    }
+    eprintln!(
+        "  bars damaged {}, broken {}; energy balance error {:.2} %",
+        summary.bars_damaged,
+        summary.bars_broken,
+        100.0 * summary.energy.balance_error
+    );
+}
+
+/// The AE analysis of the run's sensors and bar events (RUN_DIR/ae/), whose figures the
+/// report shows, and the report; false when the report could not be drawn.
+fn analyse_and_report(out: &Path, quiet: bool) -> bool {
+    // `ldem ae analyze RUN_DIR` redoes the analysis with other options
+    match ldem_ae::analyze::analyze_run(out, &ldem_ae::analyze::AnalyzeOptions::default()) {
+        Ok(ae) => {
+            if !quiet {
+                eprintln!("AE analysis written to {}", out.join("ae").display());
+                for w in &ae.warnings {
+                    eprintln!("warning (AE analysis): {w}");
                 }
             }
-            Err(e) => eprintln!("warning: the AE analysis could not be done: {e}"),
         }
-        let drawn = if args.quiet {
-            ldem_report::report(&out, &ldem_report::ReportOptions::default())
-                .map(|_| ())
-                .map_err(anyhow::Error::from)
-        } else {
-            crate::cmd_report::report(&out).map(|_| ())
-        };
-        if let Err(e) = drawn {
-            eprintln!(
-                "error: the report could not be drawn: {e:#}\n(the run's files are whole; \
-                 `ldem report {}` draws it again)",
-                out.display()
-            );
-            report_failed = true;
-        }
+        Err(e) => eprintln!("warning: the AE analysis could not be done: {e}"),
     }
-    if !args.quiet {
-        eprintln!("run folder: {}", out.display());
+    let drawn = if quiet {
+        ldem_report::report(out, &ldem_report::ReportOptions::default())
+            .map(|_| ())
+            .map_err(anyhow::Error::from)
+    } else {
+        crate::cmd_report::report(out).map(|_| ())
+    };
+    if let Err(e) = drawn {
+        eprintln!(
+            "error: the report could not be drawn: {e:#}\n(the run's files are whole; \
+             `ldem report {}` draws it again)",
+            out.display()
+        );
+        return false;
     }
-    Ok(exit_status(&summary, report_failed))
+    true
 }
 
 /// The exit status of a run that ended as `summary` says.
