@@ -16,7 +16,6 @@
 //! run (a million bars, a hundred thousand events, hundreds of thousands of sensor samples)
 //! draws in seconds.
 
-mod ae_figures;
 mod fig;
 mod figures;
 mod html;
@@ -264,8 +263,8 @@ fn build(
     if has_ae {
         builders.extend([
             figures::ae_cumulative as Builder,
-            ae_figures::ae_amplitude_time,
-            ae_figures::ae_located_events,
+            figures::ae_amplitude_time,
+            figures::ae_located_events,
             figures::ae_bvalue,
             figures::ae_ra_af,
         ]);

@@ -3,14 +3,7 @@
 //! axis (`ae/hits.csv`); and the located AE events over the bar-event catalogue and the sensors
 //! (`ae/located_events.csv`, `ae/catalogue_events.csv`, `model.json`).
 
-use crate::fig::*;
-use crate::figures::{
-    ae_runs, ae_unit, distinct, load_axis, load_layer, run_prefix, time_unit, why_no_ae_figure,
-    Built, Ctx,
-};
-use crate::load::AeFile;
-use crate::plot::*;
-use plotters::style::RGBColor;
+use super::*;
 
 /// Hit amplitude (dB) against time, one series per sensor and run.
 pub fn ae_amplitude_time(ctx: &mut Ctx) -> Result<Vec<Built>, String> {

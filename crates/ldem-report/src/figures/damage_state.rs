@@ -1,0 +1,265 @@
+//! The damage state of the bars drawn on the deformed specimen, at the end and as a sequence
+//! of snapshots (the paper's Figs. 7, 12, 14).
+
+use super::projection::*;
+use super::*;
+
+// damage state on the deformed specimen (7, 12, 14)
+
+/// A damage-state panel and the bars it draws intact, damaged and broken.
+struct StateView {
+    panel: Panel,
+    counts: [usize; 3],
+}
+
+/// One panel of bars on the deformed specimen, coloured by their state.
+fn state_panel(
+    mesh: &VtuMesh,
+    b: &[(f64, f64); 3],
+    h: usize,
+    v: usize,
+    mag: f64,
+    lu: &Unit,
+) -> Result<StateView, String> {
+    let state = mesh
+        .cell_field("state")
+        .ok_or("snapshot has no cell data 'state'")?;
+    let disp = mesh
+        .point_field("displacement")
+        .filter(|d| d.components == 3);
+    let f = lu.factor;
+    let pos = |k: usize| -> (f64, f64) {
+        let p = mesh.points[k];
+        let (dh, dv) = match disp {
+            Some(d) => (d.values[3 * k + h], d.values[3 * k + v]),
+            None => (0.0, 0.0),
+        };
+        ((p[h] + mag * dh) * f, (p[v] + mag * dv) * f)
+    };
+    let mut segs: [Vec<[(f64, f64); 2]>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    for (c, l) in mesh.lines.iter().enumerate() {
+        let s = state.values.get(c).copied().unwrap_or(0.0);
+        let s = if s >= 1.5 {
+            2
+        } else if s >= 0.5 {
+            1
+        } else {
+            0
+        };
+        segs[s].push([pos(l[0] as usize), pos(l[1] as usize)]);
+    }
+    let counts = [segs[0].len(), segs[1].len(), segs[2].len()];
+    let mut p = projection_panel(b, h, v, lu, (0.05, 0.08));
+    let [intact, damaged, broken] = segs;
+    let il = Some(format!("intact ({})", counts[0]));
+    if intact.len() > 20_000 {
+        p.layers.push(Layer::Raster {
+            label: il,
+            segs: intact,
+            color: INTACT,
+        });
+    } else {
+        p.layers.push(Layer::Segments {
+            label: il,
+            segs: intact,
+            color: INTACT,
+            width: 1,
+        });
+    }
+    p.layers.push(Layer::Segments {
+        label: Some(format!("damaged ({})", counts[1])),
+        segs: damaged,
+        color: DAMAGED,
+        width: 1,
+    });
+    p.layers.push(Layer::Segments {
+        label: Some(format!("broken ({})", counts[2])),
+        segs: broken,
+        color: BROKEN,
+        width: 2,
+    });
+    Ok(StateView { panel: p, counts })
+}
+
+/// Panels per row that draw `n` specimens of extent `eh` × `ev` at the largest scale.
+fn best_cols(n: usize, eh: f64, ev: f64, (w, h): (u32, u32)) -> usize {
+    let (w, h) = (w as f64, h as f64 - 40.0);
+    let mut best = (1, 0.0);
+    for c in 1..=n.max(1) {
+        let rows = n.div_ceil(c) as f64;
+        let pw = w / c as f64 - 120.0;
+        let ph = h / rows - 85.0;
+        let scale = (pw / eh.max(1e-300)).min(ph / ev.max(1e-300));
+        if scale > best.1 * 1.05 {
+            best = (c, scale);
+        }
+    }
+    best.0
+}
+
+/// The largest displacement of a snapshot's nodes, m.
+fn max_disp(mesh: &VtuMesh) -> f64 {
+    match mesh
+        .point_field("displacement")
+        .filter(|d| d.components == 3)
+    {
+        Some(d) => d
+            .values
+            .chunks_exact(3)
+            .map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt())
+            .filter(|v| v.is_finite())
+            .fold(0.0, f64::max),
+        None => 0.0,
+    }
+}
+
+/// A snapshot's time as the panel's label.
+fn snapshot_time_label(run: &Run, t: f64) -> String {
+    match run.t_ref {
+        Some(tr) if tr > 0.0 => format!("t = {} (t/T = {:.2})", fmt_si(t, "s"), t / tr),
+        _ => format!("t = {}", fmt_si(t, "s")),
+    }
+}
+
+/// The damage state at the end of the run and as a sequence of snapshots.
+pub fn damage_state(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
+    let mut out = Vec::new();
+    let mut reasons = Vec::new();
+    // final state of every run: one panel per run
+    let mut finals = Vec::new();
+    let mut caption_bits = Vec::new();
+    for i in 0..ctx.runs.len() {
+        let Some((t, path)) = ctx.runs[i].snapshots.last().cloned() else {
+            reasons.push(format!("{}: no snapshot", ctx.runs[i].label));
+            continue;
+        };
+        let mesh = match ctx.mesh(&path) {
+            Ok(m) => m,
+            Err(e) => {
+                reasons.push(e);
+                continue;
+            }
+        };
+        let Some(b) = specimen_bounds(ctx, i) else {
+            continue;
+        };
+        let ax = axes_by_extent(&b);
+        let size = b[ax[0]].1 - b[ax[0]].0;
+        let mag = magnification(max_disp(&mesh), size);
+        let lu = si_unit(size, "m");
+        match state_panel(&mesh, &b, ax[0], ax[1], mag, &lu) {
+            Ok(mut sv) => {
+                let run = &ctx.runs[i];
+                sv.panel.title = Some(if ctx.compare() {
+                    format!(
+                        "{}: {}, deformation ×{}",
+                        run.label,
+                        snapshot_time_label(run, t),
+                        fmt_num(mag)
+                    )
+                } else {
+                    snapshot_time_label(run, t)
+                });
+                caption_bits.push(format!(
+                    "{}{} intact, {} damaged and {} broken bars at {}, displacements magnified ×{}",
+                    run_prefix(ctx, run),
+                    sv.counts[0],
+                    sv.counts[1],
+                    sv.counts[2],
+                    snapshot_time_label(run, t),
+                    fmt_num(mag)
+                ));
+                finals.push((i, sv, b, ax, mag, lu));
+            }
+            Err(e) => reasons.push(format!("{}: {}", path.display(), e)),
+        }
+    }
+    if finals.is_empty() {
+        return Err(format!("no damage-state figure: {}", reasons.join("; ")));
+    }
+    for r in &reasons {
+        ctx.problems.push(format!("damage state: {}", r));
+    }
+    let n = finals.len();
+    let eh = finals
+        .iter()
+        .map(|f| f.2[f.3[0]].1 - f.2[f.3[0]].0)
+        .fold(0.0, f64::max);
+    let ev = finals
+        .iter()
+        .map(|f| f.2[f.3[1]].1 - f.2[f.3[1]].0)
+        .fold(0.0, f64::max);
+    let cols = best_cols(n, eh, ev, (ctx.opts.width, ctx.opts.height));
+    let title = if ctx.compare() {
+        "Final damage state".to_string()
+    } else {
+        format!(
+            "Damage state at the end of the run (deformation ×{})",
+            fmt_num(finals[0].4)
+        )
+    };
+    let panels: Vec<Panel> = finals.iter().map(|f| f.1.panel.clone()).collect();
+    out.push(Built::new(
+        "damage_state_final",
+        format!(
+            "Damaged (orange) and broken (red) bars on the deformed specimen, intact ones light grey, projected on the \
+             plane of its two longest axes. {}.",
+            caption_bits.join("; ")
+        ),
+        Fig::grid(title, panels, cols),
+    ));
+
+    // the sequence (single run only)
+    if !ctx.compare() {
+        let (i, _, b, ax, mag, lu) = &finals[0];
+        let snaps: Vec<(f64, PathBuf)> = ctx.runs[*i]
+            .snapshots
+            .iter()
+            .filter(|s| s.0 > 0.0)
+            .cloned()
+            .collect();
+        let k = ctx.opts.snapshot_panels.max(2).min(snaps.len());
+        if k >= 2 {
+            let mut panels = Vec::new();
+            let mut times = Vec::new();
+            for j in 0..k {
+                let idx = ((j + 1) * snaps.len()).div_ceil(k) - 1;
+                let (t, p) = &snaps[idx.min(snaps.len() - 1)];
+                let mesh = match ctx.mesh(p) {
+                    Ok(m) => m,
+                    Err(e) => {
+                        ctx.problems.push(format!("damage sequence: {}", e));
+                        continue;
+                    }
+                };
+                if let Ok(mut sv) = state_panel(&mesh, b, ax[0], ax[1], *mag, lu) {
+                    sv.panel.title = Some(snapshot_time_label(&ctx.runs[*i], *t));
+                    times.push(fmt_si(*t, "s"));
+                    panels.push(sv.panel);
+                }
+            }
+            if panels.len() >= 2 {
+                let title = format!("Damage growth (deformation ×{})", fmt_num(*mag));
+                let n = panels.len();
+                let cols = best_cols(
+                    n,
+                    b[ax[0]].1 - b[ax[0]].0,
+                    b[ax[1]].1 - b[ax[1]].0,
+                    (ctx.opts.width, ctx.opts.height),
+                );
+                out.push(Built::new(
+                    "damage_state_sequence",
+                    format!(
+                        "The damage state at {} snapshots ({}), on the deformed specimen with displacements magnified ×{}: \
+                         damaged bars orange, broken bars red, intact bars light grey.",
+                        n,
+                        times.join(", "),
+                        fmt_num(*mag)
+                    ),
+                    Fig::grid(title, panels, cols),
+                ));
+            }
+        }
+    }
+    Ok(out)
+}
