@@ -258,107 +258,13 @@ fn load_curve(
         problems.push("history.csv has no boundary force columns (NAME_fx): no load curve".into());
         return None;
     }
-    let max_abs = |name: &str| -> f64 {
-        ["fx", "fy", "fz"]
-            .iter()
-            .filter_map(|c| h.col(&format!("{}_{}", name, c)))
-            .flat_map(|c| c.iter())
-            .filter(|v| v.is_finite())
-            .fold(0.0f64, |m, v| m.max(v.abs()))
-    };
-    let mut chosen: Option<String> = None;
-    if let Some(c) = channel_opt {
-        if names.iter().any(|n| n == c) {
-            chosen = Some(c.to_string());
-        } else {
-            problems.push(format!(
-                "channel {:?} is not a boundary of history.csv (it has {}): used the most loaded one",
-                c,
-                names.join(", ")
-            ));
-        }
-    }
-    // Boundaries with a prescribed motion (model.json: a non-zero motion_direction) and moving
-    // platens are the loaded ones; a fixed support reacts with the same force but does not move.
-    let moving: Vec<String> = model_list(run, "boundaries")
-        .iter()
-        .filter(|b| {
-            b.get("motion_direction")
-                .and_then(|d| d.as_array())
-                .is_some_and(|d| d.iter().any(|x| x.as_f64().is_some_and(|v| v != 0.0)))
-        })
-        .filter_map(|b| name_of(b).map(String::from))
-        .filter(|n| names.contains(n))
-        .chain(
-            moving_platens(run)
-                .into_iter()
-                .filter(|n| names.contains(n)),
-        )
-        .collect();
-    if chosen.is_none() {
-        if let Some(ch) = run
-            .summary
-            .as_ref()
-            .and_then(|s| s.get("channels"))
-            .and_then(|c| c.as_object())
-        {
-            let mut best: Option<(String, f64)> = None;
-            for (name, v) in ch {
-                let p = v
-                    .get("peak_force_n")
-                    .and_then(|p| p.as_f64())
-                    .unwrap_or(f64::NAN);
-                if names.contains(name)
-                    && (moving.is_empty() || moving.contains(name))
-                    && p.is_finite()
-                    && best.as_ref().is_none_or(|b| p.abs() > b.1)
-                {
-                    best = Some((name.clone(), p.abs()));
-                }
-            }
-            chosen = best.map(|b| b.0);
-        }
-    }
-    let channel = chosen.unwrap_or_else(|| {
-        names
-            .iter()
-            .max_by(|a, b| max_abs(a).total_cmp(&max_abs(b)))
-            .cloned()
-            .unwrap_or_default()
-    });
-    // the component with the largest force magnitude
-    let mut comp = 'y';
-    let mut best = -1.0;
-    for c in ['x', 'y', 'z'] {
-        if let Some(col) = h.col(&format!("{}_f{}", channel, c)) {
-            let m = col
-                .iter()
-                .filter(|v| v.is_finite())
-                .fold(0.0f64, |m, v| m.max(v.abs()));
-            if m > best {
-                best = m;
-                comp = c;
-            }
-        }
-    }
+    let channel = choose_channel(run, h, &names, channel_opt, problems);
+    let comp = largest_component(h, &channel);
     let f = h.col(&format!("{}_f{}", channel, comp))?;
     let time = h
         .col("time_s")
         .map(|c| c.to_vec())
         .unwrap_or_else(|| (0..h.rows).map(|i| i as f64).collect());
-    let sign_of_extreme = |v: &[f64]| -> f64 {
-        let mut best = 0.0f64;
-        for x in v.iter().filter(|x| x.is_finite()) {
-            if x.abs() > best.abs() {
-                best = *x;
-            }
-        }
-        if best < 0.0 {
-            -1.0
-        } else {
-            1.0
-        }
-    };
     let sf = sign_of_extreme(f);
     let force: Vec<f64> = f.iter().map(|v| v * sf).collect();
     let disp = match h.col(&format!("{}_u{}", channel, comp)) {
@@ -386,6 +292,120 @@ fn load_curve(
         disp,
         force,
     })
+}
+
+/// The channel of the load curve among the boundaries `names` of `h`: the one asked for, else
+/// the moving one with the largest peak in `summary.json`, else the most loaded in `h`.
+fn choose_channel(
+    run: &Run,
+    h: &Table,
+    names: &[String],
+    channel_opt: Option<&str>,
+    problems: &mut Vec<String>,
+) -> String {
+    if let Some(c) = channel_opt {
+        if names.iter().any(|n| n == c) {
+            return c.to_string();
+        }
+        problems.push(format!(
+            "channel {:?} is not a boundary of history.csv (it has {}): used the most loaded one",
+            c,
+            names.join(", ")
+        ));
+    }
+    let moving = moving_channels(run, names);
+    if let Some(ch) = run
+        .summary
+        .as_ref()
+        .and_then(|s| s.get("channels"))
+        .and_then(|c| c.as_object())
+    {
+        let mut best: Option<(String, f64)> = None;
+        for (name, v) in ch {
+            let p = v
+                .get("peak_force_n")
+                .and_then(|p| p.as_f64())
+                .unwrap_or(f64::NAN);
+            if names.contains(name)
+                && (moving.is_empty() || moving.contains(name))
+                && p.is_finite()
+                && best.as_ref().is_none_or(|b| p.abs() > b.1)
+            {
+                best = Some((name.clone(), p.abs()));
+            }
+        }
+        if let Some(b) = best {
+            return b.0;
+        }
+    }
+    let max_abs = |name: &str| -> f64 {
+        ["fx", "fy", "fz"]
+            .iter()
+            .filter_map(|c| h.col(&format!("{}_{}", name, c)))
+            .flat_map(|c| c.iter())
+            .filter(|v| v.is_finite())
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+    };
+    names
+        .iter()
+        .max_by(|a, b| max_abs(a).total_cmp(&max_abs(b)))
+        .cloned()
+        .unwrap_or_default()
+}
+
+/// The loaded channels among `names`: boundaries with a prescribed motion (model.json: a
+/// non-zero motion_direction) and moving platens; a fixed support reacts with the same force
+/// but does not move.
+fn moving_channels(run: &Run, names: &[String]) -> Vec<String> {
+    model_list(run, "boundaries")
+        .iter()
+        .filter(|b| {
+            b.get("motion_direction")
+                .and_then(|d| d.as_array())
+                .is_some_and(|d| d.iter().any(|x| x.as_f64().is_some_and(|v| v != 0.0)))
+        })
+        .filter_map(|b| name_of(b).map(String::from))
+        .filter(|n| names.contains(n))
+        .chain(
+            moving_platens(run)
+                .into_iter()
+                .filter(|n| names.contains(n)),
+        )
+        .collect()
+}
+
+/// The component of `channel`'s force in `h` with the largest magnitude (y when none has one).
+fn largest_component(h: &Table, channel: &str) -> char {
+    let mut comp = 'y';
+    let mut best = -1.0;
+    for c in ['x', 'y', 'z'] {
+        if let Some(col) = h.col(&format!("{}_f{}", channel, c)) {
+            let m = col
+                .iter()
+                .filter(|v| v.is_finite())
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+            if m > best {
+                best = m;
+                comp = c;
+            }
+        }
+    }
+    comp
+}
+
+/// The sign of the finite value of `v` with the largest magnitude (+1 when none).
+fn sign_of_extreme(v: &[f64]) -> f64 {
+    let mut best = 0.0f64;
+    for x in v.iter().filter(|x| x.is_finite()) {
+        if x.abs() > best.abs() {
+            best = *x;
+        }
+    }
+    if best < 0.0 {
+        -1.0
+    } else {
+        1.0
+    }
 }
 
 /// The reading of gauge `g` in a history table: `g_d` of a relative gauge, or the magnitude of
@@ -419,21 +439,7 @@ pub fn load_run(dir: &Path, channel: Option<&str>, against: Option<&str>) -> Run
     let mut problems = Vec::new();
     let summary = read_json(dir, "summary.json", &mut problems);
     let model = read_json(dir, "model.json", &mut problems);
-    let folder_name = dir
-        .canonicalize()
-        .ok()
-        .and_then(|p| p.file_name().map(|s| s.to_string_lossy().into_owned()))
-        .unwrap_or_else(|| dir.display().to_string());
-    let label = match std::fs::read_to_string(dir.join("deck.toml")) {
-        Ok(t) => deck_title(&t)
-            .filter(|s| !s.trim().is_empty())
-            .unwrap_or(folder_name),
-        Err(_) => {
-            problems.push("deck.toml missing: the run is named after its folder".into());
-            folder_name
-        }
-    };
-
+    let label = run_label(dir, &mut problems);
     let mut h = read_csv(dir, "history.csv", &[], &["time_s"]);
     problems.append(&mut h.problems);
     let mut e = read_csv(dir, "events.csv", &["kind", "type"], &["time_s"]);
@@ -441,58 +447,8 @@ pub fn load_run(dir: &Path, channel: Option<&str>, against: Option<&str>) -> Run
     let events = e.table.as_ref().map(events_from);
     let mut s = read_csv(dir, "sensors.csv", &[], &["time_s"]);
     problems.append(&mut s.problems);
-
-    let mut snapshots = Vec::new();
-    let pvd = dir.join("snapshots.pvd");
-    if pvd.exists() {
-        match ldem_vtk::read_pvd(&pvd) {
-            Ok(list) => {
-                let mut missing = 0;
-                for (t, f) in list {
-                    let p = dir.join(&f);
-                    if p.exists() {
-                        snapshots.push((t, p));
-                    } else {
-                        missing += 1;
-                    }
-                }
-                if missing > 0 {
-                    problems.push(format!(
-                        "snapshots.pvd names {} snapshot files that are missing",
-                        missing
-                    ));
-                }
-            }
-            Err(err) => problems.push(format!("{}", err)),
-        }
-    } else {
-        problems.push("snapshots.pvd missing".into());
-    }
-
-    let ae_dir = dir.join("ae");
-    let ae = if ae_dir.is_dir() {
-        let mut p2 = Vec::new();
-        let [hits, bvalue, cumulative] = AeFile::ALL.map(|f| {
-            let (text, required) = f.columns();
-            let mut l = read_csv(&ae_dir, f.name(), text, required);
-            p2.append(&mut l.problems);
-            l.table
-        });
-        let summary = read_json(&ae_dir, "ae_summary.json", &mut p2);
-        problems.extend(p2.into_iter().map(|p| format!("ae/{}", p)));
-        let optional = |name: &str| read_csv(&ae_dir, name, &[], &["x_m", "y_m"]).table;
-        Some(AeData {
-            hits,
-            bvalue,
-            cumulative,
-            summary,
-            located: optional("located_events.csv"),
-            catalogue: optional("catalogue_events.csv"),
-        })
-    } else {
-        None
-    };
-
+    let snapshots = read_snapshots(dir, &mut problems);
+    let ae = read_ae(&dir.join("ae"), &mut problems);
     let mut run = Run {
         dir: dir.to_path_buf(),
         label,
@@ -508,7 +464,88 @@ pub fn load_run(dir: &Path, channel: Option<&str>, against: Option<&str>) -> Run
         problems: Vec::new(),
     };
     run.load = load_curve(&run, channel, &mut problems);
-    // the load against a gauge: asked for, or the deck's output.load_against
+    against_gauge(&mut run, against, &mut problems);
+    run.t_ref = reference_time(&run);
+    run.problems = problems;
+    run
+}
+
+/// The run's name: its deck's title, else its folder's name.
+fn run_label(dir: &Path, problems: &mut Vec<String>) -> String {
+    let folder_name = dir
+        .canonicalize()
+        .ok()
+        .and_then(|p| p.file_name().map(|s| s.to_string_lossy().into_owned()))
+        .unwrap_or_else(|| dir.display().to_string());
+    match std::fs::read_to_string(dir.join("deck.toml")) {
+        Ok(t) => deck_title(&t)
+            .filter(|s| !s.trim().is_empty())
+            .unwrap_or(folder_name),
+        Err(_) => {
+            problems.push("deck.toml missing: the run is named after its folder".into());
+            folder_name
+        }
+    }
+}
+
+/// The snapshots of `snapshots.pvd` that are on disk, as (time, file).
+fn read_snapshots(dir: &Path, problems: &mut Vec<String>) -> Vec<(f64, PathBuf)> {
+    let mut snapshots = Vec::new();
+    let pvd = dir.join("snapshots.pvd");
+    if !pvd.exists() {
+        problems.push("snapshots.pvd missing".into());
+        return snapshots;
+    }
+    match ldem_vtk::read_pvd(&pvd) {
+        Ok(list) => {
+            let mut missing = 0;
+            for (t, f) in list {
+                let p = dir.join(&f);
+                if p.exists() {
+                    snapshots.push((t, p));
+                } else {
+                    missing += 1;
+                }
+            }
+            if missing > 0 {
+                problems.push(format!(
+                    "snapshots.pvd names {} snapshot files that are missing",
+                    missing
+                ));
+            }
+        }
+        Err(err) => problems.push(format!("{}", err)),
+    }
+    snapshots
+}
+
+/// The AE analysis of the folder `ae_dir`, if there is one.
+fn read_ae(ae_dir: &Path, problems: &mut Vec<String>) -> Option<AeData> {
+    if !ae_dir.is_dir() {
+        return None;
+    }
+    let mut p2 = Vec::new();
+    let [hits, bvalue, cumulative] = AeFile::ALL.map(|f| {
+        let (text, required) = f.columns();
+        let mut l = read_csv(ae_dir, f.name(), text, required);
+        p2.append(&mut l.problems);
+        l.table
+    });
+    let summary = read_json(ae_dir, "ae_summary.json", &mut p2);
+    problems.extend(p2.into_iter().map(|p| format!("ae/{}", p)));
+    let optional = |name: &str| read_csv(ae_dir, name, &[], &["x_m", "y_m"]).table;
+    Some(AeData {
+        hits,
+        bvalue,
+        cumulative,
+        summary,
+        located: optional("located_events.csv"),
+        catalogue: optional("catalogue_events.csv"),
+    })
+}
+
+/// The load against a gauge: the one asked for, or the deck's `output.load_against`.
+fn against_gauge(run: &mut Run, against: Option<&str>, problems: &mut Vec<String>) {
     let gauge = against.map(String::from).or_else(|| {
         run.model
             .as_ref()
@@ -528,8 +565,12 @@ pub fn load_run(dir: &Path, channel: Option<&str>, against: Option<&str>) -> Run
             )),
         }
     }
-    run.t_ref = run
-        .events
+}
+
+/// The time that normalizes the run's times: the median of `t / t_norm` over the bar events,
+/// else the simulated time.
+fn reference_time(run: &Run) -> Option<f64> {
+    run.events
         .as_ref()
         .and_then(|e| {
             median(
@@ -547,9 +588,7 @@ pub fn load_run(dir: &Path, channel: Option<&str>, against: Option<&str>) -> Run
                 .as_ref()
                 .and_then(|s| s.get("simulated_time_s"))
                 .and_then(|v| v.as_f64())
-        });
-    run.problems = problems;
-    run
+        })
 }
 
 #[cfg(test)]
