@@ -247,7 +247,7 @@ pub fn loads(deck: &Deck, lattice: &Lattice) -> Result<Vec<AppliedLoad>, ModelEr
                 vec![[f[0] / k, f[1] / k, f[2] / k]; nodes.len()]
             }
             (None, Some(p), NodeSetDeck::Face(face)) => {
-                let (axis, side) = nodeset::parse_face(face).expect("validated");
+                let (axis, side) = crate::deck::parse_face(face).expect("validated");
                 let inward = if side { -1.0 } else { 1.0 };
                 nodes
                     .iter()

@@ -2,26 +2,9 @@
 //! that the mesh perturbation does not move nodes out of a set; boundaries included within
 //! [`GEOMETRY_TOLERANCE`](crate::lattice::GEOMETRY_TOLERANCE)·L (theory.md §5).
 
-use crate::deck::NodeSetDeck;
+use crate::deck::{parse_face, NodeSetDeck};
 use crate::error::ModelError;
 use crate::lattice::{in_box, Lattice, GEOMETRY_TOLERANCE};
-
-/// A face of the bounding box: axis index and side (false = min, true = max).
-pub fn parse_face(face: &str) -> Option<(usize, bool)> {
-    let mut c = face.chars();
-    let axis = match c.next()? {
-        'x' => 0,
-        'y' => 1,
-        'z' => 2,
-        _ => return None,
-    };
-    let side = match c.next()? {
-        '-' => false,
-        '+' => true,
-        _ => return None,
-    };
-    c.next().is_none().then_some((axis, side))
-}
 
 /// The nodes of a set, in increasing order; an empty set is an error naming `key`.
 pub fn select(lattice: &Lattice, set: &NodeSetDeck, key: &str) -> Result<Vec<u32>, ModelError> {

@@ -689,6 +689,24 @@ fn explain_variants(message: &str) -> String {
     m
 }
 
+/// A face of the bounding box as a deck names it (`x-`, `y+`, …): axis index and side (false =
+/// min, true = max).
+pub fn parse_face(face: &str) -> Option<(usize, bool)> {
+    let mut c = face.chars();
+    let axis = match c.next()? {
+        'x' => 0,
+        'y' => 1,
+        'z' => 2,
+        _ => return None,
+    };
+    let side = match c.next()? {
+        '-' => false,
+        '+' => true,
+        _ => return None,
+    };
+    c.next().is_none().then_some((axis, side))
+}
+
 /// Piecewise-linear interpolation in a `[[t, v], …]` table, constant outside it.
 pub fn interpolate(table: &[[f64; 2]], t: f64) -> f64 {
     match table.iter().position(|r| r[0] > t) {

@@ -384,7 +384,7 @@ pub(super) fn check_node_set(key: &str, n: &NodeSetDeck) -> Result<(), ModelErro
         NodeSetDeck::Box(b) => check_box(&format!("{key}.box"), b),
         NodeSetDeck::Surface(b) => check_box(&format!("{key}.surface"), b),
         NodeSetDeck::Face(f) => {
-            if crate::nodeset::parse_face(f).is_none() {
+            if super::parse_face(f).is_none() {
                 Err(ModelError::invalid(
                     format!("{key}.face"),
                     format!("\"{f}\" is not a face; valid: x-, x+, y-, y+, z-, z+"),
