@@ -123,11 +123,45 @@ fn snapshot_time_label(run: &Run, t: f64) -> String {
 
 /// The damage state at the end of the run and as a sequence of snapshots.
 pub fn damage_state(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
-    let mut out = Vec::new();
-    let mut reasons = Vec::new();
-    // final state of every run: one panel per run
+    let (finals, reasons) = final_panels(ctx);
+    if finals.is_empty() {
+        return Err(format!("no damage-state figure: {}", reasons.join("; ")));
+    }
+    for r in &reasons {
+        ctx.problems.push(format!("damage state: {}", r));
+    }
+    let mut out = vec![final_figure(ctx, &finals)];
+    // the sequence (single run only)
+    if !ctx.compare() {
+        out.extend(sequence_figure(ctx, &finals[0]));
+    }
+    Ok(out)
+}
+
+/// The final state of one run: its panel, its caption, the specimen's bounds, the two axes of
+/// the projection, the magnification and the length unit.
+struct FinalPanel {
+    run: usize,
+    view: StateView,
+    caption: String,
+    bounds: [(f64, f64); 3],
+    axes: [usize; 3],
+    magnification: f64,
+    unit: Unit,
+}
+
+impl FinalPanel {
+    /// The extent of the specimen along the projection's axis `k` (0 horizontal, 1 vertical).
+    fn extent(&self, k: usize) -> f64 {
+        let b = self.bounds[self.axes[k]];
+        b.1 - b.0
+    }
+}
+
+/// The last snapshot of every run as a panel, and why a run has none.
+fn final_panels(ctx: &mut Ctx) -> (Vec<FinalPanel>, Vec<String>) {
     let mut finals = Vec::new();
-    let mut caption_bits = Vec::new();
+    let mut reasons = Vec::new();
     for i in 0..ctx.runs.len() {
         let Some((t, path)) = ctx.runs[i].snapshots.last().cloned() else {
             reasons.push(format!("{}: no snapshot", ctx.runs[i].label));
@@ -160,7 +194,7 @@ pub fn damage_state(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
                 } else {
                     snapshot_time_label(run, t)
                 });
-                caption_bits.push(format!(
+                let caption = format!(
                     "{}{} intact, {} damaged and {} broken bars at {}, displacements magnified ×{}",
                     run_prefix(ctx, run),
                     sv.counts[0],
@@ -168,98 +202,101 @@ pub fn damage_state(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
                     sv.counts[2],
                     snapshot_time_label(run, t),
                     fmt_num(mag)
-                ));
-                finals.push((i, sv, b, ax, mag, lu));
+                );
+                finals.push(FinalPanel {
+                    run: i,
+                    view: sv,
+                    caption,
+                    bounds: b,
+                    axes: ax,
+                    magnification: mag,
+                    unit: lu,
+                });
             }
             Err(e) => reasons.push(format!("{}: {}", path.display(), e)),
         }
     }
-    if finals.is_empty() {
-        return Err(format!("no damage-state figure: {}", reasons.join("; ")));
-    }
-    for r in &reasons {
-        ctx.problems.push(format!("damage state: {}", r));
-    }
-    let n = finals.len();
-    let eh = finals
-        .iter()
-        .map(|f| f.2[f.3[0]].1 - f.2[f.3[0]].0)
-        .fold(0.0, f64::max);
-    let ev = finals
-        .iter()
-        .map(|f| f.2[f.3[1]].1 - f.2[f.3[1]].0)
-        .fold(0.0, f64::max);
-    let cols = best_cols(n, eh, ev, (ctx.opts.width, ctx.opts.height));
+    (finals, reasons)
+}
+
+/// The figure of the runs' final states, a panel each.
+fn final_figure(ctx: &Ctx, finals: &[FinalPanel]) -> Built {
+    let eh = finals.iter().map(|f| f.extent(0)).fold(0.0, f64::max);
+    let ev = finals.iter().map(|f| f.extent(1)).fold(0.0, f64::max);
+    let cols = best_cols(finals.len(), eh, ev, (ctx.opts.width, ctx.opts.height));
     let title = if ctx.compare() {
         "Final damage state".to_string()
     } else {
         format!(
             "Damage state at the end of the run (deformation ×{})",
-            fmt_num(finals[0].4)
+            fmt_num(finals[0].magnification)
         )
     };
-    let panels: Vec<Panel> = finals.iter().map(|f| f.1.panel.clone()).collect();
-    out.push(Built::new(
+    let panels: Vec<Panel> = finals.iter().map(|f| f.view.panel.clone()).collect();
+    let captions: Vec<&str> = finals.iter().map(|f| f.caption.as_str()).collect();
+    Built::new(
         "damage_state_final",
         format!(
             "Damaged (orange) and broken (red) bars on the deformed specimen, intact ones light grey, projected on the \
              plane of its two longest axes. {}.",
-            caption_bits.join("; ")
+            captions.join("; ")
         ),
         Fig::grid(title, panels, cols),
-    ));
+    )
+}
 
-    // the sequence (single run only)
-    if !ctx.compare() {
-        let (i, _, b, ax, mag, lu) = &finals[0];
-        let snaps: Vec<(f64, PathBuf)> = ctx.runs[*i]
-            .snapshots
-            .iter()
-            .filter(|s| s.0 > 0.0)
-            .cloned()
-            .collect();
-        let k = ctx.opts.snapshot_panels.max(2).min(snaps.len());
-        if k >= 2 {
-            let mut panels = Vec::new();
-            let mut times = Vec::new();
-            for j in 0..k {
-                let idx = ((j + 1) * snaps.len()).div_ceil(k) - 1;
-                let (t, p) = &snaps[idx.min(snaps.len() - 1)];
-                let mesh = match ctx.mesh(p) {
-                    Ok(m) => m,
-                    Err(e) => {
-                        ctx.problems.push(format!("damage sequence: {}", e));
-                        continue;
-                    }
-                };
-                if let Ok(mut sv) = state_panel(&mesh, b, ax[0], ax[1], *mag, lu) {
-                    sv.panel.title = Some(snapshot_time_label(&ctx.runs[*i], *t));
-                    times.push(fmt_si(*t, "s"));
-                    panels.push(sv.panel);
-                }
+/// The damage state at up to `snapshot_panels` snapshots of one run, in the projection and
+/// magnification of its final state; none with fewer than two snapshots.
+fn sequence_figure(ctx: &mut Ctx, last: &FinalPanel) -> Option<Built> {
+    let (b, ax, mag, lu) = (&last.bounds, &last.axes, last.magnification, &last.unit);
+    let snaps: Vec<(f64, PathBuf)> = ctx.runs[last.run]
+        .snapshots
+        .iter()
+        .filter(|s| s.0 > 0.0)
+        .cloned()
+        .collect();
+    let k = ctx.opts.snapshot_panels.max(2).min(snaps.len());
+    if k < 2 {
+        return None;
+    }
+    let mut panels = Vec::new();
+    let mut times = Vec::new();
+    for j in 0..k {
+        let idx = ((j + 1) * snaps.len()).div_ceil(k) - 1;
+        let (t, p) = &snaps[idx.min(snaps.len() - 1)];
+        let mesh = match ctx.mesh(p) {
+            Ok(m) => m,
+            Err(e) => {
+                ctx.problems.push(format!("damage sequence: {}", e));
+                continue;
             }
-            if panels.len() >= 2 {
-                let title = format!("Damage growth (deformation ×{})", fmt_num(*mag));
-                let n = panels.len();
-                let cols = best_cols(
-                    n,
-                    b[ax[0]].1 - b[ax[0]].0,
-                    b[ax[1]].1 - b[ax[1]].0,
-                    (ctx.opts.width, ctx.opts.height),
-                );
-                out.push(Built::new(
-                    "damage_state_sequence",
-                    format!(
-                        "The damage state at {} snapshots ({}), on the deformed specimen with displacements magnified ×{}: \
-                         damaged bars orange, broken bars red, intact bars light grey.",
-                        n,
-                        times.join(", "),
-                        fmt_num(*mag)
-                    ),
-                    Fig::grid(title, panels, cols),
-                ));
-            }
+        };
+        if let Ok(mut sv) = state_panel(&mesh, b, ax[0], ax[1], mag, lu) {
+            sv.panel.title = Some(snapshot_time_label(&ctx.runs[last.run], *t));
+            times.push(fmt_si(*t, "s"));
+            panels.push(sv.panel);
         }
     }
-    Ok(out)
+    if panels.len() < 2 {
+        return None;
+    }
+    let title = format!("Damage growth (deformation ×{})", fmt_num(mag));
+    let n = panels.len();
+    let cols = best_cols(
+        n,
+        last.extent(0),
+        last.extent(1),
+        (ctx.opts.width, ctx.opts.height),
+    );
+    Some(Built::new(
+        "damage_state_sequence",
+        format!(
+            "The damage state at {} snapshots ({}), on the deformed specimen with displacements magnified ×{}: \
+             damaged bars orange, broken bars red, intact bars light grey.",
+            n,
+            times.join(", "),
+            fmt_num(mag)
+        ),
+        Fig::grid(title, panels, cols),
+    ))
 }
