@@ -217,6 +217,53 @@ pub fn locate<const D: usize>(
     times: &[f64],
     speed: f64,
 ) -> Result<SourceLocation<D>, AeError> {
+    check_inputs(sensors, times, speed)?;
+    // Times relative to the earliest arrival keep full precision for clocks like 3.99 s.
+    let t_ref = times.iter().cloned().fold(f64::INFINITY, f64::min);
+    let vt: Vec<f64> = times.iter().map(|t| speed * (t - t_ref)).collect();
+    let n = sensors.len();
+    let centroid = centroid_of(sensors);
+    let length_scale = sensors
+        .iter()
+        .map(|s| {
+            (0..D)
+                .map(|k| (s[k] - centroid[k]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .fold(0.0f64, f64::max)
+        .max(1e-12);
+    let mut best: Option<(Vec<f64>, f64, usize)> = None;
+    for p0 in starting_points(sensors, &vt, &centroid) {
+        let (p, c, it) = levenberg_marquardt(p0, sensors, &vt, length_scale);
+        if p.iter().all(|v| v.is_finite()) && best.as_ref().is_none_or(|b| c < b.1) {
+            best = Some((p, c, it));
+        }
+    }
+    let (p, _, iterations) = best.ok_or(AeError::Location {
+        reason: "no start converged".into(),
+    })?;
+    let r = residuals(&p, sensors, &vt);
+    let rms_m = (cost(&r) / n as f64).sqrt();
+    let max_m = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut position = [0.0; D];
+    position.copy_from_slice(&p[..D]);
+    Ok(SourceLocation {
+        position,
+        origin_time_s: t_ref + p[D] / speed,
+        residual_s: rms_m / speed,
+        max_residual_s: max_m / speed,
+        iterations,
+    })
+}
+
+/// Refuses a location that cannot be made: a dimension of 0, a speed that is not positive,
+/// times that do not match the sensors, too few sensors, or a value that is not finite.
+fn check_inputs<const D: usize>(
+    sensors: &[[f64; D]],
+    times: &[f64],
+    speed: f64,
+) -> Result<(), AeError> {
     if D == 0 {
         return Err(AeError::param("dimension", D, "must be 2 or 3"));
     }
@@ -252,9 +299,11 @@ pub fn locate<const D: usize>(
             reason: "a sensor position or arrival time is not finite".into(),
         });
     }
-    // Times relative to the earliest arrival keep full precision for clocks like 3.99 s.
-    let t_ref = times.iter().cloned().fold(f64::INFINITY, f64::min);
-    let vt: Vec<f64> = times.iter().map(|t| speed * (t - t_ref)).collect();
+    Ok(())
+}
+
+/// The mean of the sensors' positions.
+fn centroid_of<const D: usize>(sensors: &[[f64; D]]) -> [f64; D] {
     let n = sensors.len();
     let mut centroid = [0.0; D];
     for s in sensors {
@@ -262,17 +311,18 @@ pub fn locate<const D: usize>(
             centroid[k] += s[k] / n as f64;
         }
     }
-    let length_scale = sensors
-        .iter()
-        .map(|s| {
-            (0..D)
-                .map(|k| (s[k] - centroid[k]).powi(2))
-                .sum::<f64>()
-                .sqrt()
-        })
-        .fold(0.0f64, f64::max)
-        .max(1e-12);
+    centroid
+}
 
+/// The starts of the iteration, as (position, `v·τ`): the linearised least-squares solution
+/// when there are more equations than unknowns, the centroid, and the midpoint between the
+/// centroid and each sensor, each with its best `τ`.
+fn starting_points<const D: usize>(
+    sensors: &[[f64; D]],
+    vt: &[f64],
+    centroid: &[f64; D],
+) -> Vec<Vec<f64>> {
+    let n = sensors.len();
     let mut starts: Vec<Vec<f64>> = Vec::new();
     // Linearised: 2(s_i − s_0)·x − 2(vt_i − vt_0)·τ = |s_i|² − |s_0|² − (vt_i² − vt_0²).
     let rows: Vec<Vec<f64>> = (1..n)
@@ -299,7 +349,7 @@ pub fn locate<const D: usize>(
         // the best τ for a fixed position: mean of vt_i − d_i
         let d: f64 = sensors
             .iter()
-            .zip(&vt)
+            .zip(vt)
             .map(|(s, v)| v - (0..D).map(|k| (x[k] - s[k]).powi(2)).sum::<f64>().sqrt())
             .sum();
         d / n as f64
@@ -312,26 +362,5 @@ pub fn locate<const D: usize>(
         p.push(tau_for(&p));
         starts.push(p);
     }
-    let mut best: Option<(Vec<f64>, f64, usize)> = None;
-    for p0 in starts {
-        let (p, c, it) = levenberg_marquardt(p0, sensors, &vt, length_scale);
-        if p.iter().all(|v| v.is_finite()) && best.as_ref().is_none_or(|b| c < b.1) {
-            best = Some((p, c, it));
-        }
-    }
-    let (p, _, iterations) = best.ok_or(AeError::Location {
-        reason: "no start converged".into(),
-    })?;
-    let r = residuals(&p, sensors, &vt);
-    let rms_m = (cost(&r) / n as f64).sqrt();
-    let max_m = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let mut position = [0.0; D];
-    position.copy_from_slice(&p[..D]);
-    Ok(SourceLocation {
-        position,
-        origin_time_s: t_ref + p[D] / speed,
-        residual_s: rms_m / speed,
-        max_residual_s: max_m / speed,
-        iterations,
-    })
+    starts
 }
