@@ -115,13 +115,19 @@ impl RawArray {
 
 /// Decodes base64 text, skipping whitespace. A run of padding ends one block and another may
 /// follow: writers that encode a header and its data apart (VTK's own) give two.
-fn decode_base64(text: &str) -> Result<Vec<u8>, String> {
+pub(crate) fn decode_base64(text: &str) -> Result<Vec<u8>, String> {
+    let valid = |c: char| c.is_ascii_whitespace() || c.is_ascii_alphanumeric() || "+/=".contains(c);
+    if let Some((i, c)) = text.char_indices().find(|&(_, c)| !valid(c)) {
+        return Err(format!("invalid base64 character {c:?} at offset {i}"));
+    }
     let clean: Vec<u8> = text.bytes().filter(|c| !c.is_ascii_whitespace()).collect();
     let mut out = Vec::with_capacity(clean.len() / 4 * 3);
     let mut start = 0;
     while start < clean.len() {
-        let pad =
-            (clean[start..].iter().position(|&c| c == b'=')).map_or(clean.len(), |i| start + i);
+        let pad = clean[start..]
+            .iter()
+            .position(|&c| c == b'=')
+            .map_or(clean.len(), |i| start + i);
         let end = pad + clean[pad..].iter().take_while(|&&c| c == b'=').count();
         BASE64
             .decode_vec(&clean[start..end], &mut out)
@@ -154,7 +160,7 @@ fn payload(bytes: &[u8], header_u64: bool) -> Result<&[u8], String> {
 /// Little-endian values of a VTK type as `f64`.
 fn values_of(data: &[u8], vtk_type: &str) -> Result<Vec<f64>, String> {
     fn each<const N: usize>(data: &[u8], f: impl Fn([u8; N]) -> f64) -> Vec<f64> {
-        (data.chunks_exact(N))
+        data.chunks_exact(N)
             .map(|c| f(c.try_into().expect("N bytes")))
             .collect()
     }
@@ -268,10 +274,14 @@ fn scan(text: &str) -> Result<Scan, String> {
                 }
                 open_element(&tag, &mut scan, &mut counts)?;
             }
-            Event::Text(t) => {
+            // an array's own text, not that of elements inside it (VTK's information keys)
+            Event::Text(t) if stack.last().is_some_and(|s| s == "DataArray") => {
                 if let Some(a) = open_array.as_mut() {
                     a.text.push_str(&t.xml10_content());
                 }
+            }
+            Event::GeneralRef(_) | Event::CData(_) if open_array.is_some() => {
+                return Err("an entity or CDATA inside a DataArray is not supported".into());
             }
             Event::End(_) => {
                 let name = stack.pop().unwrap_or_default();
@@ -414,7 +424,35 @@ pub fn read_vtu(path: &Path) -> Result<VtuMesh, VtkError> {
 
 #[cfg(test)]
 mod tests {
-    use super::decode_base64;
+    use super::{assemble, decode_base64, scan};
+
+    /// A line of two points in ASCII, with `inside` in its Points array.
+    fn ascii_vtu(inside: &str) -> String {
+        format!(
+            r#"<VTKFile type="UnstructuredGrid"><UnstructuredGrid>
+<Piece NumberOfPoints="2" NumberOfCells="1">
+<Points><DataArray type="Float64" NumberOfComponents="3" format="ascii">
+0 0 0 1 0 0 {inside}</DataArray></Points>
+<Cells><DataArray type="Int32" Name="connectivity" format="ascii">0 1</DataArray>
+<DataArray type="Int32" Name="offsets" format="ascii">2</DataArray></Cells>
+</Piece></UnstructuredGrid></VTKFile>"#
+        )
+    }
+
+    #[test]
+    fn an_information_key_inside_an_array_is_not_read_as_its_values() {
+        let key =
+            "<InformationKey name=\"L2_NORM_RANGE\"><Value index=\"0\">9</Value></InformationKey>";
+        let mesh = scan(&ascii_vtu(key)).and_then(assemble).unwrap();
+        assert_eq!(mesh.points, vec![[0.0; 3], [1.0, 0.0, 0.0]]);
+        assert_eq!(mesh.lines, vec![[0, 1]]);
+    }
+
+    #[test]
+    fn an_entity_inside_an_array_is_refused() {
+        let e = scan(&ascii_vtu("&#50;")).map(|_| ()).unwrap_err();
+        assert!(e.contains("entity"), "{e}");
+    }
 
     #[test]
     fn base64_blocks_decode_with_whitespace_and_padding_between_them() {
@@ -422,6 +460,9 @@ mod tests {
         assert_eq!(decode_base64("TWFu\n  IGlz").unwrap(), b"Man is");
         assert_eq!(decode_base64("YWI=Y2Q=").unwrap(), b"abcd");
         assert_eq!(decode_base64("YQ==").unwrap(), b"a");
-        assert!(decode_base64("YW#=").unwrap_err().contains("base64"));
+        assert_eq!(
+            decode_base64("YW\n#=").unwrap_err(),
+            "invalid base64 character '#' at offset 3"
+        );
     }
 }

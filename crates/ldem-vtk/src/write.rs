@@ -347,3 +347,28 @@ fn write_cells<W: Write>(
     })?;
     end_array(w)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{write_payload, BLOCK_BYTES};
+    use crate::read::decode_base64;
+
+    #[test]
+    fn a_payload_is_its_byte_count_and_its_bytes_in_base64() {
+        // the count (8 bytes, little-endian) and "Man is" as Python's base64.b64encode gives them
+        let mut out = Vec::new();
+        write_payload(&mut out, b"Man is", 1, |b, p| b.extend_from_slice(p)).unwrap();
+        assert_eq!(out, b"BgAAAAAAAABNYW4gaXM=");
+        // every length of a last group of three, and payloads of several blocks, read back
+        let b = BLOCK_BYTES;
+        for n in (0..40usize).chain([b - 1, b, b + 1, 2 * b + 2]) {
+            let data: Vec<u8> = (0..n).map(|i| (i * 37 + 11) as u8).collect();
+            let mut out = Vec::new();
+            write_payload(&mut out, &data, 1, |b, p| b.extend_from_slice(p)).unwrap();
+            assert_eq!(out.len(), (8 + n).div_ceil(3) * 4);
+            let back = decode_base64(std::str::from_utf8(&out).unwrap()).unwrap();
+            assert_eq!(back[..8], (n as u64).to_le_bytes());
+            assert_eq!(back[8..], data[..]);
+        }
+    }
+}
