@@ -8,7 +8,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand, ValueEnum};
 use serde_json::{json, Value};
 
-use ldem_ae::analyze::{analyze_run, fmt_f64, AnalyzeOptions, AnalyzeSummary};
+use ldem_ae::analyze::{analyze_run, fmt_f64, AnalyzeOptions, AnalyzeSummary, BStats};
 use ldem_ae::bvalue::{self, BMethod};
 use ldem_ae::catalogue::KindFilter;
 use ldem_ae::features::{hit_features, HitFeatures};
@@ -660,6 +660,13 @@ fn analyze_options(a: &AnalyzeArgs) -> Result<AnalyzeOptions> {
     Ok(opts)
 }
 
+/// A source's Tinti–Mulargia b-value as `b ± σ (n = …)`, or `-`.
+fn tinti_mulargia(stats: &BStats) -> String {
+    stats.tinti_mulargia.map_or("-".to_string(), |v| {
+        format!("{:.3} ± {:.3} (n = {})", v.b, v.sigma, v.n)
+    })
+}
+
 /// What `ldem ae analyze` found, in words (its warnings on standard error).
 fn print_analysis(run_dir: &Path, s: &AnalyzeSummary) {
     println!(
@@ -678,9 +685,7 @@ fn print_analysis(run_dir: &Path, s: &AnalyzeSummary) {
         s.signal_unit
     );
     for x in &s.sensors {
-        let b = x.bvalue.tinti_mulargia.map_or("-".to_string(), |v| {
-            format!("{:.3} ± {:.3} (n = {})", v.b, v.sigma, v.n)
-        });
+        let b = tinti_mulargia(&x.bvalue);
         println!(
             "  {}: {} hits, threshold {:e} {} ({}), b (Tinti-Mulargia) {b}, tensile/shear {}/{}",
             x.name,
@@ -693,9 +698,7 @@ fn print_analysis(run_dir: &Path, s: &AnalyzeSummary) {
         );
     }
     if let Some(c) = &s.catalogue {
-        let b = c.bvalue.tinti_mulargia.map_or("-".to_string(), |v| {
-            format!("{:.3} ± {:.3} (n = {})", v.b, v.sigma, v.n)
-        });
+        let b = tinti_mulargia(&c.bvalue);
         println!(
             "  catalogue: {} bar events -> {} AE events, b (Tinti-Mulargia) {b}",
             c.bar_events, c.clustered_events

@@ -524,15 +524,15 @@ fn read_ae(ae_dir: &Path, problems: &mut Vec<String>) -> Option<AeData> {
     if !ae_dir.is_dir() {
         return None;
     }
-    let mut p2 = Vec::new();
+    let mut ae_problems = Vec::new();
     let [hits, bvalue, cumulative] = AeFile::ALL.map(|f| {
         let (text, required) = f.columns();
         let mut l = read_csv(ae_dir, f.name(), text, required);
-        p2.append(&mut l.problems);
+        ae_problems.append(&mut l.problems);
         l.table
     });
-    let summary = read_json(ae_dir, "ae_summary.json", &mut p2);
-    problems.extend(p2.into_iter().map(|p| format!("ae/{}", p)));
+    let summary = read_json(ae_dir, "ae_summary.json", &mut ae_problems);
+    problems.extend(ae_problems.into_iter().map(|p| format!("ae/{}", p)));
     let optional = |name: &str| read_csv(ae_dir, name, &[], &["x_m", "y_m"]).table;
     Some(AeData {
         hits,

@@ -7,9 +7,10 @@
 //! | `bvalue_time.csv` | `source,window_end_time_s,b,sigma,n` |
 //! | `cumulative.csv` | `time_s,source,cumulative_hits,cumulative_energy` |
 //! | `catalogue_events.csv` | `event,time_s,x_m,y_m,z_m,bars,energy_j,magnitude` |
+//! | `located_events.csv` | `event,origin_time_s,x_m,y_m,z_m,sensors,residual_s,catalogue_event,error_m` |
 //! | `ae_summary.json` | units, thresholds, per-sensor and catalogue statistics, missing inputs |
 //!
-//! All five files are always written (a file whose source is missing has only its header).
+//! All six files are always written (a file whose source is missing has only its header).
 //!
 //! Units of the hit features: without a sensor sensitivity they are in the signal's own unit,
 //! m/s² (amplitude m/s², `amplitude_db` dB re 1 µm/s², energy (m/s²)²·s, signal strength m/s,
@@ -108,12 +109,7 @@ pub fn analyze_run(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSumma
     });
     let mut sensors = match &inputs.waves {
         Some(w) => sensors::analyze_sensors(run_dir, w, first_event_time, opts)?,
-        None => sensors::Sensors {
-            summaries: Vec::new(),
-            hits: Vec::new(),
-            windows: Vec::new(),
-            warning: None,
-        },
+        None => sensors::Sensors::default(),
     };
     let mut warnings = inputs.warnings;
     warnings.extend(sensors.warning.take());

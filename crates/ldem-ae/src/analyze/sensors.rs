@@ -82,6 +82,7 @@ impl FeatureUnit {
 
 /// What the sensors gave: a summary each, their hits (sensor by sensor, each in time order),
 /// their windowed b-values, and the warning of those whose hits fill the counting bound.
+#[derive(Default)]
 pub(super) struct Sensors {
     pub(super) summaries: Vec<SensorSummary>,
     pub(super) hits: Vec<SensorHit>,
@@ -89,7 +90,7 @@ pub(super) struct Sensors {
     pub(super) warning: Option<String>,
 }
 
-/// Where an automatic threshold takes its noise: up to `end` (index `end_index`), and why.
+/// Where an automatic threshold takes its noise: up to `end_time` (index `end_index`), and why.
 struct NoiseWindow {
     end_time: f64,
     end_index: usize,
@@ -125,12 +126,7 @@ pub(super) fn analyze_sensors(
     let noise = NoiseWindow::of(&w.time_s, first_event_time);
     let chains = crate::chain::sensor_chains(run_dir);
     let dead = opts.hdt_s + opts.hlt_s;
-    let mut sensors = Sensors {
-        summaries: Vec::new(),
-        hits: Vec::new(),
-        windows: Vec::new(),
-        warning: None,
-    };
+    let mut sensors = Sensors::default();
     let mut saturated: Vec<(String, f64)> = Vec::new();
     for ch in &w.channels {
         // this sensor's chain: its deck keys over the options

@@ -1,7 +1,6 @@
 //! The range checks of a deck ([`Deck::validate`]): each names the key at fault and what is
-//! valid, section by section in the order of `docs/deck.md` (lattice, material, solver,
-//! platens and gauges, boundaries and loads, sensors, output), so that the first fault of a
-//! deck is the one reported.
+//! valid, section by section (lattice, material, solver, platens and gauges, boundaries and
+//! loads, sensors, output). The first fault found in that order is the one reported.
 
 use std::collections::HashSet;
 
@@ -325,6 +324,7 @@ fn check_load(key: &str, l: &LoadDeck, names: &mut HashSet<String>) -> Result<()
 }
 
 fn check_sensor(i: usize, s: &SensorDeck, names: &mut HashSet<String>) -> Result<(), ModelError> {
+    // unique among the sensors only (a set of their own), with the shorter message of before
     check_name(&format!("sensor[{i}].name"), &s.name)?;
     if !names.insert(s.name.clone()) {
         return Err(ModelError::invalid(

@@ -85,7 +85,6 @@ impl<'m> Solver<'m> {
             halo_nodes,
             tiles,
         } = cut_chunks(model, band);
-        // the nodes the passes after the sweep read (gauges at every step), on every rank
         let candidates = platen_candidates(model, added);
         let (node_flags, deferred) = mark_deferred(model, &halo_nodes, &candidates);
         let ring = place_rings(model, &mut chunks, &deferred);
@@ -321,8 +320,9 @@ fn cut_chunks(model: &Model, band: usize) -> Cut {
 }
 
 /// Each node's flags (the model's constraints, [`DEFERRED`] for the halo nodes and the shared
-/// ones, [`SHARED`] for those the passes after the sweep read on every rank: prescribed,
-/// sensor, gauge, load and platen nodes), and the deferred nodes in increasing order.
+/// ones, [`SHARED`] for those the passes after the sweep read on every rank, the gauges' at
+/// every step: prescribed, sensor, gauge, load and platen nodes), and the deferred nodes in
+/// increasing order.
 fn mark_deferred(
     model: &Model,
     halo_nodes: &[u32],
