@@ -29,6 +29,9 @@ pub struct StudyArgs {
     /// Do not draw the study's figures and report.html
     #[arg(long)]
     pub no_report: bool,
+    /// Check every run's deck and list the runs, without running them or writing anything
+    #[arg(long)]
+    pub check: bool,
 }
 
 /// A study file.
@@ -234,6 +237,17 @@ pub fn execute(args: StudyArgs) -> Result<i32> {
             })?;
             jobs.push((k, seed));
         }
+    }
+    if args.check {
+        for (k, seed) in &jobs {
+            println!("{}", run_dir(&out, &cases[*k], *seed).display());
+        }
+        eprintln!(
+            "{}: {} runs, every deck checked; nothing run",
+            args.study.display(),
+            jobs.len()
+        );
+        return Ok(0);
     }
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let interrupt = Arc::new(AtomicBool::new(false));

@@ -820,3 +820,67 @@ fn a_build_without_mpi_refuses_to_run_under_mpirun() {
     assert_refused(&out, &["mpirun started 2 processes", "--features mpi"]);
     assert!(!dir.join("run").exists(), "nothing was written");
 }
+
+/// Every study file of `examples/studies/` is valid: `ldem study --check` parses and
+/// range-checks each run's deck, writes nothing, and lists one run per case and seed (the seeds
+/// times the values of each `[[vary]]`, counted here from the file itself). A study with a bad
+/// `set` is refused, naming the case, the seed and the key.
+#[test]
+fn every_example_study_checks_without_running() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/studies");
+    let scratch = tmp("study-check");
+    let out = scratch.join("out");
+    let mut files = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        let args = [
+            "study",
+            path.to_str().unwrap(),
+            "--check",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        let r = ldem(&args);
+        assert!(
+            r.status.success(),
+            "{}: {}",
+            path.display(),
+            String::from_utf8_lossy(&r.stderr)
+        );
+        let study: toml::Table = toml::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let seeds = study
+            .get("seeds")
+            .and_then(|s| s.as_array())
+            .map_or(1, |s| s.len());
+        let cases: usize = study
+            .get("vary")
+            .and_then(|v| v.as_array())
+            .map_or(1, |vary| {
+                vary.iter()
+                    .map(|v| v["values"].as_array().unwrap().len())
+                    .product()
+            });
+        let listed = String::from_utf8_lossy(&r.stdout).lines().count();
+        assert_eq!(listed, seeds * cases, "{}", path.display());
+        assert!(!out.exists(), "--check wrote {}", out.display());
+        files += 1;
+    }
+    assert!(files >= 8, "only {files} study files");
+    let bad = scratch.join("bad.toml");
+    std::fs::write(
+        &bad,
+        "preset = \"demo\"\nseeds = [2]\nset = [\"material.density=-1\"]\n",
+    )
+    .unwrap();
+    let r = ldem(&[
+        "study",
+        bad.to_str().unwrap(),
+        "--check",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_refused(&r, &["seed 2", "material.density"]);
+}
