@@ -142,20 +142,7 @@ impl<'m> Solver<'m> {
             deferred_force: vec![[0.0; 3]; nd],
             deferred_ext: vec![[0.0; 3]; nd],
             deferred_sums: vec![[0.0; 3]; nchunks_built],
-            prescribed_dofs: model
-                .prescribed
-                .iter()
-                .flat_map(|p| {
-                    p.dofs.iter().map(|d| PrescribedSlot {
-                        node: p.node,
-                        slot: slot_of[p.node as usize],
-                        boundary: p.boundary as u32,
-                        component: d.component,
-                        function: d.function.map_or(u32::MAX, |f| f as u32),
-                        scale: d.scale,
-                    })
-                })
-                .collect(),
+            prescribed_dofs: prescribed_slots(model, &slot_of),
             sensor_slot: model
                 .sensors
                 .iter()
@@ -185,18 +172,7 @@ impl<'m> Solver<'m> {
             slot_platen,
             slot_cap,
             contact_force: vec![[[0.0; 3]; contact::PLATENS_PER_NODE]; nd],
-            measures: StepMeasures {
-                boundary_force: vec![[0.0; 3]; model.boundaries.len()],
-                load_force: vec![[0.0; 3]; model.loads.len()],
-                sensor_acceleration: vec![0.0; model.sensors.len()],
-                platen_u: vec![0.0; model.platens.len()],
-                platen_force: vec![[0.0; 3]; model.platens.len()],
-                platen_contacts: vec![0; model.platens.len()],
-                platen_tilt: vec![[0.0; 2]; model.platens.len()],
-                platen_moment: vec![[0.0; 2]; model.platens.len()],
-                gauge: vec![[0.0; 3]; model.gauges.len()],
-                ..Default::default()
-            },
+            measures: StepMeasures::sized_for(model),
         }
     }
 }
@@ -435,4 +411,22 @@ fn platen_slots(candidates: &[Vec<(u32, f64)>], slot_of: &[u32], nd: usize) -> P
         slot_platen,
         slot_cap,
     }
+}
+
+/// The prescribed components, each with its node's deferred slot (`slot_of`).
+fn prescribed_slots(model: &Model, slot_of: &[u32]) -> Vec<PrescribedSlot> {
+    model
+        .prescribed
+        .iter()
+        .flat_map(|p| {
+            p.dofs.iter().map(|d| PrescribedSlot {
+                node: p.node,
+                slot: slot_of[p.node as usize],
+                boundary: p.boundary as u32,
+                component: d.component,
+                function: d.function.map_or(u32::MAX, |f| f as u32),
+                scale: d.scale,
+            })
+        })
+        .collect()
 }

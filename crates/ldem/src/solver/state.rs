@@ -153,3 +153,23 @@ pub struct StepMeasures {
     /// `(platen, node, depth in m)`: it came faster than the scan allows for.
     pub contact_entered: Option<(usize, u32, f64)>,
 }
+
+impl StepMeasures {
+    /// Nothing measured yet, with one entry for each boundary, load, sensor, platen and gauge of
+    /// `model`.
+    pub fn sized_for(model: &Model) -> StepMeasures {
+        let platens = model.platens.len();
+        StepMeasures {
+            boundary_force: vec![[0.0; 3]; model.boundaries.len()],
+            load_force: vec![[0.0; 3]; model.loads.len()],
+            sensor_acceleration: vec![0.0; model.sensors.len()],
+            platen_u: vec![0.0; platens],
+            platen_force: vec![[0.0; 3]; platens],
+            platen_contacts: vec![0; platens],
+            platen_tilt: vec![[0.0; 2]; platens],
+            platen_moment: vec![[0.0; 2]; platens],
+            gauge: vec![[0.0; 3]; model.gauges.len()],
+            ..Default::default()
+        }
+    }
+}
