@@ -133,80 +133,17 @@ pub fn energy_balance(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
             why_no_history(ctx.runs, "energy-balance figure")
         });
     }
-    let names: [(&str, &str); 5] = [
-        ("external_work_j", "external work W"),
-        ("elastic_j", "elastic energy U"),
-        ("kinetic_j", "kinetic energy K"),
-        ("damping_j", "damping dissipation"),
-        ("damage_j", "damage dissipation"),
-    ];
-    let colors = [BLACK, color(0), color(2), color(3), color(1)];
-    // the unit from the largest value
-    let mut emax: f64 = 0.0;
-    let mut tmax: f64 = 0.0;
-    for &i in &with {
-        let h = ctx.runs[i].history.as_ref().unwrap();
-        for (n, _) in names {
-            if let Some(c) = h.col(n) {
-                emax = emax.max(bounds(c).map(|b| b.1.abs().max(b.0.abs())).unwrap_or(0.0));
-            }
-        }
-        tmax = tmax.max(h.col("time_s").and_then(bounds).map(|b| b.1).unwrap_or(0.0));
-    }
+    let (emax, tmax) = energy_extent(ctx, &with);
     let eu = si_unit(emax, "J");
     let mut layers = Vec::new();
-    let (mut lo, mut hi) = (0.0f64, 0.0f64);
     let mut notes = Vec::new();
     for &i in &with {
         let run = &ctx.runs[i];
         let h = run.history.as_ref().unwrap();
-        let t = h.col("time_s").unwrap();
-        let series = |n: &str| h.col(n).map(|c| scaled(t, c, &tu, &eu));
-        let mut upd = |pts: &[(f64, f64)]| {
-            if let Some(b) = bounds(pts.iter().map(|p| &p.1)) {
-                lo = lo.min(b.0);
-                hi = hi.max(b.1);
-            }
-        };
         if ctx.compare() {
-            let c = color(i);
-            for (n, lab, dashed) in [
-                ("external_work_j", "external work", false),
-                ("damage_j", "damage dissipation", true),
-            ] {
-                if let Some(pts) = series(n) {
-                    upd(&pts);
-                    let l = Layer::time_line(format!("{}: {}", run.label, lab), pts, c);
-                    layers.push(if dashed { l.dashed() } else { l });
-                }
-            }
+            layers.extend(compared_energy_layers(run, color(i), &tu, &eu));
         } else {
-            for (k, (n, lab)) in names.iter().enumerate() {
-                if let Some(pts) = series(n) {
-                    upd(&pts);
-                    layers.push(Layer::time_line(*lab, pts, colors[k]));
-                }
-            }
-            // closure error W - (K + U + Dd + Dg)
-            let cols: Vec<Option<&[f64]>> = names.iter().map(|(n, _)| h.col(n)).collect();
-            if cols.iter().all(|c| c.is_some()) {
-                let c: Vec<&[f64]> = cols.into_iter().map(|c| c.unwrap()).collect();
-                let pts: Vec<(f64, f64)> = (0..h.rows)
-                    .map(|r| {
-                        (
-                            t[r] * tu.factor,
-                            (c[0][r] - (c[1][r] + c[2][r] + c[3][r] + c[4][r])) * eu.factor,
-                        )
-                    })
-                    .collect();
-                upd(&pts);
-                layers.push(
-                    Layer::time_line("closure error W − (U+K+damping+damage)", pts, color(7))
-                        .dashed(),
-                );
-            } else {
-                notes.push("the closure error needs all five energy columns".to_string());
-            }
+            layers.extend(energy_layers(h, &tu, &eu, &mut notes));
         }
         if let Some(be) = run
             .summary
@@ -219,6 +156,16 @@ pub fn energy_balance(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
                 run_prefix(ctx, run),
                 be * 100.0
             ));
+        }
+    }
+    // the energy axis from zero to the extremes of every line
+    let (mut lo, mut hi) = (0.0f64, 0.0f64);
+    for l in &layers {
+        if let Layer::Line { pts, .. } = l {
+            if let Some(b) = bounds(pts.iter().map(|p| &p.1)) {
+                lo = lo.min(b.0);
+                hi = hi.max(b.1);
+            }
         }
     }
     let mut panel = Panel::new(
@@ -242,4 +189,78 @@ pub fn energy_balance(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         caption,
         Fig::single("Energy balance", panel),
     )])
+}
+
+/// The energy columns of `history.csv` and their labels.
+const ENERGY_TERMS: [(&str, &str); 5] = [
+    ("external_work_j", "external work W"),
+    ("elastic_j", "elastic energy U"),
+    ("kinetic_j", "kinetic energy K"),
+    ("damping_j", "damping dissipation"),
+    ("damage_j", "damage dissipation"),
+];
+
+/// The largest energy (for the unit) and the latest time of the runs `with`.
+fn energy_extent(ctx: &Ctx, with: &[usize]) -> (f64, f64) {
+    let mut emax: f64 = 0.0;
+    let mut tmax: f64 = 0.0;
+    for &i in with {
+        let h = ctx.runs[i].history.as_ref().unwrap();
+        for (n, _) in ENERGY_TERMS {
+            if let Some(c) = h.col(n) {
+                emax = emax.max(bounds(c).map(|b| b.1.abs().max(b.0.abs())).unwrap_or(0.0));
+            }
+        }
+        tmax = tmax.max(h.col("time_s").and_then(bounds).map(|b| b.1).unwrap_or(0.0));
+    }
+    (emax, tmax)
+}
+
+/// One run's energy terms and the closure error `W − (U + K + damping + damage)`, or a note
+/// that a column for the closure is missing.
+fn energy_layers(h: &Table, tu: &Unit, eu: &Unit, notes: &mut Vec<String>) -> Vec<Layer> {
+    let colors = [BLACK, color(0), color(2), color(3), color(1)];
+    let t = h.col("time_s").unwrap();
+    let mut layers = Vec::new();
+    for (k, (n, lab)) in ENERGY_TERMS.iter().enumerate() {
+        if let Some(c) = h.col(n) {
+            layers.push(Layer::time_line(*lab, scaled(t, c, tu, eu), colors[k]));
+        }
+    }
+    let cols: Vec<Option<&[f64]>> = ENERGY_TERMS.iter().map(|(n, _)| h.col(n)).collect();
+    if cols.iter().all(|c| c.is_some()) {
+        let c: Vec<&[f64]> = cols.into_iter().map(|c| c.unwrap()).collect();
+        let pts: Vec<(f64, f64)> = (0..h.rows)
+            .map(|r| {
+                (
+                    t[r] * tu.factor,
+                    (c[0][r] - (c[1][r] + c[2][r] + c[3][r] + c[4][r])) * eu.factor,
+                )
+            })
+            .collect();
+        layers.push(
+            Layer::time_line("closure error W − (U+K+damping+damage)", pts, color(7)).dashed(),
+        );
+    } else {
+        notes.push("the closure error needs all five energy columns".to_string());
+    }
+    layers
+}
+
+/// One run's external work (solid) and damage dissipation (dashed) in its colour, for a
+/// comparison of runs.
+fn compared_energy_layers(run: &Run, c: RGBColor, tu: &Unit, eu: &Unit) -> Vec<Layer> {
+    let h = run.history.as_ref().unwrap();
+    let t = h.col("time_s").unwrap();
+    let mut layers = Vec::new();
+    for (n, lab, dashed) in [
+        ("external_work_j", "external work", false),
+        ("damage_j", "damage dissipation", true),
+    ] {
+        if let Some(col) = h.col(n) {
+            let l = Layer::time_line(format!("{}: {}", run.label, lab), scaled(t, col, tu, eu), c);
+            layers.push(if dashed { l.dashed() } else { l });
+        }
+    }
+    layers
 }
