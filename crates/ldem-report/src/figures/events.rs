@@ -42,23 +42,9 @@ pub fn events_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
             (false, "damage events", color(0), false),
             (true, "ruptures", BROKEN, false),
         ] {
-            let mut n = 0.0;
-            let mut en = 0.0;
-            let mut cnt = vec![(0.0, 0.0)];
-            let mut ene = vec![(0.0, 0.0)];
-            for &k in &order {
-                if e.rupture[k] != kind_rupture {
-                    continue;
-                }
-                n += 1.0;
-                if e.energy[k].is_finite() {
-                    en += e.energy[k];
-                }
-                cnt.push((e.time[k], n));
-                ene.push((e.time[k], en));
-            }
-            nmax = nmax.max(n);
-            emax = emax.max(en);
+            let (cnt, ene) = cumulative(e, &order, kind_rupture);
+            nmax = nmax.max(cnt.last().map_or(0.0, |p| p.1));
+            emax = emax.max(ene.last().map_or(0.0, |p| p.1));
             let (label, c) = if ctx.compare() {
                 (format!("{}: {}", r.label, name), color(i))
             } else {
@@ -123,4 +109,24 @@ pub fn events_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
             1,
         ),
     )])
+}
+
+/// The cumulative number and energy (J) of the events of one kind (ruptures or damage events)
+/// against time, from zero at `t` = 0, the events taken in `order` (by time).
+fn cumulative(e: &Events, order: &[usize], rupture: bool) -> (Series, Series) {
+    let (mut n, mut en) = (0.0, 0.0);
+    let mut cnt = vec![(0.0, 0.0)];
+    let mut ene = vec![(0.0, 0.0)];
+    for &k in order {
+        if e.rupture[k] != rupture {
+            continue;
+        }
+        n += 1.0;
+        if e.energy[k].is_finite() {
+            en += e.energy[k];
+        }
+        cnt.push((e.time[k], n));
+        ene.push((e.time[k], en));
+    }
+    (cnt, ene)
 }
