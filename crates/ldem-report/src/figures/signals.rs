@@ -5,43 +5,7 @@ use super::*;
 /// Each sensor's record against time, with the load.
 pub fn ae_signals(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
     let tu = time_unit(ctx.runs);
-    let mut panels_src: Vec<(usize, String)> = Vec::new(); // (run, column)
-    for (i, r) in ctx.runs.iter().enumerate() {
-        if let Some(s) = &r.sensors {
-            for n in &s.names {
-                if n != "time_s" {
-                    panels_src.push((i, n.clone()));
-                }
-            }
-        }
-    }
-    if panels_src.is_empty() {
-        return Err(if ctx.runs.iter().any(|r| r.sensors.is_some()) {
-            "sensors.csv has no sensor column: no AE-signal figure".into()
-        } else if ctx.runs.len() == 1 {
-            "sensors.csv missing or unreadable: no AE-signal figure".into()
-        } else {
-            "no run has sensors.csv: no AE-signal figure".into()
-        });
-    }
-    let mut note = String::new();
-    let max_panels = 6;
-    if panels_src.len() > max_panels {
-        if ctx.compare() {
-            // one sensor per run: the first
-            let mut seen = std::collections::HashSet::new();
-            panels_src.retain(|(i, _)| seen.insert(*i));
-            note = " Only the first sensor of each run is shown.".into();
-        }
-        if panels_src.len() > max_panels {
-            note = format!(
-                " Only the first {} of {} signals are shown.",
-                max_panels,
-                panels_src.len()
-            );
-            panels_src.truncate(max_panels);
-        }
-    }
+    let (panels_src, note) = signal_columns(ctx)?;
     // amplitude per panel, and the global one
     let amp = |i: usize, n: &str| -> f64 {
         ctx.runs[i]
@@ -123,4 +87,47 @@ pub fn ae_signals(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         caption,
         Fig::grid(title, panels, 1),
     )])
+}
+
+/// The sensor columns to draw, as (run, column), at most six (in a comparison of many, the
+/// first sensor of each run), and the note that says what was left out.
+fn signal_columns(ctx: &Ctx) -> Result<(Vec<(usize, String)>, String), String> {
+    let mut panels_src: Vec<(usize, String)> = Vec::new(); // (run, column)
+    for (i, r) in ctx.runs.iter().enumerate() {
+        if let Some(s) = &r.sensors {
+            for n in &s.names {
+                if n != "time_s" {
+                    panels_src.push((i, n.clone()));
+                }
+            }
+        }
+    }
+    if panels_src.is_empty() {
+        return Err(if ctx.runs.iter().any(|r| r.sensors.is_some()) {
+            "sensors.csv has no sensor column: no AE-signal figure".into()
+        } else if ctx.runs.len() == 1 {
+            "sensors.csv missing or unreadable: no AE-signal figure".into()
+        } else {
+            "no run has sensors.csv: no AE-signal figure".into()
+        });
+    }
+    let mut note = String::new();
+    let max_panels = 6;
+    if panels_src.len() > max_panels {
+        if ctx.compare() {
+            // one sensor per run: the first
+            let mut seen = std::collections::HashSet::new();
+            panels_src.retain(|(i, _)| seen.insert(*i));
+            note = " Only the first sensor of each run is shown.".into();
+        }
+        if panels_src.len() > max_panels {
+            note = format!(
+                " Only the first {} of {} signals are shown.",
+                max_panels,
+                panels_src.len()
+            );
+            panels_src.truncate(max_panels);
+        }
+    }
+    Ok((panels_src, note))
 }
