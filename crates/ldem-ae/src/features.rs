@@ -105,6 +105,26 @@ pub fn peak_amplitude(x: &[f64]) -> Option<(f64, usize)> {
     best
 }
 
+/// The peak of a hit whose first threshold crossing is at `first`, with a peak definition time
+/// of `pdt` samples (the PDT of AE systems): the largest `|x|` from the crossing on, latched as
+/// soon as `pdt` samples pass with none larger, so that a later, higher peak (a reflection, a
+/// second source) does not become the hit's. `None`: the largest `|x|` of the whole hit.
+pub fn defined_peak(x: &[f64], first: usize, pdt: Option<usize>) -> (f64, usize) {
+    let Some(pdt) = pdt else {
+        return peak_amplitude(x).unwrap_or((0.0, first));
+    };
+    let mut best = (x[first].abs(), first);
+    for (i, v) in x.iter().enumerate().skip(first + 1) {
+        if i - best.1 > pdt {
+            break;
+        }
+        if v.abs() > best.0 {
+            best = (v.abs(), i);
+        }
+    }
+    best
+}
+
 /// `20·log10(amplitude / 1e-6)`, dB: dB_AE re 1 µV when the amplitude is in volts, re 1 µm/s²
 /// when it is in m/s². `-inf` for a zero amplitude.
 pub fn amplitude_db(amplitude: f64) -> f64 {
@@ -157,18 +177,30 @@ pub fn hit_features(
     sample_rate_hz: f64,
     threshold: f64,
 ) -> Result<HitFeatures, AeError> {
+    hit_features_with_pdt(x, sample_rate_hz, threshold, None)
+}
+
+/// [`hit_features`] with a peak definition time of `pdt` samples: the amplitude and rise time
+/// are those of the peak [`defined_peak`] latches, not of the largest peak of the hit.
+pub fn hit_features_with_pdt(
+    x: &[f64],
+    sample_rate_hz: f64,
+    threshold: f64,
+    pdt: Option<usize>,
+) -> Result<HitFeatures, AeError> {
     check_positive("sample_rate_hz", sample_rate_hz)?;
     check_positive("threshold", threshold)?;
     check_signal(x, "waveform")?;
-    let (amplitude, peak_index) = peak_amplitude(x).ok_or(AeError::TooFewData {
+    let (largest, _) = peak_amplitude(x).ok_or(AeError::TooFewData {
         what: "waveform".into(),
         got: 0,
         need: 1,
     })?;
     let first = first_threshold_crossing(x, threshold).ok_or(AeError::ThresholdNotCrossed {
         threshold,
-        peak: amplitude,
+        peak: largest,
     })?;
+    let (amplitude, peak_index) = defined_peak(x, first, pdt);
     // Both exist once the first crossing does.
     let last = last_threshold_crossing(x, threshold).unwrap_or(first);
     let rise_time_s = (peak_index as f64 - first as f64) / sample_rate_hz;

@@ -57,6 +57,10 @@ pub struct HitParams {
     pub hlt_s: f64,
     /// Maximum duration of a hit, s (> 0).
     pub max_duration_s: f64,
+    /// Peak definition time, s (>= 0): the peak of a hit is latched once this time passes with
+    /// no higher sample ([`features::defined_peak`]). `None`: the largest peak of the hit.
+    #[serde(default)]
+    pub pdt_s: Option<f64>,
     /// A floating threshold over the fixed one (see the module doc); `None`: fixed.
     pub floating: Option<Floating>,
 }
@@ -184,6 +188,10 @@ pub fn detect_hits(
         ));
     }
     let max_len = samples("max_duration", params.max_duration_s, sample_rate_hz, 1)?;
+    let pdt = params
+        .pdt_s
+        .map(|p| samples("pdt", p, sample_rate_hz, 0))
+        .transpose()?;
     let armed = armed_threshold(x, params.threshold, params.floating, sample_rate_hz)?;
     let n = x.len();
     let mut hits = Vec::new();
@@ -213,7 +221,7 @@ pub fn detect_hits(
             }
             j += 1;
         };
-        let mut f = features::hit_features(&x[start..=last], sample_rate_hz, thr)?;
+        let mut f = features::hit_features_with_pdt(&x[start..=last], sample_rate_hz, thr, pdt)?;
         if start > 0 && x[start - 1] < thr && x[start] >= thr {
             f.counts += 1;
             if f.duration_s > 0.0 {

@@ -14,6 +14,7 @@ fn params(threshold: f64, hdt: usize, hlt: usize, max: usize) -> HitParams {
         hdt_s: hdt as f64 / FS,
         hlt_s: hlt as f64 / FS,
         max_duration_s: max as f64 / FS,
+        pdt_s: None,
     }
 }
 
@@ -213,4 +214,40 @@ fn a_floating_threshold_finds_bursts_in_a_continuous_emission() {
     });
     let e = detect_hits(&x, FS, &p).unwrap_err().to_string();
     assert!(e.contains("float_factor"), "{e}");
+}
+
+/// The peak definition time: a burst whose first peak (0.5 at sample 12, two samples after the
+/// first crossing at 10) is followed by a higher one (0.9 at sample 40). With a PDT of 20
+/// samples the first peak is latched (no higher sample within 20 after it): amplitude 0.5, rise
+/// time 2 samples. With 40 samples, or none, the second: amplitude 0.9, rise time 30 samples.
+/// Counts, duration and energy do not depend on it.
+#[test]
+fn a_peak_definition_time_latches_the_first_peak() {
+    let mut x = vec![0.0; 200];
+    x[10] = 0.2;
+    x[11] = 0.4;
+    x[12] = 0.5;
+    for v in &mut x[13..40] {
+        *v = 0.3;
+    }
+    x[40] = 0.9;
+    x[41] = 0.3;
+    let with = |pdt: Option<usize>| {
+        let mut p = params(0.1, 50, 0, 150);
+        p.pdt_s = pdt.map(|n| n as f64 / FS);
+        let hits = detect_hits(&x, FS, &p).unwrap();
+        assert_eq!(hits.len(), 1);
+        hits[0].features
+    };
+    let (short, long, none) = (with(Some(20)), with(Some(40)), with(None));
+    assert_eq!((short.amplitude, short.peak_index), (0.5, 2));
+    assert!((short.rise_time_s - 2.0 / FS).abs() < 1e-15);
+    assert_eq!((long.amplitude, long.peak_index), (0.9, 30));
+    assert_eq!((none.amplitude, none.peak_index), (0.9, 30));
+    assert!((none.rise_time_s - 30.0 / FS).abs() < 1e-15);
+    assert_eq!(
+        (short.counts, short.duration_s),
+        (none.counts, none.duration_s)
+    );
+    assert_eq!(short.energy, none.energy);
 }

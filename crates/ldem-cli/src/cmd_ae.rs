@@ -201,6 +201,11 @@ pub struct HitTiming {
     /// Maximum hit duration, s
     #[arg(long = "max-duration", default_value_t = 10e-3)]
     max_duration: f64,
+    /// Peak definition time, s: a hit's peak is latched once this time passes with no higher
+    /// sample, and its amplitude and rise time are that peak's [default: none, the hit's largest
+    /// peak]
+    #[arg(long)]
+    pdt: Option<f64>,
     /// The floating threshold K: the threshold at each sample is K × the mean |signal| over the
     /// --float-window before it, where that is above the fixed threshold
     #[arg(long = "float", default_value_t = ldem_ae::analyze::DEFAULT_FLOATING.factor)]
@@ -419,6 +424,7 @@ fn hits(a: HitsArgs) -> Result<()> {
         hdt_s: timing.hdt,
         hlt_s: timing.hlt,
         max_duration_s: timing.max_duration,
+        pdt_s: timing.pdt,
         floating: timing.floating(),
     };
     let hits = detect_hits(&ch.samples, w.sample_rate_hz, &params)?;
@@ -642,6 +648,7 @@ fn analyze_options(a: &AnalyzeArgs) -> Result<AnalyzeOptions> {
         hdt_s: timing.hdt,
         hlt_s: timing.hlt,
         max_duration_s: timing.max_duration,
+        pdt_s: timing.pdt,
         floating: timing.floating(),
         ra_af_slope,
         bvalue_window: window,

@@ -58,6 +58,9 @@ pub struct AnalyzeOptions {
     pub hlt_s: f64,
     /// Maximum hit duration, s. Default 10 ms.
     pub max_duration_s: f64,
+    /// Peak definition time, s ([`crate::hits::HitParams::pdt_s`]). Default `None`: a hit's
+    /// amplitude and rise time are those of its largest peak.
+    pub pdt_s: Option<f64>,
     /// A floating threshold over the fixed or automatic one ([`crate::hits`]). Default
     /// [`DEFAULT_FLOATING`].
     pub floating: Option<hits::Floating>,
@@ -113,6 +116,7 @@ impl Default for AnalyzeOptions {
             hdt_s: DEFAULT_HDT_S,
             hlt_s: DEFAULT_HLT_S,
             max_duration_s: 10e-3,
+            pdt_s: None,
             floating: Some(DEFAULT_FLOATING),
             from_deck: crate::chain::FromDeck::default(),
             sensitivity_v_per_ms2: None,

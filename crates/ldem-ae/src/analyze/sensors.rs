@@ -236,6 +236,7 @@ fn analyze_channel(
         hdt_s: opts.hdt_s,
         hlt_s: opts.hlt_s,
         max_duration_s: opts.max_duration_s,
+        pdt_s: opts.pdt_s,
         floating: opts.floating,
     };
     let found = hits::detect_hits(&x, w.sample_rate_hz, &params)?;
