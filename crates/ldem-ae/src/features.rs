@@ -108,11 +108,8 @@ pub fn peak_amplitude(x: &[f64]) -> Option<(f64, usize)> {
 /// The peak of a hit whose first threshold crossing is at `first`, with a peak definition time
 /// of `pdt` samples (the PDT of AE systems): the largest `|x|` from the crossing on, latched as
 /// soon as `pdt` samples pass with none larger, so that a later, higher peak (a reflection, a
-/// second source) does not become the hit's. `None`: the largest `|x|` of the whole hit.
-pub fn defined_peak(x: &[f64], first: usize, pdt: Option<usize>) -> (f64, usize) {
-    let Some(pdt) = pdt else {
-        return peak_amplitude(x).unwrap_or((0.0, first));
-    };
+/// second source) does not become the hit's. Without a PDT the peak is [`peak_amplitude`]'s.
+pub fn defined_peak(x: &[f64], first: usize, pdt: usize) -> (f64, usize) {
     let mut best = (x[first].abs(), first);
     for (i, v) in x.iter().enumerate().skip(first + 1) {
         if i - best.1 > pdt {
@@ -191,16 +188,16 @@ pub fn hit_features_with_pdt(
     check_positive("sample_rate_hz", sample_rate_hz)?;
     check_positive("threshold", threshold)?;
     check_signal(x, "waveform")?;
-    let (largest, _) = peak_amplitude(x).ok_or(AeError::TooFewData {
+    let largest = peak_amplitude(x).ok_or(AeError::TooFewData {
         what: "waveform".into(),
         got: 0,
         need: 1,
     })?;
     let first = first_threshold_crossing(x, threshold).ok_or(AeError::ThresholdNotCrossed {
         threshold,
-        peak: largest,
+        peak: largest.0,
     })?;
-    let (amplitude, peak_index) = defined_peak(x, first, pdt);
+    let (amplitude, peak_index) = pdt.map_or(largest, |pdt| defined_peak(x, first, pdt));
     // Both exist once the first crossing does.
     let last = last_threshold_crossing(x, threshold).unwrap_or(first);
     let rise_time_s = (peak_index as f64 - first as f64) / sample_rate_hz;
