@@ -256,41 +256,8 @@ fn write_vtu_body(
         lines.len()
     )?;
 
-    // point data
-    let scalars = point_fields
-        .iter()
-        .find(|f| f.data.components() == 1)
-        .map(|f| f.name);
-    let vectors = point_fields
-        .iter()
-        .find(|f| f.data.components() == 3)
-        .map(|f| f.name);
-    write!(w, "      <PointData")?;
-    if let Some(s) = scalars {
-        write!(w, " Scalars=\"{}\"", xml_escape(s))?;
-    }
-    if let Some(v) = vectors {
-        write!(w, " Vectors=\"{}\"", xml_escape(v))?;
-    }
-    w.write_all(b">\n")?;
-    for f in point_fields {
-        write_field(w, f)?;
-    }
-    w.write_all(b"      </PointData>\n")?;
-
-    let scalars = cell_fields
-        .iter()
-        .find(|f| f.data.components() == 1)
-        .map(|f| f.name);
-    write!(w, "      <CellData")?;
-    if let Some(s) = scalars {
-        write!(w, " Scalars=\"{}\"", xml_escape(s))?;
-    }
-    w.write_all(b">\n")?;
-    for f in cell_fields {
-        write_field(w, f)?;
-    }
-    w.write_all(b"      </CellData>\n")?;
+    write_data_section(w, "PointData", point_fields, true)?;
+    write_data_section(w, "CellData", cell_fields, false)?;
 
     // points
     w.write_all(b"      <Points>\n")?;
@@ -318,6 +285,34 @@ fn write_vtu_body(
     w.write_all(b"      </Cells>\n")?;
 
     w.write_all(b"    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n")
+}
+
+/// A `<PointData>` or `<CellData>` element and its arrays, naming its first scalar array
+/// (and, with `vectors`, its first 3-component one) as the active ones.
+fn write_data_section<W: Write>(
+    w: &mut W,
+    tag: &str,
+    fields: &[Field],
+    vectors: bool,
+) -> io::Result<()> {
+    let first = |components| {
+        fields
+            .iter()
+            .find(|f| f.data.components() == components)
+            .map(|f| f.name)
+    };
+    write!(w, "      <{tag}")?;
+    if let Some(s) = first(1) {
+        write!(w, " Scalars=\"{}\"", xml_escape(s))?;
+    }
+    if let Some(v) = first(3).filter(|_| vectors) {
+        write!(w, " Vectors=\"{}\"", xml_escape(v))?;
+    }
+    w.write_all(b">\n")?;
+    for f in fields {
+        write_field(w, f)?;
+    }
+    writeln!(w, "      </{tag}>")
 }
 
 /// The `connectivity` and `offsets` arrays of `lines` as the integer type `int_type` of `size`
