@@ -117,6 +117,9 @@ pub struct Run {
     pub sensors: Option<Table>,
     /// `(time, path)` of each snapshot file that exists
     pub snapshots: Vec<(f64, PathBuf)>,
+    /// Whether the deck asked for snapshots (`output.snapshots` above 0, or no readable deck):
+    /// a run with `output.snapshots = 0` has none, and that is no problem.
+    pub snapshots_asked: bool,
     pub ae: Option<AeData>,
     pub load: Option<LoadCurve>,
     /// the time that `t_norm` divides by
@@ -447,7 +450,11 @@ pub fn load_run(dir: &Path, channel: Option<&str>, against: Option<&str>) -> Run
     let events = e.table.as_ref().map(events_from);
     let mut s = read_csv(dir, "sensors.csv", &[], &["time_s"]);
     problems.append(&mut s.problems);
-    let snapshots = read_snapshots(dir, &mut problems);
+    let snapshots_asked = deck_asks_snapshots(dir);
+    let snapshots = match snapshots_asked {
+        true => read_snapshots(dir, &mut problems),
+        false => Vec::new(),
+    };
     let ae = read_ae(&dir.join("ae"), &mut problems);
     let mut run = Run {
         dir: dir.to_path_buf(),
@@ -458,6 +465,7 @@ pub fn load_run(dir: &Path, channel: Option<&str>, against: Option<&str>) -> Run
         events,
         sensors: s.table,
         snapshots,
+        snapshots_asked,
         ae,
         load: None,
         t_ref: None,
@@ -486,6 +494,22 @@ fn run_label(dir: &Path, problems: &mut Vec<String>) -> String {
             folder_name
         }
     }
+}
+
+/// False when the run's `deck.toml` sets `output.snapshots = 0`; true otherwise, also when the
+/// deck cannot be read (its absence is a problem of its own, [`run_label`]).
+fn deck_asks_snapshots(dir: &Path) -> bool {
+    let Ok(text) = std::fs::read_to_string(dir.join("deck.toml")) else {
+        return true;
+    };
+    let Ok(deck) = text.parse::<toml::Table>() else {
+        return true;
+    };
+    let asked = deck
+        .get("output")
+        .and_then(|o| o.get("snapshots"))
+        .and_then(|n| n.as_integer());
+    asked != Some(0)
 }
 
 /// The snapshots of `snapshots.pvd` that are on disk, as (time, file).
@@ -604,6 +628,22 @@ mod tests {
         assert_eq!(deck_title("# c\ntitle='a b'  # x\n"), Some("a b".into()));
         assert_eq!(deck_title("[lattice]\ntitle = \"no\"\n"), None);
         assert_eq!(deck_title("titles = 3\n"), None);
+    }
+
+    /// A run folder without `snapshots.pvd`: a problem when its deck asks for snapshots (by
+    /// default or with a number), none when it sets `output.snapshots = 0`.
+    #[test]
+    fn a_run_without_snapshots_is_a_problem_only_if_its_deck_asked_for_them() {
+        let dir = ldem_scratch::Scratch::new("report-no-snapshots");
+        let missing = |deck: &str| {
+            std::fs::write(dir.join("deck.toml"), deck).unwrap();
+            let run = load_run(&dir, None, None);
+            let flagged = run.problems.iter().any(|p| p == "snapshots.pvd missing");
+            (run.snapshots_asked, flagged)
+        };
+        assert_eq!(missing("title = \"a\"\n"), (true, true));
+        assert_eq!(missing("[output]\nsnapshots = 4\n"), (true, true));
+        assert_eq!(missing("[output]\nsnapshots = 0\n"), (false, false));
     }
 }
 

@@ -121,8 +121,12 @@ fn snapshot_time_label(run: &Run, t: f64) -> String {
     }
 }
 
-/// The damage state at the end of the run and as a sequence of snapshots.
+/// The damage state at the end of the run and as a sequence of snapshots; none, and no
+/// problem, when no run's deck asked for snapshots.
 pub fn damage_state(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
+    if ctx.runs.iter().all(|r| !r.snapshots_asked) {
+        return Ok(Vec::new());
+    }
     let (finals, reasons) = final_panels(ctx);
     if finals.is_empty() {
         return Err(format!("no damage-state figure: {}", reasons.join("; ")));
@@ -164,7 +168,11 @@ fn final_panels(ctx: &mut Ctx) -> (Vec<FinalPanel>, Vec<String>) {
     let mut reasons = Vec::new();
     for i in 0..ctx.runs.len() {
         let Some((t, path)) = ctx.runs[i].snapshots.last().cloned() else {
-            reasons.push(format!("{}: no snapshot", ctx.runs[i].label));
+            let why = match ctx.runs[i].snapshots_asked {
+                true => "no snapshot",
+                false => "no snapshot (its deck sets output.snapshots = 0)",
+            };
+            reasons.push(format!("{}: {}", ctx.runs[i].label, why));
             continue;
         };
         let mesh = match ctx.mesh(&path) {
