@@ -587,7 +587,25 @@ fn a_killed_run_resumes_to_the_same_files() {
         ]);
         assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
         same_run_folders(&whole, &cut, signal);
+        resumed_wall_counts_every_run(&cut, signal);
     }
+}
+
+/// A resumed run's `wall_seconds` holds the loop's time before its checkpoint (at least the
+/// 0.05 s of `checkpoint_every` after which the first one is taken), and its update rate is the
+/// documented `bars × steps / wall_seconds`, of all the steps (to 1e-12, rounding).
+fn resumed_wall_counts_every_run(cut: &Path, what: &str) {
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(cut.join("summary.json")).unwrap()).unwrap();
+    let f = |k: &str| s[k].as_f64().unwrap();
+    assert!(f("wall_seconds") >= 0.05, "{what}: {s}");
+    let updates = f("bars") * f("steps");
+    let rate = updates / f("wall_seconds");
+    assert!(
+        (f("bar_updates_per_second") - rate).abs() <= 1e-12 * rate,
+        "{what}: {} against {rate}",
+        f("bar_updates_per_second")
+    );
 }
 
 /// The files of two run folders are bitwise the same, and their summaries but for wall time.

@@ -31,7 +31,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 const MAGIC: &[u8; 8] = b"LDEMCKPT";
-const VERSION: u64 = 4;
+const VERSION: u64 = 5;
 
 /// The file name in the run folder (rank 0's piece of the state and everything else).
 pub const FILE: &str = "checkpoint.bin";
@@ -122,6 +122,9 @@ pub struct Checkpoint<S: Borrow<State> = State> {
     /// Checkpoints taken in the run folder, this one included: its pieces are in slot
     /// `generation % 2`.
     pub generation: u64,
+    /// Wall time of the time loop up to this checkpoint, s, over every `ldem run` that led to
+    /// it (a resumed run adds its own).
+    pub wall_seconds: f64,
 }
 
 /// FNV-1a over the deck as written (but for how often it checkpoints), the model's size and its
@@ -380,6 +383,7 @@ impl<S: Borrow<State>> Checkpoint<S> {
         }
         self.rows.iter().for_each(|&r| o.u64(r));
         o.u64(self.snapshots);
+        o.f64(self.wall_seconds);
     }
 }
 
@@ -591,6 +595,7 @@ fn decode(
     };
     let rows = [r.u64()?, r.u64()?, r.u64()?];
     let snapshots = r.u64()?;
+    let wall_seconds = r.f64()?;
     r.at_end().then_some(())?;
     Some(Checkpoint {
         state,
@@ -609,6 +614,7 @@ fn decode(
         snapshots,
         rows,
         generation,
+        wall_seconds,
     })
 }
 

@@ -450,6 +450,7 @@ impl Observers {
         state: &'s State,
         solver: &Solver,
         generation: u64,
+        wall_seconds: f64,
     ) -> Checkpoint<&'s State> {
         Checkpoint {
             state,
@@ -468,6 +469,7 @@ impl Observers {
                 self.sensors.file.rows,
             ],
             generation,
+            wall_seconds,
         }
     }
 

@@ -242,6 +242,8 @@ fn run_in_pool(
     let mut summary = open_folder(model, out, options, threads)?;
     let mut obs = Observers::open(model, out, resumed.as_ref())?;
     let mut checkpoints = resumed.as_ref().map_or(0, |c| c.generation);
+    // the time loop's wall time in the runs before a resume
+    let wall_before = resumed.as_ref().map_or(0.0, |c| c.wall_seconds);
     let mut state = resumed.map_or_else(|| State::new(model), |c| c.state);
     let deck = &model.deck;
     let failure = Failure::new(model, &obs.peaks.names);
@@ -283,7 +285,8 @@ fn run_in_pool(
             let flushed = obs.flush();
             crate::checkpoint::pieces_written(&mut solver, out, generation, flushed)?;
             checkpoints = generation;
-            let c = obs.checkpoint(&state, &solver, generation);
+            let wall = wall_before + start.elapsed().as_secs_f64();
+            let c = obs.checkpoint(&state, &solver, generation, wall);
             c.write(model, out, &solver)?;
             last_checkpoint = Instant::now();
         }
@@ -336,9 +339,8 @@ fn run_in_pool(
     // the other ranks send their parts of the last snapshot (close_folder) and stop
     Control::stop(stop, obs.snapshots.writer.is_some()).send(&options.ranks);
     let flushed = obs.flush();
-    let wall = start.elapsed().as_secs_f64();
-    summary.bar_updates_per_second =
-        model.bars() as f64 * (state.step - first_step) as f64 / wall.max(1e-9);
+    let wall = wall_before + start.elapsed().as_secs_f64();
+    summary.bar_updates_per_second = model.bars() as f64 * state.step as f64 / wall.max(1e-9);
     summary.wall_seconds = wall;
     summary.failure_time_s = failure_time;
     let closed = close_folder(model, out, &state, &mut solver, obs, &mut summary, stop);
