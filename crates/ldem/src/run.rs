@@ -11,7 +11,7 @@ use crate::model::Model;
 use crate::observers::{Failure, Observers, Peaks, Stop};
 use crate::output::{io_error, renormalise_events};
 use crate::ranks::{Control, Transport};
-use crate::solver::{Solver, State};
+use crate::solver::{BarEvent, Solver, State};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -225,6 +225,8 @@ fn open_folder(
     Ok(summary)
 }
 
+/// Rank 0's run, or that of one process: the run folder opened, the time loop, the folder
+/// closed.
 fn run_in_pool(
     model: &Model,
     out: &Path,
@@ -238,114 +240,193 @@ fn run_in_pool(
     } else {
         None
     };
-    let mut solver = solver_of(model, resumed.as_ref(), options)?;
+    let solver = solver_of(model, resumed.as_ref(), options)?;
     let mut summary = open_folder(model, out, options, threads)?;
-    let mut obs = Observers::open(model, out, resumed.as_ref())?;
-    let mut checkpoints = resumed.as_ref().map_or(0, |c| c.generation);
-    // the time loop's wall time in the runs before a resume
-    let wall_before = resumed.as_ref().map_or(0.0, |c| c.wall_seconds);
-    let mut state = resumed.map_or_else(|| State::new(model), |c| c.state);
-    let deck = &model.deck;
-    let failure = Failure::new(model, &obs.peaks.names);
-    let loaded_channel = failure.channel.unwrap_or(0);
-    let mut events = Vec::with_capacity(1024);
-    let steps = model.steps;
-    let start = Instant::now();
-    let mut last_progress = Instant::now();
-    let mut last_checkpoint = Instant::now();
-    let mut failure_time = None;
-    let mut stop = Stop::Duration;
-    // Once the run has decided to stop (interrupt, failure), it takes one more step that
-    // measures its energies, unless the step that decided was one: history.csv and the summary
-    // then end on the state the run stops in.
-    let mut finishing: Option<Stop> = None;
-    let first_step = state.step;
-    for s in first_step..steps {
-        let interrupted = finishing.is_none()
-            && options
-                .interrupt
-                .as_ref()
-                .is_some_and(|f| f.load(Ordering::Relaxed));
-        // A checkpoint is of the state before step s, with every row before it on disk.
-        let every = deck.output.checkpoint_every;
-        let checkpoint = every > 0.0
-            && finishing.is_none()
-            && (interrupted || last_checkpoint.elapsed().as_secs_f64() >= every);
-        if interrupted {
-            finishing = Some(Stop::Interrupt);
-        }
-        let measure =
-            s % deck.output.history_every as u64 == 0 || s + 1 == steps || finishing.is_some();
-        let snapshot = obs.snapshots.written_before(model, s);
-        // rank 0 decides; the other ranks step, send it their parts of a snapshot's arrays,
-        // and write their pieces of a checkpoint
-        let generation = if checkpoint { checkpoints + 1 } else { 0 };
-        Control::step(measure, snapshot, generation).send(&options.ranks);
-        if checkpoint {
-            let flushed = obs.flush();
-            crate::checkpoint::pieces_written(&mut solver, out, generation, flushed)?;
-            checkpoints = generation;
-            let wall = wall_before + start.elapsed().as_secs_f64();
-            let c = obs.checkpoint(&state, &solver, generation, wall);
-            c.write(model, out, &solver)?;
-            last_checkpoint = Instant::now();
-        }
-        obs.snapshots.before_step(model, s, &state, &mut solver)?;
-        events.clear();
-        solver.step(&mut state, measure, &mut events);
-        let scan = if measure {
-            solver.scan_nodes(&state)
-        } else {
-            None
-        };
-        let m = &solver.measures;
-        obs.record(model, s, &state, m, &events, measure)?;
-        if let Some(i) = obs.check(model, &state, m, scan.as_ref()) {
-            summary.instability = Some(i);
-            stop = Stop::Instability;
-            break;
-        }
-        if let Some(reason) = finishing {
-            stop = reason;
-            break;
-        }
-        if failure.failed(m, &obs.peaks, &obs.events.counts) {
-            failure_time = Some(m.time);
-            stop = Stop::Failure;
-            if measure {
-                break;
-            }
-            finishing = Some(Stop::Failure);
-        }
-        if last_progress.elapsed().as_secs_f64() > 0.5 {
-            last_progress = Instant::now();
-            let el = start.elapsed().as_secs_f64();
-            let counts = &obs.events.counts;
-            progress(&Progress {
-                step: s + 1,
-                steps,
-                time: state.time,
-                steps_per_second: (s + 1 - first_step) as f64 / el,
-                peak_force: obs
-                    .peaks
-                    .peaks
-                    .get(loaded_channel)
-                    .map_or(0.0, |p| p.peak_force_n),
-                bars_broken: counts.broken,
-                bars_damaged: counts.damaged,
-            });
-        }
-    }
+    let obs = Observers::open(model, out, resumed.as_ref())?;
+    let mut run = TimeLoop::new(model, out, options, solver, obs, resumed);
+    let stop = run.steps(&mut summary, progress)?;
     // the other ranks send their parts of the last snapshot (close_folder) and stop
-    Control::stop(stop, obs.snapshots.writer.is_some()).send(&options.ranks);
-    let flushed = obs.flush();
-    let wall = wall_before + start.elapsed().as_secs_f64();
-    summary.bar_updates_per_second = model.bars() as f64 * state.step as f64 / wall.max(1e-9);
+    Control::stop(stop, run.obs.snapshots.writer.is_some()).send(&options.ranks);
+    let flushed = run.obs.flush();
+    let wall = run.wall();
+    summary.bar_updates_per_second = model.bars() as f64 * run.state.step as f64 / wall.max(1e-9);
     summary.wall_seconds = wall;
-    summary.failure_time_s = failure_time;
+    summary.failure_time_s = run.failure_time;
+    let TimeLoop {
+        state,
+        mut solver,
+        obs,
+        ..
+    } = run;
     let closed = close_folder(model, out, &state, &mut solver, obs, &mut summary, stop);
     flushed.and(closed)?;
     Ok(summary)
+}
+
+/// What the time loop of rank 0 (or of one process) carries from step to step.
+struct TimeLoop<'m, 'o> {
+    model: &'m Model,
+    out: &'o Path,
+    options: &'o RunOptions,
+    solver: Solver<'m>,
+    state: State,
+    obs: Observers,
+    failure: Failure,
+    /// The bar events of the step being made.
+    events: Vec<BarEvent>,
+    /// Checkpoints taken in the run folder so far.
+    checkpoints: u64,
+    /// The time loop's wall time in the runs before a resume, s.
+    wall_before: f64,
+    start: Instant,
+    last_progress: Instant,
+    last_checkpoint: Instant,
+    failure_time: Option<f64>,
+    /// Once the run has decided to stop (interrupt, failure), it takes one more step that
+    /// measures its energies, unless the step that decided was one: history.csv and the
+    /// summary then end on the state the run stops in.
+    finishing: Option<Stop>,
+}
+
+impl<'m, 'o> TimeLoop<'m, 'o> {
+    /// The loop at the start of a run, or at the checkpoint `resumed`.
+    fn new(
+        model: &'m Model,
+        out: &'o Path,
+        options: &'o RunOptions,
+        solver: Solver<'m>,
+        obs: Observers,
+        resumed: Option<Checkpoint>,
+    ) -> Self {
+        let checkpoints = resumed.as_ref().map_or(0, |c| c.generation);
+        let wall_before = resumed.as_ref().map_or(0.0, |c| c.wall_seconds);
+        let state = resumed.map_or_else(|| State::new(model), |c| c.state);
+        let failure = Failure::new(model, &obs.peaks.names);
+        TimeLoop {
+            model,
+            out,
+            options,
+            solver,
+            state,
+            obs,
+            failure,
+            events: Vec::with_capacity(1024),
+            checkpoints,
+            wall_before,
+            start: Instant::now(),
+            last_progress: Instant::now(),
+            last_checkpoint: Instant::now(),
+            failure_time: None,
+            finishing: None,
+        }
+    }
+
+    /// The time loop's wall time so far, over every run that led to this one, s.
+    fn wall(&self) -> f64 {
+        self.wall_before + self.start.elapsed().as_secs_f64()
+    }
+
+    /// Steps to the end of the run, or until it stops: why it stopped.
+    fn steps(
+        &mut self,
+        summary: &mut Summary,
+        progress: &mut (dyn FnMut(&Progress) + Send),
+    ) -> Result<Stop, RunError> {
+        let first_step = self.state.step;
+        for s in first_step..self.model.steps {
+            if let Some(stop) = self.step(s, summary)? {
+                return Ok(stop);
+            }
+            self.report(s, first_step, progress);
+        }
+        Ok(self.finishing.unwrap_or(Stop::Duration))
+    }
+
+    /// Step `s`, with a checkpoint before it when one is due, and what the observers take of
+    /// it; why the run stops after it, if it does (an instability goes into `summary`).
+    fn step(&mut self, s: u64, summary: &mut Summary) -> Result<Option<Stop>, RunError> {
+        let model = self.model;
+        let output = &model.deck.output;
+        let interrupted = self.finishing.is_none()
+            && (self.options.interrupt.as_ref()).is_some_and(|f| f.load(Ordering::Relaxed));
+        // A checkpoint is of the state before step s, with every row before it on disk.
+        let every = output.checkpoint_every;
+        let checkpoint = every > 0.0
+            && self.finishing.is_none()
+            && (interrupted || self.last_checkpoint.elapsed().as_secs_f64() >= every);
+        if interrupted {
+            self.finishing = Some(Stop::Interrupt);
+        }
+        let measure = s.is_multiple_of(output.history_every as u64)
+            || s + 1 == model.steps
+            || self.finishing.is_some();
+        let snapshot = self.obs.snapshots.written_before(model, s);
+        // rank 0 decides; the other ranks step, send it their parts of a snapshot's arrays,
+        // and write their pieces of a checkpoint
+        let generation = if checkpoint { self.checkpoints + 1 } else { 0 };
+        Control::step(measure, snapshot, generation).send(&self.options.ranks);
+        if checkpoint {
+            self.checkpoint(generation)?;
+        }
+        (self.obs.snapshots).before_step(model, s, &self.state, &mut self.solver)?;
+        self.events.clear();
+        self.solver.step(&mut self.state, measure, &mut self.events);
+        let scan = match measure {
+            true => self.solver.scan_nodes(&self.state),
+            false => None,
+        };
+        let m = &self.solver.measures;
+        (self.obs).record(model, s, &self.state, m, &self.events, measure)?;
+        if let Some(i) = self.obs.check(model, &self.state, m, scan.as_ref()) {
+            summary.instability = Some(i);
+            return Ok(Some(Stop::Instability));
+        }
+        if let Some(reason) = self.finishing {
+            return Ok(Some(reason));
+        }
+        if self
+            .failure
+            .failed(m, &self.obs.peaks, &self.obs.events.counts)
+        {
+            self.failure_time = Some(m.time);
+            if measure {
+                return Ok(Some(Stop::Failure));
+            }
+            self.finishing = Some(Stop::Failure);
+        }
+        Ok(None)
+    }
+
+    /// Checkpoint `generation`, of the state before the step about to be made: every rank's
+    /// piece first, then `checkpoint.bin`.
+    fn checkpoint(&mut self, generation: u64) -> Result<(), RunError> {
+        let flushed = self.obs.flush();
+        crate::checkpoint::pieces_written(&mut self.solver, self.out, generation, flushed)?;
+        self.checkpoints = generation;
+        let c = (self.obs).checkpoint(&self.state, &self.solver, generation, self.wall());
+        c.write(self.model, self.out, &self.solver)?;
+        self.last_checkpoint = Instant::now();
+        Ok(())
+    }
+
+    /// Tells `progress` where the run is after step `s`, at most about twice a second.
+    fn report(&mut self, s: u64, first_step: u64, progress: &mut (dyn FnMut(&Progress) + Send)) {
+        if self.last_progress.elapsed().as_secs_f64() <= 0.5 {
+            return;
+        }
+        self.last_progress = Instant::now();
+        let counts = &self.obs.events.counts;
+        let channel = self.failure.channel.unwrap_or(0);
+        progress(&Progress {
+            step: s + 1,
+            steps: self.model.steps,
+            time: self.state.time,
+            steps_per_second: (s + 1 - first_step) as f64 / self.start.elapsed().as_secs_f64(),
+            peak_force: (self.obs.peaks.peaks.get(channel)).map_or(0.0, |p| p.peak_force_n),
+            bars_broken: counts.broken,
+            bars_damaged: counts.damaged,
+        });
+    }
 }
 
 /// Ends the run folder of a run that stopped for `stop`: the summary's tallies and why it
