@@ -87,6 +87,68 @@ fn a_platen_pressing_a_prism_measures_e() {
     );
 }
 
+/// A force-controlled platen on the elastic prism of test 1 (its bars kept elastic: `ε_p` = 1e-3
+/// against a strain of 1e-4), 10.8 kN ramped over 3 ms and held to 30 ms, comes to rest where
+/// the prescribed platen of the same prism needs that force: `u = 10 µm × 10.8 kN / F(10 µm)`,
+/// within 0.1 % (a static reading of a linear model; the run's last 5 ms scatter by 0.01 %), at
+/// the paper's damping (`D_f` = 500 1/s). Its work is then the elastic energy `F·u/2` within
+/// 0.5 % and its kinetic energy below 1e-5 of it. Without damping its oscillation from the ramp
+/// must not grow: the largest kinetic energy of the last 10 ms stays below twice that of the
+/// 10 ms before. A platen moved by the contact force of the step before (the lag
+/// `solver::force_platen` removes) pumped the same prism to 0.36 J of kinetic energy, five times
+/// its elastic energy, and 6 J of work.
+#[test]
+fn a_force_platen_comes_to_rest_where_its_force_is_borne() {
+    let elastic = [
+        "material.critical_strain=1e-3",
+        "material.fracture_energy=9e3",
+    ]
+    .map(String::from);
+    let (_, names, rows) = run_deck("press-prescribed", PRESS, &elastic);
+    let hold: Vec<f64> = (rows.iter().filter(|r| r[0] > 4e-3 && r[0] < 5e-3))
+        .map(|r| r[col(&names, "top_f")])
+        .collect();
+    let f10 = hold.iter().sum::<f64>() / hold.len() as f64;
+    let (force, u_borne) = (1.08e4, 1e-5 * 1.08e4 / f10);
+    for damping in ["500", "0"] {
+        let mut set = elastic.to_vec();
+        set.extend([
+            format!("solver.damping={damping}"),
+            "solver.duration=0.03".into(),
+            "platen.0.motion={ force = [[0.0, 0.0], [3e-3, 1.08e4], [1.0, 1.08e4]] }".into(),
+        ]);
+        let (s, names, rows) = run_deck(&format!("press-force-{damping}"), PRESS, &set);
+        assert!(s.completed, "{:?}", s.instability);
+        let (t, k) = (col(&names, "time_s"), col(&names, "kinetic_j"));
+        let top_k = |a: f64, b: f64| {
+            (rows.iter().filter(|r| r[t] > a && r[t] <= b))
+                .map(|r| r[k])
+                .fold(0.0, f64::max)
+        };
+        let last = &rows[rows.len() - 2];
+        let u = last[col(&names, "top_u")];
+        println!(
+            "D_f {damping}: u {u:.6e} m against {u_borne:.6e} m; work {:.6e} J, F·u/2 {:.6e} J; \
+             largest kinetic energy 10-20 ms {:.3e} J, 20-30 ms {:.3e} J",
+            last[col(&names, "external_work_j")],
+            0.5 * force * u_borne,
+            top_k(0.01, 0.02),
+            top_k(0.02, 0.03)
+        );
+        if damping == "500" {
+            assert!((u / u_borne - 1.0).abs() < 1e-3, "u {u} against {u_borne}");
+            let work = last[col(&names, "external_work_j")];
+            assert!(
+                (work / (0.5 * force * u_borne) - 1.0).abs() < 5e-3,
+                "work {work}"
+            );
+            assert!(top_k(0.02, 0.03) < 1e-5 * work, "{}", top_k(0.02, 0.03));
+        } else {
+            assert!(top_k(0.02, 0.03) < 2.0 * top_k(0.01, 0.02));
+        }
+    }
+}
+
 /// Test 2. Four force-controlled platens hold a 100 × 100 × 8 mm plate at 3 MPa (2 400 N on
 /// each edge, ramped over 1 ms) while its edges are sheared until 2 000 and more bars have
 /// broken. A rigid platen under Newton's law feels the contact of every node that touches or

@@ -18,6 +18,7 @@ use std::sync::Arc;
 
 const TINY_DISK: &str = include_str!("decks/tiny_disk.toml");
 const PRISM: &str = include_str!("decks/prism_on_boundary.toml");
+const FORCE_PLATENS: &str = include_str!("decks/plate_force_platens.toml");
 
 /// Runs `model` into `out` on `ranks` ranks (one thread each; two threads on one rank).
 fn run_on(model: &Model, out: &Path, ranks: usize, resume: bool) -> Summary {
@@ -237,6 +238,29 @@ fn platen_gauge_and_sensor_on_a_subdomain_boundary_read_as_on_one_process() {
     let (s, _) = on_one_and_on(&m, "prism", &[2, 3]);
     let top = &s.channels["top"];
     assert!(top.peak_force_n > 0.0, "the platen pressed the prism");
+}
+
+/// Force-controlled platens, which every rank moves on with the nodes they hold after the
+/// contact of a step (`solver::force_platen`, from the exchanged shared nodes): the plate of
+/// tests/platens.rs held at 3 MPa for its first 2 ms (its weakest bars break), on 2 and 3
+/// ranks as on one process.
+#[test]
+fn force_platens_settle_on_every_rank_as_on_one_process() {
+    let deck = ldem::Deck::parse(FORCE_PLATENS, &["solver.duration=2e-3".into()]).expect("deck");
+    let m = Model::build(&deck).expect("model");
+    assert!(
+        Solver::new(&m).chunks() >= 3,
+        "the plate splits into chunks"
+    );
+    let (s, _) = on_one_and_on(&m, "force-platens", &[2, 3]);
+    assert!(
+        s.bars_broken > 0,
+        "the test needs ruptures under the platens"
+    );
+    assert!(
+        s.channels["pxm"].peak_force_n > 2000.0,
+        "the platens pressed"
+    );
 }
 
 #[test]

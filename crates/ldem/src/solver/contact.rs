@@ -71,9 +71,9 @@ pub(super) fn contact(
 }
 
 impl Solver<'_> {
-    /// Moves every platen to `t_{n+1}` and reads the gauges at `t_n`; returns the work done on
-    /// force platens by their prescribed force net of the contact (J) and their damping
-    /// dissipation (J) over the step, and their kinetic energy at `t_n` (J).
+    /// Moves every platen to `t_{n+1}` (a force platen as predicted, `solver::force_platen`)
+    /// and reads the gauges at `t_n`; returns the work, damping dissipation and kinetic energy
+    /// (J) of the seats' tilt over the step.
     pub(super) fn platen_motion(&mut self, state: &mut State) -> [f64; 3] {
         let m = self.model;
         let dt = m.time_step;
@@ -92,14 +92,12 @@ impl Solver<'_> {
                     (p.prescribed_u(t_next).unwrap_or(0.0) - u) / dt
                 }
                 Drive::Force { mass, .. } => {
+                    // predicted with the last step's push; `force_platen` makes it that of
+                    // this step, and counts the platen's energy
                     let f = p.force_at(state.time).unwrap_or(0.0);
                     let r = dot(self.measures.platen_force[j], p.normal);
-                    let v_new = ((1.0 - c) * v_old + dt * (f - r) / mass) / (1.0 + c);
-                    let v_mid = 0.5 * (v_old + v_new);
-                    sums[0] += (f - r) * v_mid * dt;
-                    sums[1] += m.damping * mass * v_mid * v_mid * dt;
-                    sums[2] += 0.5 * mass * v_old * v_new;
-                    v_new
+                    self.platen_push[j] = [v_old, r];
+                    ((1.0 - c) * v_old + dt * (f - r) / mass) / (1.0 + c)
                 }
                 Drive::Servo { gauge, rate, gain } => {
                     let reading = m.gauges[*gauge].scalar(self.measures.gauge[*gauge]);

@@ -28,6 +28,7 @@ mod bar;
 mod contact;
 mod events;
 mod exchange;
+mod force_platen;
 mod integrate;
 mod layout;
 mod passes;
@@ -134,6 +135,9 @@ pub struct Solver<'m> {
     slot_cap: Vec<[f64; contact::PLATENS_PER_NODE]>,
     /// Per deferred slot: the force of each of its platens on the node in the last step, N.
     contact_force: Vec<[[f64; 3]; contact::PLATENS_PER_NODE]>,
+    /// Per platen: its velocity before the step (m/s) and the push it moved under before the
+    /// contact (N), for `force_platen`.
+    platen_push: Vec<[f64; 2]>,
     /// Measures of the last step.
     pub measures: StepMeasures,
 }
@@ -204,6 +208,7 @@ impl<'m> Solver<'m> {
         self.send_halo_up();
         self.deferred_pass(state, measure);
         self.exchange(state, events, first_event);
+        let [w_settle, d_settle, k_settle] = self.settle_force_platens(state, measure);
         self.platen_forces(state);
         let mut sums = ChunkSums::default();
         for c in &self.chunk_sums {
@@ -220,14 +225,14 @@ impl<'m> Solver<'m> {
         }
         let w_presc = self.prescribed_pass(state);
         self.sensor_pass(state);
-        state.external_work += w_free + w_presc + w_platen;
-        state.damping_energy += sums.damping + d_platen;
+        state.external_work += w_free + w_presc + w_platen + w_settle;
+        state.damping_energy += sums.damping + d_platen + d_settle;
         let e = &mut self.measures.energies;
         // The increments of this step are centred on t_n: half of each belongs before it.
         e.external_work = 0.5 * (work_before + state.external_work);
         e.damping = 0.5 * (damping_before + state.damping_energy);
         if measure {
-            e.kinetic = sums.kinetic + k_platen;
+            e.kinetic = sums.kinetic + k_platen + k_settle;
             e.elastic = sums.elastic;
             e.damage = sums.damage;
         } else {
