@@ -442,7 +442,8 @@ pub fn load_run(dir: &Path, channel: Option<&str>, against: Option<&str>) -> Run
     let mut problems = Vec::new();
     let summary = read_json(dir, "summary.json", &mut problems);
     let model = read_json(dir, "model.json", &mut problems);
-    let label = run_label(dir, &mut problems);
+    let deck = std::fs::read_to_string(dir.join("deck.toml")).ok();
+    let label = run_label(dir, deck.as_deref(), &mut problems);
     let mut h = read_csv(dir, "history.csv", &[], &["time_s"]);
     problems.append(&mut h.problems);
     let mut e = read_csv(dir, "events.csv", &["kind", "type"], &["time_s"]);
@@ -450,7 +451,7 @@ pub fn load_run(dir: &Path, channel: Option<&str>, against: Option<&str>) -> Run
     let events = e.table.as_ref().map(events_from);
     let mut s = read_csv(dir, "sensors.csv", &[], &["time_s"]);
     problems.append(&mut s.problems);
-    let snapshots_asked = deck_asks_snapshots(dir);
+    let snapshots_asked = deck.as_deref().is_none_or(deck_asks_snapshots);
     let snapshots = match snapshots_asked {
         true => read_snapshots(dir, &mut problems),
         false => Vec::new(),
@@ -479,29 +480,27 @@ pub fn load_run(dir: &Path, channel: Option<&str>, against: Option<&str>) -> Run
 }
 
 /// The run's name: its deck's title, else its folder's name.
-fn run_label(dir: &Path, problems: &mut Vec<String>) -> String {
+fn run_label(dir: &Path, deck: Option<&str>, problems: &mut Vec<String>) -> String {
     let folder_name = dir
         .canonicalize()
         .ok()
         .and_then(|p| p.file_name().map(|s| s.to_string_lossy().into_owned()))
         .unwrap_or_else(|| dir.display().to_string());
-    match std::fs::read_to_string(dir.join("deck.toml")) {
-        Ok(t) => deck_title(&t)
+    match deck {
+        Some(t) => deck_title(t)
             .filter(|s| !s.trim().is_empty())
             .unwrap_or(folder_name),
-        Err(_) => {
+        None => {
             problems.push("deck.toml missing: the run is named after its folder".into());
             folder_name
         }
     }
 }
 
-/// False when the run's `deck.toml` sets `output.snapshots = 0`; true otherwise, also when the
-/// deck cannot be read (its absence is a problem of its own, [`run_label`]).
-fn deck_asks_snapshots(dir: &Path) -> bool {
-    let Ok(text) = std::fs::read_to_string(dir.join("deck.toml")) else {
-        return true;
-    };
+/// False when the run's deck (the text of its `deck.toml`) sets `output.snapshots = 0`; true
+/// otherwise, also when it is no valid TOML (a missing deck is a problem of its own,
+/// [`run_label`]).
+fn deck_asks_snapshots(text: &str) -> bool {
     let Ok(deck) = text.parse::<toml::Table>() else {
         return true;
     };

@@ -58,7 +58,7 @@ pub(super) fn contact(
             delta[c] -= dx[c] - dn * n[c];
         }
     }
-    let scale = mass * (1.0 + 0.5 * k.damping * k.dt) / (k.dt * k.dt);
+    let scale = contact_stiffness(k, mass);
     let mut r = [0.0; 3];
     for c in 0..3 {
         if constrained & (1 << c) == 0 {
@@ -68,6 +68,14 @@ pub(super) fn contact(
         }
     }
     Some(r)
+}
+
+/// The force per metre of correction that puts a node of mass `mass` back on a platen,
+/// `m·(1 + c)/Δt²` with `c = D_f·Δt/2` (the inverse of the central-difference update): its
+/// contact stiffness within a step, N/m.
+#[inline]
+pub(super) fn contact_stiffness(k: Integrator, mass: f64) -> f64 {
+    mass * (1.0 + 0.5 * k.damping * k.dt) / (k.dt * k.dt)
 }
 
 impl Solver<'_> {
@@ -96,7 +104,7 @@ impl Solver<'_> {
                     // this step, and counts the platen's energy
                     let f = p.force_at(state.time).unwrap_or(0.0);
                     let r = dot(self.measures.platen_force[j], p.normal);
-                    self.platen_push[j] = [v_old, r];
+                    self.platen_v_before[j] = v_old;
                     ((1.0 - c) * v_old + dt * (f - r) / mass) / (1.0 + c)
                 }
                 Drive::Servo { gauge, rate, gain } => {

@@ -19,7 +19,7 @@
 //! without it. The nodes' work, damping and kinetic energy are corrected by what the shift
 //! changed, and the platen's own are those of its final motion.
 
-use super::contact::NO_PLATEN;
+use super::contact::{contact_stiffness, NO_PLATEN};
 use super::{Solver, State};
 use crate::platen::{dot, Drive};
 
@@ -43,21 +43,24 @@ impl Solver<'_> {
             let Drive::Force { mass, .. } = p.drive else {
                 continue;
             };
-            let [v_old, r_before] = self.platen_push[j];
-            let scale = (1.0 + 0.5 * m.damping * m.time_step) / (m.time_step * m.time_step);
-            let mut held = self.held_by(j, scale);
+            let v_old = self.platen_v_before[j];
+            // the push it was moved under (platen_forces has not yet taken this step's)
+            let r_before = dot(self.measures.platen_force[j], p.normal);
+            // the platen's own inertia within the step, M·(1 + c)/Δt², as a node's
+            let inertia = contact_stiffness(self.integrator(), mass);
+            let mut held = self.held_by(j);
             let push = |s: &Solver, h: &Held| dot(s.contact_force[h.d][h.kk], p.normal);
             let du = loop {
                 let r_now: f64 = held.iter().map(|h| push(self, h)).sum();
                 let k: f64 = held.iter().map(|h| h.stiffness).sum();
-                let du = (r_before - r_now) / (mass * scale + k);
+                let du = (r_before - r_now) / (inertia + k);
                 let before = held.len();
                 // a node that would be pulled lets go, and Δu is taken again without it
                 let (keep, release): (Vec<Held>, Vec<Held>) = held
                     .into_iter()
                     .partition(|h| push(self, h) + h.stiffness * du > 0.0);
                 for h in &release {
-                    sums = add(sums, self.move_held(state, h, None, scale, measure));
+                    sums = add(sums, self.move_held(state, h, None, measure));
                 }
                 held = keep;
                 if held.len() == before {
@@ -65,7 +68,7 @@ impl Solver<'_> {
                 }
             };
             for h in &held {
-                sums = add(sums, self.move_held(state, h, Some(du), scale, measure));
+                sums = add(sums, self.move_held(state, h, Some(du), measure));
             }
             let v_new = state.platen_v[j] + du / m.time_step;
             let r_final: f64 = held.iter().map(|h| push(self, h)).sum();
@@ -88,8 +91,9 @@ impl Solver<'_> {
     /// The nodes platen `j` pushed in this step, in the order of its candidates: each moves
     /// along the platen's normal with it when it sticks, else along its own contact normal by
     /// the part of `Δu` that keeps it on the surface (`n·n_i`, exact for a plane).
-    fn held_by(&self, j: usize, scale: f64) -> Vec<Held> {
+    fn held_by(&self, j: usize) -> Vec<Held> {
         let m = self.model;
+        let k = self.integrator();
         let normal = m.platens[j].normal;
         let stick = m.platens[j].stick;
         let mut held = Vec::new();
@@ -118,7 +122,7 @@ impl Solver<'_> {
                 d,
                 kk,
                 shift,
-                stiffness: mass * scale * free,
+                stiffness: contact_stiffness(k, mass) * free,
             });
         }
         held
@@ -132,13 +136,13 @@ impl Solver<'_> {
         state: &mut State,
         h: &Held,
         du: Option<f64>,
-        scale: f64,
         measure: bool,
     ) -> [f64; 3] {
         let m = self.model;
         let k = self.integrator();
         let node = self.deferred[h.d] as usize;
         let (mass, mask) = (m.mass[node], m.constrained[node]);
+        let stiffness = contact_stiffness(k, mass);
         let r_all = (self.contact_force[h.d].iter().zip(&self.slot_platen[h.d]))
             .filter(|(_, &p)| p != NO_PLATEN)
             .fold([0.0; 3], |a, (r, _)| add(a, *r));
@@ -146,13 +150,13 @@ impl Solver<'_> {
         let (f, ext) = (self.deferred_force[h.d], self.deferred_ext[h.d]);
         let v = state.v[node];
         let v_old: [f64; 3] = std::array::from_fn(|c| {
-            let v_free = v[c] - r_all[c] / (mass * scale * k.dt);
+            let v_free = v[c] - r_all[c] / (stiffness * k.dt);
             (v_free - k.a2 * (f[c] + ext[c]) / mass) / k.a1
         });
         let r = self.contact_force[h.d][h.kk];
         let dx: [f64; 3] = match du {
             Some(du) => h.shift.map(|c| c * du),
-            None => r.map(|c| -c / (mass * scale)),
+            None => r.map(|c| -c / stiffness),
         };
         let energy = |v: [f64; 3], r: [f64; 3]| {
             let mut e = [0.0; 3];
@@ -170,8 +174,8 @@ impl Solver<'_> {
         for c in (0..3).filter(|c| mask & (1 << c) == 0) {
             state.x[node][c] += dx[c];
             state.v[node][c] += dx[c] / k.dt;
-            r_new[c] += mass * scale * dx[c];
-            r_all_new[c] += mass * scale * dx[c];
+            r_new[c] += stiffness * dx[c];
+            r_all_new[c] += stiffness * dx[c];
         }
         if du.is_none() {
             r_new = [0.0; 3];

@@ -135,9 +135,8 @@ pub struct Solver<'m> {
     slot_cap: Vec<[f64; contact::PLATENS_PER_NODE]>,
     /// Per deferred slot: the force of each of its platens on the node in the last step, N.
     contact_force: Vec<[[f64; 3]; contact::PLATENS_PER_NODE]>,
-    /// Per platen: its velocity before the step (m/s) and the push it moved under before the
-    /// contact (N), for `force_platen`.
-    platen_push: Vec<[f64; 2]>,
+    /// Per platen: its velocity before the step, m/s, for `force_platen`.
+    platen_v_before: Vec<f64>,
     /// Measures of the last step.
     pub measures: StepMeasures,
 }
