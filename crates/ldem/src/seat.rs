@@ -3,9 +3,9 @@
 //! face's `point`, as the upper platen of a compression machine does on its ball, so that the
 //! resultant of the contact forces passes through the seat. This file owns the tilt axes, the
 //! rotational inertia, the tilted surface (Rodrigues' rotation of the normal and width
-//! direction about the seat) and the central-difference update of the tilt,
-//! `I·θ̈_k = M_k − D_f·I·θ̇_k` for each axis `k`, with `M_k` the moment of the platen's contact
-//! reactions about the seat.
+//! direction about the seat), the levers and moment of the contact reactions about the seat,
+//! and the central-difference prediction of the tilt, `I·θ̈_k = M_k − D_f·I·θ̇_k` for each axis
+//! `k` under the moment of the previous step (`solver::settle` makes it that of the step).
 
 use crate::platen::{dot, Surface};
 
@@ -105,29 +105,35 @@ impl Seat {
         }
     }
 
+    /// How far the platen's face at `x` moves per radian of tilt about each tilted axis `e'_k`
+    /// through the seat `centre`: `e'_k × (x − centre)`, m/rad.
+    pub fn levers(&self, tilt: [f64; 2], centre: [f64; 3], x: [f64; 3]) -> [[f64; 3]; 2] {
+        let phi = self.rotation(tilt);
+        let arm: [f64; 3] = std::array::from_fn(|i| x[i] - centre[i]);
+        self.axes.map(|e| cross(rotate(e, phi), arm))
+    }
+
     /// The moment about each tilted axis, N·m, on the platen of the reactions of the nodes at
-    /// `x` that it pushes with the forces `r` (the platen feels `−r`), about the seat `centre`.
+    /// `x` that it pushes with the forces `r` (the platen feels `−r`), about the seat `centre`:
+    /// `M_k = −Σ r·(e'_k × (x − centre))`.
     pub fn moment(
         &self,
         tilt: [f64; 2],
         centre: [f64; 3],
         pushes: impl Iterator<Item = ([f64; 3], [f64; 3])>,
     ) -> [f64; 2] {
-        let phi = self.rotation(tilt);
-        let axes = self.axes.map(|e| rotate(e, phi));
-        let mut m = [0.0; 3];
+        let mut m = [0.0; 2];
         for (x, r) in pushes {
-            let arm: [f64; 3] = std::array::from_fn(|i| x[i] - centre[i]);
-            let t = cross(arm, r);
-            (0..3).for_each(|i| m[i] -= t[i]);
+            let g = self.levers(tilt, centre, x);
+            (0..2).for_each(|k| m[k] -= dot(r, g[k]));
         }
-        [dot(m, axes[0]), dot(m, axes[1])]
+        m
     }
 
     /// One central-difference step of the tilt under the moment `moment` (at `t_n`), with
     /// mass-proportional damping `damping` (`D_f`) over `dt`: updates `spin` (`θ̇` at
-    /// `t_{n+½}`) and `tilt` (at `t_{n+1}`); returns the work of the moment, the damping
-    /// dissipation over the step and the rotational kinetic energy at `t_n` (J).
+    /// `t_{n+½}`) and `tilt` (at `t_{n+1}`). This is the prediction that `solver::settle` makes
+    /// exact with the moment of the step itself, and whose energy it counts.
     pub fn step(
         &self,
         tilt: &mut [f64; 2],
@@ -135,24 +141,16 @@ impl Seat {
         moment: [f64; 2],
         dt: f64,
         damping: f64,
-    ) -> [f64; 3] {
+    ) {
         let c = 0.5 * damping * dt;
-        let mut sums = [0.0; 3];
         for k in 0..2 {
             let i = self.inertia[k];
             if !i.is_finite() {
                 continue;
             }
-            let old = spin[k];
-            let new = ((1.0 - c) * old + dt * moment[k] / i) / (1.0 + c);
-            let mid = 0.5 * (old + new);
-            sums[0] += moment[k] * mid * dt;
-            sums[1] += damping * i * mid * mid * dt;
-            sums[2] += 0.5 * i * old * new;
-            spin[k] = new;
-            tilt[k] += dt * new;
+            spin[k] = ((1.0 - c) * spin[k] + dt * moment[k] / i) / (1.0 + c);
+            tilt[k] += dt * spin[k];
         }
-        sums
     }
 }
 

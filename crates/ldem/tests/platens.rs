@@ -95,7 +95,7 @@ fn a_platen_pressing_a_prism_measures_e() {
 /// 0.5 % and its kinetic energy below 1e-5 of it. Without damping its oscillation from the ramp
 /// must not grow: the largest kinetic energy of the last 10 ms stays below twice that of the
 /// 10 ms before. A platen moved by the contact force of the step before (the lag
-/// `solver::force_platen` removes) pumped the same prism to 0.36 J of kinetic energy, five times
+/// `solver::settle` removes) pumped the same prism to 0.36 J of kinetic energy, five times
 /// its elastic energy, and 6 J of work.
 #[test]
 fn a_force_platen_comes_to_rest_where_its_force_is_borne() {
@@ -534,6 +534,53 @@ fn a_platen_on_a_spherical_seat_tilts_until_its_load_passes_the_seat() {
     );
     let (s, _, _) = run_deck("seat", &free, &set);
     assert!(s.energy.balance_error.abs() < 0.01, "{:?}", s.energy);
+}
+
+/// The same seat at the paper's damping, `D_f` = 500 1/s instead of 4e4. A seat that tilted
+/// under the moment of the previous step fed its own rocking on the prism (about `Ω²` a step,
+/// more than `D_f·Δt/2` takes out; `solver::settle`): the hold's kinetic energy grew from 3e-4
+/// to 1e-2 J by 5.5 ms, the contacts fell from 49 to 28 and bars were damaged at a strain below
+/// their peak. Now, over the hold (3.5–5 ms), the kinetic energy stays below 1e-4 of the work
+/// (a little over twice the ringing of a fixed platen at this damping, 4.3e-5 of it), every node of the face stays in
+/// contact, no bar is damaged, the tilt is that of the column under `F·e` (as above, within
+/// 10 %), and the balance closes within 1 %.
+#[test]
+fn a_seat_at_the_papers_damping_comes_to_rest() {
+    let free = PRESS
+        .edited("point = [0.03, 0.03, 0.12]", "point = [0.035, 0.03, 0.12]")
+        .edited("name = \"top\"\n", "name = \"top\"\nrotation = \"free\"\n");
+    let set = [
+        "solver.duration=5e-3".to_string(),
+        "solver.damping=500".to_string(),
+    ];
+    let (s, names, rows) = run_deck("seat-500", &free, &set);
+    let (t, k, w, n) = (
+        col(&names, "time_s"),
+        col(&names, "kinetic_j"),
+        col(&names, "external_work_j"),
+        col(&names, "top_contacts"),
+    );
+    let hold: Vec<&Vec<f64>> = rows.iter().filter(|r| r[t] >= 3.5e-3).collect();
+    let worst = hold.iter().map(|r| r[k] / r[w]).fold(0.0, f64::max);
+    println!("hold: largest kinetic energy / work {worst:.2e}");
+    assert!(worst < 1e-4, "the seat rocks: K/W = {worst}");
+    assert!(
+        hold.iter().all(|r| r[n] == 49.0),
+        "the face left the platen"
+    );
+    assert_eq!(s.bars_damaged + s.bars_broken, 0, "elastic");
+    assert!(s.energy.balance_error.abs() < 0.01, "{:?}", s.energy);
+    let (_, f, tilt) = held_press(&free, &set);
+    let (b, h, e, young): (f64, f64, f64, f64) = (0.06, 0.12, 0.005, 30e9);
+    let theory = f * e * h / (young * b.powi(4) / 12.0);
+    println!(
+        "tilt {tilt:.4e} rad against {theory:.4e} ({:.3})",
+        tilt / theory
+    );
+    assert!(
+        (tilt / theory - 1.0).abs() < 0.1,
+        "tilt {tilt} against {theory}"
+    );
 }
 
 /// Runs a press deck into its hold (4.5 ms) and returns the x of the resultant of the bar

@@ -241,7 +241,7 @@ fn platen_gauge_and_sensor_on_a_subdomain_boundary_read_as_on_one_process() {
 }
 
 /// Force-controlled platens, which every rank moves on with the nodes they hold after the
-/// contact of a step (`solver::force_platen`, from the exchanged shared nodes): the plate of
+/// contact of a step (`solver::settle`, from the exchanged shared nodes): the plate of
 /// tests/platens.rs held at 3 MPa for its first 2 ms (its weakest bars break), on 2 and 3
 /// ranks as on one process.
 #[test]
@@ -261,6 +261,26 @@ fn force_platens_settle_on_every_rank_as_on_one_process() {
         s.channels["pxm"].peak_force_n > 2000.0,
         "the platens pressed"
     );
+}
+
+/// A seated platen across every rank: the prism's top platen on a spherical seat 28 mm off
+/// the middle, whose tilt every rank settles alike after the contact (`solver::settle`), on 2
+/// and 3 ranks as on one process.
+#[test]
+fn a_seat_across_ranks_tilts_as_on_one_process() {
+    let text = PRISM
+        .replace("point = [0.0, 0.006, 0.0]", "point = [0.1, 0.006, 0.0]")
+        .replace("name = \"top\"\n", "name = \"top\"\nrotation = \"free\"\n");
+    let m = common::model(&text);
+    assert!(m.platens[0].seat.is_some(), "the deck has its seat");
+    let (mut solver, mut state) = (Solver::new(&m), State::new(&m));
+    while state.time < 4e-5 {
+        solver.step(&mut state, false, &mut Vec::new());
+    }
+    let tilt = state.platen_tilt[0][0];
+    assert!(tilt.abs() > 1e-4, "the seat tilts ({tilt} rad)");
+    let (s, _) = on_one_and_on(&m, "seat", &[2, 3]);
+    assert!(s.channels["top"].peak_force_n > 0.0, "the platen pressed");
 }
 
 #[test]

@@ -79,10 +79,9 @@ pub(super) fn contact_stiffness(k: Integrator, mass: f64) -> f64 {
 }
 
 impl Solver<'_> {
-    /// Moves every platen to `t_{n+1}` (a force platen as predicted, `solver::force_platen`)
-    /// and reads the gauges at `t_n`; returns the work, damping dissipation and kinetic energy
-    /// (J) of the seats' tilt over the step.
-    pub(super) fn platen_motion(&mut self, state: &mut State) -> [f64; 3] {
+    /// Moves every platen to `t_{n+1}` (a force platen and a seat as predicted, made exact by
+    /// `solver::settle`) and reads the gauges at `t_n`.
+    pub(super) fn platen_motion(&mut self, state: &mut State) {
         let m = self.model;
         let dt = m.time_step;
         let x0 = &m.x0;
@@ -90,7 +89,6 @@ impl Solver<'_> {
             *out = g.vector(|n| std::array::from_fn(|c| state.x[n][c] - x0[n][c]));
         }
         let c = 0.5 * m.damping * dt;
-        let mut sums = [0.0; 3];
         for (j, p) in m.platens.iter().enumerate() {
             let (u, v_old) = (state.platen_u[j], state.platen_v[j]);
             self.measures.platen_u[j] = u;
@@ -100,8 +98,8 @@ impl Solver<'_> {
                     (p.prescribed_u(t_next).unwrap_or(0.0) - u) / dt
                 }
                 Drive::Force { mass, .. } => {
-                    // predicted with the last step's push; `force_platen` makes it that of
-                    // this step, and counts the platen's energy
+                    // predicted with the last step's push; `settle` makes it that of this
+                    // step, and counts the platen's energy
                     let f = p.force_at(state.time).unwrap_or(0.0);
                     let r = dot(self.measures.platen_force[j], p.normal);
                     self.platen_v_before[j] = v_old;
@@ -116,10 +114,12 @@ impl Solver<'_> {
             state.platen_u[j] = u + dt * v_new;
             self.measures.platen_tilt[j] = state.platen_tilt[j];
             if let Some(seat) = &p.seat {
+                // predicted with the last step's moment; `settle` makes it this step's, and
+                // counts the tilt's energy
                 let moment = self.measures.platen_moment[j];
+                self.platen_spin_before[j] = state.platen_spin[j];
                 let (tilt, spin) = (&mut state.platen_tilt[j], &mut state.platen_spin[j]);
-                let s = seat.step(tilt, spin, moment, dt, m.damping);
-                (0..3).for_each(|k| sums[k] += s[k]);
+                seat.step(tilt, spin, moment, dt, m.damping);
             }
             let (surface, offset) = p.placed(state.platen_u[j], state.platen_tilt[j]);
             self.contact_views[j] = ContactView {
@@ -128,7 +128,6 @@ impl Solver<'_> {
                 stick: p.stick,
             };
         }
-        sums
     }
 
     /// Sums the contact forces of each platen, in the order of its candidates, and the moment

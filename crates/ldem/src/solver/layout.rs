@@ -173,6 +173,7 @@ impl<'m> Solver<'m> {
             slot_cap,
             contact_force: vec![[[0.0; 3]; contact::PLATENS_PER_NODE]; nd],
             platen_v_before: vec![0.0; model.platens.len()],
+            platen_spin_before: vec![[0.0; 2]; model.platens.len()],
             measures: StepMeasures::sized_for(model),
         }
     }

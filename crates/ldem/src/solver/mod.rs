@@ -28,11 +28,11 @@ mod bar;
 mod contact;
 mod events;
 mod exchange;
-mod force_platen;
 mod integrate;
 mod layout;
 mod passes;
 mod refresh;
+mod settle;
 #[cfg(target_arch = "x86_64")]
 mod sse2;
 mod state;
@@ -135,8 +135,10 @@ pub struct Solver<'m> {
     slot_cap: Vec<[f64; contact::PLATENS_PER_NODE]>,
     /// Per deferred slot: the force of each of its platens on the node in the last step, N.
     contact_force: Vec<[[f64; 3]; contact::PLATENS_PER_NODE]>,
-    /// Per platen: its velocity before the step, m/s, for `force_platen`.
+    /// Per platen: its velocity before the step, m/s, for `settle`.
     platen_v_before: Vec<f64>,
+    /// Per platen: its seat's spin before the step, rad/s, for `settle`.
+    platen_spin_before: Vec<[f64; 2]>,
     /// Measures of the last step.
     pub measures: StepMeasures,
 }
@@ -196,7 +198,7 @@ impl<'m> Solver<'m> {
         self.apply_loads(state.time);
         let work_before = state.external_work;
         let damping_before = state.damping_energy;
-        let [w_platen, d_platen, k_platen] = self.platen_motion(state);
+        self.platen_motion(state);
         if measure {
             self.sweep::<true>(state);
         } else {
@@ -207,7 +209,7 @@ impl<'m> Solver<'m> {
         self.send_halo_up();
         self.deferred_pass(state, measure);
         self.exchange(state, events, first_event);
-        let [w_settle, d_settle, k_settle] = self.settle_force_platens(state, measure);
+        let [w_settle, d_settle, k_settle] = self.settle_platens(state, measure);
         self.platen_forces(state);
         let mut sums = ChunkSums::default();
         for c in &self.chunk_sums {
@@ -224,14 +226,14 @@ impl<'m> Solver<'m> {
         }
         let w_presc = self.prescribed_pass(state);
         self.sensor_pass(state);
-        state.external_work += w_free + w_presc + w_platen + w_settle;
-        state.damping_energy += sums.damping + d_platen + d_settle;
+        state.external_work += w_free + w_presc + w_settle;
+        state.damping_energy += sums.damping + d_settle;
         let e = &mut self.measures.energies;
         // The increments of this step are centred on t_n: half of each belongs before it.
         e.external_work = 0.5 * (work_before + state.external_work);
         e.damping = 0.5 * (damping_before + state.damping_energy);
         if measure {
-            e.kinetic = sums.kinetic + k_platen + k_settle;
+            e.kinetic = sums.kinetic + k_settle;
             e.elastic = sums.elastic;
             e.damage = sums.damage;
         } else {
