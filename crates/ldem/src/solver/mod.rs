@@ -14,8 +14,8 @@
 //! too. So every node sums its forces in one fixed order, and 1 and N threads give bitwise
 //! identical results; sums of energies are taken per chunk and added in chunk order. A step
 //! allocates nothing, except that the contact's scan (`refresh`: the nodes beside a platen
-//! every few tens of steps) allocates its findings, and a new layout is built when it finds a
-//! node within a platen's skin.
+//! every few tens of steps) allocates its findings, a new layout is built when it finds a
+//! node within a platen's skin, and a force platen or seat lists the nodes it holds (`settle`).
 //!
 //! The bars go two at a time (SSE2 on x86-64) through the strain, the elastic force and the
 //! division by the length, one code path for every bar type; a pair with a bar past its

@@ -81,15 +81,15 @@ impl Solver<'_> {
         let m = self.model;
         let mut sums = [0.0; 3];
         for (j, p) in m.platens.iter().enumerate() {
-            let dofs = dofs(p);
-            if dofs.is_empty() {
+            let (all, n) = dofs(p);
+            if n == 0 {
                 continue;
             }
-            let n = dofs.len();
-            let inertia: Vec<f64> = dofs.iter().map(|&a| dof_inertia(p, a)).collect();
+            let dofs = &all[..n];
+            let inertia = all.map(|a| dof_inertia(p, a));
             // what it was moved under (platen_forces has not yet taken this step's)
-            let q_before: Vec<f64> = dofs.iter().map(|&a| self.reaction_before(j, a)).collect();
-            let mut held = self.held_by(j, state, &dofs);
+            let q_before = all.map(|a| self.reaction_before(j, a));
+            let mut held = self.held_by(j, state, dofs);
             let dq = loop {
                 let mut a = [[0.0; DOFS]; DOFS];
                 for h in &held {
@@ -310,29 +310,30 @@ impl Solver<'_> {
     }
 }
 
-/// The degrees of freedom of platen `p` that Newton's law moves: its travel when
-/// force-controlled, its tilt about each seat axis with a finite inertia.
-fn dofs(p: &Platen) -> Vec<Dof> {
-    let mut dofs = Vec::new();
+/// The degrees of freedom of platen `p` that Newton's law moves, the first `n` of the array:
+/// its travel when force-controlled, its tilt about each seat axis with a finite inertia.
+fn dofs(p: &Platen) -> ([Dof; DOFS], usize) {
+    let mut dofs = [Dof::Travel; DOFS];
+    let mut n = 0;
     if matches!(p.drive, Drive::Force { .. }) {
-        dofs.push(Dof::Travel);
+        n += 1;
     }
     if let Some(seat) = &p.seat {
-        dofs.extend(
-            (0..2)
-                .filter(|&k| seat.inertia[k].is_finite())
-                .map(Dof::Tilt),
-        );
+        for k in (0..2).filter(|&k| seat.inertia[k].is_finite()) {
+            dofs[n] = Dof::Tilt(k);
+            n += 1;
+        }
     }
-    dofs
+    (dofs, n)
 }
 
-/// The mass or inertia of a degree of freedom, kg or kg·m².
+/// The mass or inertia of a degree of freedom, kg or kg·m² (zero for one the platen does not
+/// have: the unused entries of [`dofs`]).
 fn dof_inertia(p: &Platen, a: Dof) -> f64 {
     match (a, &p.drive, &p.seat) {
         (Dof::Travel, Drive::Force { mass, .. }, _) => *mass,
         (Dof::Tilt(k), _, Some(seat)) => seat.inertia[k],
-        _ => unreachable!("a degree of freedom of its own platen"),
+        _ => 0.0,
     }
 }
 
