@@ -261,6 +261,25 @@ fn print_items(j: &Value) {
                 .as_f64()
                 .map_or(String::new(), |m| format!(", mass {m:.4e} kg"))
         );
+        if p["rotation"] == "free" {
+            let axes = &p["seat_axes"];
+            // an infinite inertia (no lever about that axis) is `null` in the JSON
+            let inertia = |k: usize| {
+                p["seat_inertia_kg_m2"][k]
+                    .as_f64()
+                    .map_or("none (it does not tilt)".into(), |i| {
+                        format!("{i:.4e} kg m^2")
+                    })
+            };
+            println!(
+                "{:<26}on a spherical seat: tilts about {} and {}, inertia {} and {}",
+                "",
+                axes[0],
+                axes[1],
+                inertia(0),
+                inertia(1)
+            );
+        }
     }
     for g in j["gauges"].as_array().into_iter().flatten() {
         println!(

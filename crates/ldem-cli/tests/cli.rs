@@ -902,3 +902,32 @@ fn every_example_study_checks_without_running() {
     ]);
     assert_refused(&r, &["seed 2", "material.density"]);
 }
+
+/// `ldem check` names a platen's spherical seat: the press of the platens' tests with its top
+/// platen on a seat 5 mm off the axis tilts about x and y of its face (60 × 60 mm, normal −z),
+/// with the inertia of its face's nodes about each: not zero, and about y (levers along x, the
+/// seat off-centre along x) larger than about x.
+#[test]
+fn check_names_a_platens_seat_and_its_inertia() {
+    let press = include_str!("../../ldem/tests/decks/platen_press.toml")
+        .replace("point = [0.03, 0.03, 0.12]", "point = [0.035, 0.03, 0.12]")
+        .replace("name = \"top\"\n", "name = \"top\"\nrotation = \"free\"\n");
+    let dir = tmp("seat-check");
+    let deck = write_deck(&dir, &press);
+    let out = ldem(&["check", deck.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let line = text
+        .lines()
+        .find(|l| l.contains("on a spherical seat"))
+        .unwrap_or_else(|| panic!("no seat line: {text}"));
+    let inertia: Vec<f64> = line
+        .split("inertia ")
+        .nth(1)
+        .unwrap()
+        .split(" and ")
+        .map(|s| s.split_whitespace().next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(inertia.len(), 2, "{line}");
+    assert!(inertia[0] > 0.0 && inertia[1] > inertia[0], "{line}");
+}
