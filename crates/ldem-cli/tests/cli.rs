@@ -916,7 +916,11 @@ fn check_names_a_platens_seat_and_its_inertia() {
     let deck = write_deck(&dir, &press);
     let out = ldem(&["check", deck.to_str().unwrap()]);
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let line = text
         .lines()
         .find(|l| l.contains("on a spherical seat"))

@@ -90,37 +90,10 @@ impl Solver<'_> {
             // what it was moved under (platen_forces has not yet taken this step's)
             let q_before = all.map(|a| self.reaction_before(j, a));
             let mut held = self.held_by(j, state, dofs);
-            let dq = loop {
-                let mut a = [[0.0; DOFS]; DOFS];
-                for h in &held {
-                    for (i, row) in a.iter_mut().enumerate().take(n) {
-                        for (b, entry) in row.iter_mut().enumerate().take(n) {
-                            *entry += h.stiffness_along(b, h.lever[i]);
-                        }
-                    }
-                }
-                let mut rhs = [0.0; DOFS];
-                for i in 0..n {
-                    // the platen's own inertia within the step, I·(1 + c)/Δt², as a node's
-                    a[i][i] += contact_stiffness(self.integrator(), inertia[i]);
-                    rhs[i] = self.reaction(&held, i) - q_before[i];
-                }
-                let dq = solve(n, a, rhs);
-                let before = held.len();
-                // a node that would be pulled lets go, and Δq is taken again without it
-                let (keep, release): (Vec<Held>, Vec<Held>) = held.into_iter().partition(|h| {
-                    let push = dot(self.contact_force[h.d][h.kk], p.normal);
-                    let more: f64 = (0..n).map(|b| h.stiffness_along(b, p.normal) * dq[b]).sum();
-                    push + more > 0.0
-                });
-                for h in &release {
-                    sums = add(sums, self.move_held(state, h, None, measure));
-                }
-                held = keep;
-                if held.len() == before {
-                    break dq;
-                }
-            };
+            let (dq, released) = self.take_dq(j, &mut held, inertia, q_before, n);
+            for h in &released {
+                sums = add(sums, self.move_held(state, h, None, measure));
+            }
             for h in &held {
                 let dx = h.shift_by(&dq[..n]);
                 sums = add(sums, self.move_held(state, h, Some(dx), measure));
@@ -135,6 +108,51 @@ impl Solver<'_> {
             self.contact_views[j].offset = offset;
         }
         sums
+    }
+
+    /// Solves the module doc's system for the `Δq` of platen `j`'s first `n` degrees of freedom
+    /// (masses or inertias `inertia`, reactions before the sweep `q_before`) with the nodes
+    /// `held`; a node whose push would turn into a pull leaves `held`, and `Δq` is taken again
+    /// without it. Returns `Δq` and the nodes that let go, in the order they did.
+    fn take_dq(
+        &self,
+        j: usize,
+        held: &mut Vec<Held>,
+        inertia: [f64; DOFS],
+        q_before: [f64; DOFS],
+        n: usize,
+    ) -> ([f64; DOFS], Vec<Held>) {
+        let normal = self.model.platens[j].normal;
+        let mut released = Vec::new();
+        loop {
+            let mut a = [[0.0; DOFS]; DOFS];
+            for h in held.iter() {
+                for (i, row) in a.iter_mut().enumerate().take(n) {
+                    for (b, entry) in row.iter_mut().enumerate().take(n) {
+                        *entry += h.stiffness_along(b, h.lever[i]);
+                    }
+                }
+            }
+            let mut rhs = [0.0; DOFS];
+            for i in 0..n {
+                // the platen's own inertia within the step, I·(1 + c)/Δt², as a node's
+                a[i][i] += contact_stiffness(self.integrator(), inertia[i]);
+                rhs[i] = self.reaction(held, i) - q_before[i];
+            }
+            let dq = solve(n, a, rhs);
+            let before = held.len();
+            let (keep, release): (Vec<Held>, Vec<Held>) =
+                std::mem::take(held).into_iter().partition(|h| {
+                    let push = dot(self.contact_force[h.d][h.kk], normal);
+                    let more: f64 = (0..n).map(|b| h.stiffness_along(b, normal) * dq[b]).sum();
+                    push + more > 0.0
+                });
+            *held = keep;
+            released.extend(release);
+            if held.len() == before {
+                return (dq, released);
+            }
+        }
     }
 
     /// The reaction `Q_a` of the platen's degree of freedom `a` that moved it before the sweep:
