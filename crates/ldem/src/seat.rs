@@ -105,12 +105,18 @@ impl Seat {
         }
     }
 
-    /// How far the platen's face at `x` moves per radian of tilt about each tilted axis `e'_k`
-    /// through the seat `centre`: `e'_k × (x − centre)`, m/rad.
-    pub fn levers(&self, tilt: [f64; 2], centre: [f64; 3], x: [f64; 3]) -> [[f64; 3]; 2] {
+    /// The two tilt axes `e'_k` at the tilt `tilt`.
+    pub fn tilted_axes(&self, tilt: [f64; 2]) -> [[f64; 3]; 2] {
         let phi = self.rotation(tilt);
+        self.axes.map(|e| rotate(e, phi))
+    }
+
+    /// How far the platen's face at `x` moves per radian of tilt about each tilted axis
+    /// (`axes`, from [`Seat::tilted_axes`]) through the seat `centre`: `e'_k × (x − centre)`,
+    /// m/rad.
+    pub fn levers(axes: [[f64; 3]; 2], centre: [f64; 3], x: [f64; 3]) -> [[f64; 3]; 2] {
         let arm: [f64; 3] = std::array::from_fn(|i| x[i] - centre[i]);
-        self.axes.map(|e| cross(rotate(e, phi), arm))
+        axes.map(|e| cross(e, arm))
     }
 
     /// The moment about each tilted axis, N·m, on the platen of the reactions of the nodes at
@@ -122,9 +128,10 @@ impl Seat {
         centre: [f64; 3],
         pushes: impl Iterator<Item = ([f64; 3], [f64; 3])>,
     ) -> [f64; 2] {
+        let axes = self.tilted_axes(tilt);
         let mut m = [0.0; 2];
         for (x, r) in pushes {
-            let g = self.levers(tilt, centre, x);
+            let g = Seat::levers(axes, centre, x);
             (0..2).for_each(|k| m[k] -= dot(r, g[k]));
         }
         m

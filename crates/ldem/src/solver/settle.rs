@@ -29,6 +29,7 @@
 use super::contact::{contact_stiffness, NO_PLATEN};
 use super::{Solver, State};
 use crate::platen::{dot, Drive, Platen};
+use crate::seat::Seat;
 
 /// At most three degrees of freedom: a travel and two tilts.
 const DOFS: usize = 3;
@@ -225,10 +226,12 @@ impl Solver<'_> {
         let m = self.model;
         let k = self.integrator();
         let p = &m.platens[j];
-        let centre: [f64; 3] = match &p.seat {
-            Some(seat) => std::array::from_fn(|c| seat.point[c] + p.normal[c] * state.platen_u[j]),
-            None => [0.0; 3],
-        };
+        // the seat's centre and tilted axes, the same for every node
+        let seat = p.seat.map(|seat| {
+            let centre: [f64; 3] =
+                std::array::from_fn(|c| seat.point[c] + p.normal[c] * state.platen_u[j]);
+            (centre, seat.tilted_axes(state.platen_tilt[j]))
+        });
         let mut held = Vec::new();
         for &(d, kk) in &self.platen_slots[j] {
             let (d, kk) = (d as usize, kk as usize);
@@ -237,12 +240,11 @@ impl Solver<'_> {
                 continue; // free, or put out through the side of a strip
             }
             let node = self.deferred[d] as usize;
+            let tilts = seat.map(|(centre, axes)| Seat::levers(axes, centre, state.x[node]));
             let mut lever = [[0.0; 3]; DOFS];
             for (i, &a) in dofs.iter().enumerate() {
-                lever[i] = match (a, &p.seat) {
-                    (Dof::Tilt(t), Some(seat)) => {
-                        seat.levers(state.platen_tilt[j], centre, state.x[node])[t]
-                    }
+                lever[i] = match (a, tilts) {
+                    (Dof::Tilt(t), Some(g)) => g[t],
                     _ => p.normal,
                 };
             }
