@@ -31,7 +31,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 const MAGIC: &[u8; 8] = b"LDEMCKPT";
-const VERSION: u64 = 5;
+const VERSION: u64 = 6;
 
 /// The file name in the run folder (rank 0's piece of the state and everything else).
 pub const FILE: &str = "checkpoint.bin";
@@ -347,6 +347,7 @@ impl<S: Borrow<State>> Checkpoint<S> {
         o.f64s(s.platen_v.iter().copied());
         o.f64s(s.platen_tilt.as_flattened().iter().copied());
         o.f64s(s.platen_spin.as_flattened().iter().copied());
+        o.f64s(s.servo_error_integral.iter().copied());
         for added in &s.platen_added {
             o.u64(added.len() as u64);
             added.iter().for_each(|&n| o.u64(n as u64));
@@ -553,6 +554,7 @@ fn decode(
     state.platen_v = r.f64s(np)?;
     state.platen_tilt = pairs(r.f64s(2 * np)?);
     state.platen_spin = pairs(r.f64s(2 * np)?);
+    state.servo_error_integral = r.f64s(np)?;
     for added in state.platen_added.iter_mut() {
         let len = r.u64()? as usize;
         (len <= nn).then_some(())?;

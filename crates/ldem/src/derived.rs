@@ -62,6 +62,7 @@ pub fn model_json(model: &Model) -> Value {
             "candidate_nodes": p.candidates.len(), "capped_nodes": p.capped(), "initial_gap_m": p.initial_gap, "seating_m": p.seating, "reach_m": p.reach,
             "mass_kg": match p.drive { crate::platen::Drive::Force { mass, .. } => Some(mass), _ => None },
             "servo_gain_per_s": match p.drive { crate::platen::Drive::Servo { gain, .. } => Some(gain), _ => None },
+            "servo_integral_time_s": match p.drive { crate::platen::Drive::Servo { reset, .. } if reset > 0.0 => Some(1.0 / reset), _ => None },
             "rotation": if p.seat.is_some() { "free" } else { "fixed" },
             "seat_axes": p.seat.map(|s| s.axes),
             "seat_inertia_kg_m2": p.seat.map(|s| s.inertia.map(|i| if i.is_finite() { Some(i) } else { None })),

@@ -204,7 +204,8 @@ pub enum Drive {
         /// kg
         mass: f64,
     },
-    /// Velocity `gain·(rate·t − d(t))` with `d` the reading of gauge `gauge` since the start.
+    /// Velocity `gain·(e + ∫e dt / T_i)` with the error `e = rate·t − d(t)`, `d` the reading
+    /// of gauge `gauge` since the start (a proportional loop when `reset` = `1/T_i` is 0).
     Servo {
         /// Index in [`crate::model::Model::gauges`].
         gauge: usize,
@@ -212,6 +213,8 @@ pub enum Drive {
         rate: f64,
         /// 1/s
         gain: f64,
+        /// `1/T_i`, 1/s: the integral action's weight, 0 for none.
+        reset: f64,
     },
 }
 
@@ -543,6 +546,7 @@ impl Platen {
                         gauge,
                         rate: servo.rate,
                         gain,
+                        reset: servo.integral_time.map_or(0.0, |t| 1.0 / t),
                     },
                     FREE_TRAVEL_FRACTION * size,
                 )

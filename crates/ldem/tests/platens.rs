@@ -380,6 +380,16 @@ fn bad_caps_ramps_and_gauges_are_refused() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("rotation") && e.contains("roller or jaw"), "{e}");
+    // a servo's integral time is a time: positive
+    let set = [
+        "platen.2.motion={ servo = { gauge = \"cmod\", rate = 1e-3, integral_time = 0.0 } }"
+            .to_string(),
+    ];
+    let e = Deck::parse(SERVO_BEAM, &set)
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("servo.integral_time") && e.contains("0"), "{e}");
 }
 
 /// A block driven up and sideways under a fixed strip that covers only its last column of
@@ -490,6 +500,60 @@ fn a_servo_opens_the_notch_at_its_rate() {
         worst * 100.0
     );
     assert!(worst < 0.03, "load over CMOD varies by {worst}");
+}
+
+/// A PI servo's integral is part of the state a checkpoint keeps: the elastic servo beam with
+/// `integral_time` = 2 ms, interrupted at its first progress report (half a second of wall
+/// time, about a tenth of the run) and resumed on one thread where it ran on two, writes the run
+/// folder of the run that never stopped, byte for byte (but wall times). A resumed integral
+/// that restarted from zero would set other velocities from there on. The integral acts: the
+/// same beam's proportional loop lags its target (CMOD) by `rate/(gain·r)` = 7 µm at the end,
+/// the PI loop by less than a tenth of that.
+#[test]
+fn a_pi_servo_resumed_from_its_checkpoint_is_the_run_that_never_stopped() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let pi = [
+        "platen.2.motion={ servo = { gauge = \"cmod\", rate = 2.5e-3, integral_time = 2e-3 } }"
+            .to_string(),
+    ];
+    let m = model(SERVO_BEAM, &pi);
+    let whole = ldem_scratch::Scratch::new("platens-pi-whole");
+    let two = RunOptions {
+        threads: 2,
+        ..RunOptions::default()
+    };
+    let s = run(&m, &whole, &two, &mut |_| {}).expect("run");
+    assert!(s.completed, "{:?}", s.instability);
+    let cut = ldem_scratch::Scratch::new("platens-pi-cut");
+    let flag = std::sync::Arc::new(AtomicBool::new(false));
+    let stop = RunOptions {
+        interrupt: Some(flag.clone()),
+        ..two
+    };
+    let s = run(&m, &cut, &stop, &mut |_| {
+        flag.store(true, Ordering::Relaxed)
+    })
+    .expect("run");
+    assert!(s.steps > 0 && s.steps < m.steps, "{} steps", s.steps);
+    let again = RunOptions {
+        threads: 1,
+        resume: true,
+        ..RunOptions::default()
+    };
+    assert!(
+        run(&m, &cut, &again, &mut |_| {})
+            .expect("resume")
+            .completed
+    );
+    ldem_scratch::assert_same_run_folders(&whole, &cut);
+    let lag = |name: &str, set: &[String]| {
+        let (_, names, rows) = run_deck(name, SERVO_BEAM, set);
+        let last = rows.last().unwrap();
+        2.5e-3 * last[col(&names, "time_s")] - last[col(&names, "cmod_d")]
+    };
+    let (p, i) = (lag("p-lag", &[]), lag("pi-lag", &pi));
+    println!("CMOD behind its target at the end: {p:.3e} m proportional, {i:.3e} m PI");
+    assert!(p > 5e-6 && i.abs() < 0.1 * p, "{p} {i}");
 }
 
 /// The least-squares slope of `y` against `x`.

@@ -122,8 +122,9 @@ pub enum PlatenMotionDeck {
     },
 }
 
-/// A closed-loop controller: the platen's velocity is `gain × (rate·t − d(t))`, with `d` the
-/// gauge's reading (its change from the start), so that the gauge follows `rate`.
+/// A closed-loop controller: the platen's velocity is `gain × (e + ∫e dt / integral_time)`,
+/// with the error `e = rate·t − d(t)` and `d` the gauge's reading (its change from the start),
+/// so that the gauge follows `rate`; without `integral_time` the loop is proportional only.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ServoDeck {
@@ -134,6 +135,9 @@ pub struct ServoDeck {
     /// 1/s: platen velocity per metre of gauge error (default: see docs/deck.md).
     #[serde(default)]
     pub gain: Option<f64>,
+    /// s: the integral action's time `T_i` (none: a proportional loop).
+    #[serde(default)]
+    pub integral_time: Option<f64>,
 }
 
 /// `[[gauge]]`: the relative displacement of two node sets (`from`, `to`, along `direction`),
@@ -352,6 +356,9 @@ fn validate_motion(
             }
             if let Some(g) = servo.gain {
                 positive(&format!("{key}.servo.gain"), g)?;
+            }
+            if let Some(t) = servo.integral_time {
+                positive(&format!("{key}.servo.integral_time"), t)?;
             }
         }
     }

@@ -105,9 +105,21 @@ impl Solver<'_> {
                     self.platen_v_before[j] = v_old;
                     ((1.0 - c) * v_old + dt * (f - r) / mass) / (1.0 + c)
                 }
-                Drive::Servo { gauge, rate, gain } => {
+                Drive::Servo {
+                    gauge,
+                    rate,
+                    gain,
+                    reset,
+                } => {
                     let reading = m.gauges[*gauge].scalar(self.measures.gauge[*gauge]);
-                    gain * (rate * state.time - reading)
+                    let error = rate * state.time - reading;
+                    if *reset == 0.0 {
+                        gain * error
+                    } else {
+                        let integral = &mut state.servo_error_integral[j];
+                        *integral += dt * error;
+                        gain * (error + reset * *integral)
+                    }
                 }
             };
             state.platen_v[j] = v_new;

@@ -33,6 +33,9 @@ pub struct State {
     pub platen_tilt: Vec<[f64; 2]>,
     /// Its rate at `t_{n−½}`, rad/s.
     pub platen_spin: Vec<[f64; 2]>,
+    /// The time integral of each servo's error `∫(rate·t − d) dt` at `t_n`, m·s (zero for
+    /// other platens and for a proportional loop).
+    pub servo_error_integral: Vec<f64>,
     /// The nodes each platen's contact took on during the run, increasing (they came within
     /// its skin: `solver::refresh`), beside the candidates it had at rest.
     pub platen_added: Vec<Vec<u32>>,
@@ -57,6 +60,7 @@ impl State {
             platen_v: vec![0.0; model.platens.len()],
             platen_tilt: vec![[0.0; 2]; model.platens.len()],
             platen_spin: vec![[0.0; 2]; model.platens.len()],
+            servo_error_integral: vec![0.0; model.platens.len()],
             platen_added: vec![Vec::new(); model.platens.len()],
             contact_due: vec![0; model.nodes().div_ceil(super::refresh::SCAN_BLOCK)],
         }

@@ -1,0 +1,182 @@
+//! Issue 11's test 3, its second half (docs/validation.md §8, "A slender beam"): a servo on the
+//! notch's opening takes a beam through the snap-back that load-point control jumps. The beam
+//! is examples/snap-back-beam-slender.toml (span/depth 16, the crack confined to the notch's
+//! column of ductile bars), run for 45 ms under each control, two runs at once of one thread
+//! each (about 2 min).
+
+use ldem::run::{run, RunOptions, Summary};
+use ldem::{Deck, Model};
+
+const SLENDER: &str = include_str!("../../../examples/snap-back-beam-slender.toml");
+/// The servo's opening rate, m/s.
+const RATE: f64 = 1.5e-3;
+/// The time the servo's PI loop takes to settle, s (see the test).
+const START_UP: f64 = 8e-3;
+/// The softening examined: from the peak to the load's first fall below this fraction of it.
+const SOFTENED: f64 = 0.7;
+
+/// The load on the roller, the CMOD and the roller's travel of a run, row by row.
+struct Curve {
+    t: Vec<f64>,
+    load: Vec<f64>,
+    cmod: Vec<f64>,
+    roller: Vec<f64>,
+}
+
+fn run_curve(name: &str, set: &[String]) -> (Summary, Curve) {
+    let m = Model::build(&Deck::parse(SLENDER, set).expect("deck")).expect("model");
+    let dir = ldem_scratch::Scratch::new(&format!("snap-back-{name}"));
+    let opts = RunOptions {
+        threads: 1,
+        ..RunOptions::default()
+    };
+    let s = run(&m, &dir, &opts, &mut |_| {}).expect("run");
+    let text = std::fs::read_to_string(dir.join("history.csv")).expect("history");
+    let mut lines = text.lines();
+    let names: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let col = |name: &str| -> Vec<f64> {
+        let k = names.iter().position(|n| *n == name).expect(name);
+        rows.iter().map(|r| r[k]).collect()
+    };
+    let curve = Curve {
+        t: col("time_s"),
+        load: col("load_f").iter().map(|f| f.abs()).collect(),
+        cmod: col("cmod_d"),
+        roller: col("load_u"),
+    };
+    (s, curve)
+}
+
+impl Curve {
+    /// The rows of the peak after the start-up and of the load's first fall below
+    /// `SOFTENED` of it.
+    fn softening(&self) -> (usize, usize) {
+        let first = self.t.iter().position(|&t| t >= START_UP).unwrap();
+        let mut peak = first;
+        for i in first..self.t.len() {
+            if self.load[i] > self.load[peak] {
+                peak = i;
+            }
+            if self.load[i] < SOFTENED * self.load[peak] {
+                return (peak, i);
+            }
+        }
+        panic!("the load never fell below {SOFTENED} of its peak");
+    }
+
+    /// The largest fall of the load within `window` s in rows `a..=b`, over the peak.
+    fn largest_fall(&self, a: usize, b: usize, window: f64) -> f64 {
+        let mut largest: f64 = 0.0;
+        let mut j = a;
+        for i in a..=b {
+            while self.t[j] < self.t[i] - window {
+                j += 1;
+            }
+            let high = self.load[j..=i].iter().copied().fold(0.0, f64::max);
+            largest = largest.max(high - self.load[i]);
+        }
+        largest / self.load[a]
+    }
+
+    /// The fastest opening of the CMOD over `window` s in rows `a..=b`, over its mean rate
+    /// from the start-up to row `a`.
+    fn cmod_surge(&self, a: usize, b: usize, window: f64) -> f64 {
+        let first = self.t.iter().position(|&t| t >= START_UP).unwrap();
+        let mean = (self.cmod[a] - self.cmod[first]) / (self.t[a] - self.t[first]);
+        let mut fastest: f64 = 0.0;
+        let mut j = a;
+        for i in a..=b {
+            while self.t[j] < self.t[i] - window {
+                j += 1;
+            }
+            if self.t[i] - self.t[j] > 0.5 * window {
+                fastest = fastest.max((self.cmod[i] - self.cmod[j]) / (self.t[i] - self.t[j]));
+            }
+        }
+        fastest / mean
+    }
+
+    /// How far the roller went back behind its farthest travel so far, at most, in rows
+    /// `a..=b`, m.
+    fn roller_return(&self, a: usize, b: usize) -> f64 {
+        let mut far = f64::NEG_INFINITY;
+        let mut back: f64 = 0.0;
+        for &u in &self.roller[a..=b] {
+            far = far.max(u);
+            back = back.max(far - u);
+        }
+        back
+    }
+}
+
+/// Under load-point control (the roller at 10 mm/s) the beam snaps back: past its peak the
+/// crack runs, the CMOD opening at least 3 times as fast over 0.2 ms as it did on the way to
+/// the peak, and the load falls by more than a tenth of its peak within 0.5 ms (5 µm of roller
+/// travel, 1.3 % of its travel at the peak: a fall that steep in so small a step of the
+/// control is a jump). Under a PI servo on the CMOD (1.5 mm/s, gain 1e4 1/s, integral time
+/// T_i = 2 ms) the same beam passes its peak into the softening branch with none: within every
+/// 0.5 ms (0.75 µm of CMOD, 1.9 % of its value at the peak) the load falls by less than a
+/// tenth of its peak, and the CMOD opens no faster than 1.5 times its rate. The path it
+/// follows does snap back: after the peak the servo turns the roller back by at least 1 µm
+/// while the CMOD grows, which no control of the roller's travel can follow. The CMOD follows its prescribed
+/// opening `R·t` within 2 % after the start-up: with the gauge's 0.1 µm of opening per µm of
+/// roller travel the loop's gain is K = 1e3 1/s, so the PI loop has `ω_n = √(K/T_i)` = 707
+/// rad/s and `ζ = K/(2ω_n)` = 0.71 and settles within `4/(ζ·ω_n)` = 8 ms. Both balances close
+/// within 1 %. The softening is examined from the peak to 0.7 of it. (Measured: LP 8.7 times
+/// the rate, a fall of 0.16; servo 1.2 times, 0.064, the roller 2.1 µm back, the CMOD within
+/// 1.0 % of its target; docs/validation.md §8.)
+#[test]
+fn a_servo_takes_a_slender_beam_through_the_snap_back_that_load_point_control_jumps() {
+    let duration = "solver.duration=0.045".to_string();
+    let servo = format!(
+        "platen.2.motion={{ servo = {{ gauge = \"cmod\", rate = {RATE}, gain = 1e4, \
+         integral_time = 2e-3 }} }}"
+    );
+    let ((lp_summary, lp), (servo_summary, sv)) = std::thread::scope(|s| {
+        let lp = s.spawn(|| run_curve("lp", std::slice::from_ref(&duration)));
+        let sv = s.spawn(|| run_curve("servo", &[duration.clone(), servo.clone()]));
+        (lp.join().unwrap(), sv.join().unwrap())
+    });
+    for s in [&lp_summary, &servo_summary] {
+        assert!(s.completed, "{:?}", s.instability);
+        assert!(s.energy.balance_error < 0.01, "{}", s.energy.balance_error);
+    }
+
+    let (a, b) = lp.softening();
+    let (fall, surge) = (lp.largest_fall(a, b, 5e-4), lp.cmod_surge(a, b, 2e-4));
+    println!(
+        "load point: peak {:.3} N at {:.2} ms, {SOFTENED} of it at {:.2} ms; largest fall in \
+         0.5 ms {fall:.3}; CMOD {surge:.2} times its rate",
+        lp.load[a],
+        lp.t[a] * 1e3,
+        lp.t[b] * 1e3
+    );
+    assert!(
+        fall > 0.1 && surge > 3.0,
+        "no snap under load-point control"
+    );
+
+    let (a, b) = sv.softening();
+    let (fall, surge) = (sv.largest_fall(a, b, 5e-4), sv.cmod_surge(a, b, 2e-4));
+    let back = sv.roller_return(a, sv.t.len() - 1);
+    let lag = (0..=b)
+        .filter(|&i| sv.t[i] >= START_UP)
+        .map(|i| (sv.cmod[i] / (RATE * sv.t[i]) - 1.0).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "servo: peak {:.3} N at {:.2} ms, {SOFTENED} of it at {:.2} ms; largest fall in 0.5 ms \
+         {fall:.3}; CMOD {surge:.2} times its rate, at most {:.2} % off its target; the roller \
+         {:.2} um back",
+        sv.load[a],
+        sv.t[a] * 1e3,
+        sv.t[b] * 1e3,
+        lag * 100.0,
+        back * 1e6
+    );
+    assert!(lag < 0.02, "the CMOD is {lag} off its target");
+    assert!(fall < 0.1 && surge < 1.5, "the servo's softening jumps");
+    assert!(back > 1e-6, "the path does not snap back: {back} m");
+}
