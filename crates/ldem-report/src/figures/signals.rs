@@ -104,7 +104,8 @@ fn signal_columns(ctx: &Ctx) -> Result<(Vec<(usize, String)>, String), String> {
     }
     if panels_src.is_empty() {
         return Err(if ctx.runs.iter().any(|r| r.sensors.is_some()) {
-            "sensors.csv has no sensor column: no AE-signal figure".into()
+            "the deck has no [[sensor]] (sensors.csv has only its time column): no AE-signal figure"
+                .into()
         } else if ctx.runs.len() == 1 {
             "sensors.csv missing or unreadable: no AE-signal figure".into()
         } else {
