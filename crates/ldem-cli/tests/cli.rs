@@ -72,6 +72,30 @@ fn ldem_run(deck: &Path, out: &Path, extra: &[&str]) -> Output {
     ldem(&args)
 }
 
+/// A deck without sensors runs, says that it makes no AE analysis (rather than warning of a
+/// column missing from `sensors.csv`), writes no `ae/` folder, and still draws its report.
+#[test]
+fn a_deck_without_sensors_says_it_makes_no_ae_analysis() {
+    let dir = tmp("no-sensors");
+    let text = TINY.edited("[[sensor]]\nname = \"S1\"\nat = [0.0, 0.015, 0.04]\n", "");
+    let deck = write_deck(&dir, &text);
+    let out = dir.join("run");
+    let r = ldem(&[
+        "run",
+        deck.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{err}");
+    assert!(
+        err.contains("the deck has no [[sensor]]: no AE analysis"),
+        "{err}"
+    );
+    assert!(!err.contains("could not be done"), "{err}");
+    assert!(!out.join("ae").exists() && out.join("report.html").exists());
+}
+
 #[test]
 fn tiny_deck_runs_and_writes_its_run_folder() {
     let dir = tmp("tiny");
