@@ -141,6 +141,13 @@ fn num(path: &Path, line: usize, column: &str, text: &str) -> Result<f64, AeErro
     }
 }
 
+/// The number of channels after `time_s` in the header of a waveform CSV: 0 for the
+/// `sensors.csv` of a run whose deck has no `[[sensor]]`.
+pub fn waveform_channel_count(path: &Path) -> Result<usize, AeError> {
+    let mut r = open(path)?;
+    Ok(headers(path, &mut r)?.len().saturating_sub(1))
+}
+
 /// Reads a waveform CSV (see the module doc). Needs at least two rows and one channel.
 pub fn read_waveform_csv(path: &Path) -> Result<WaveformSet, AeError> {
     let mut r = open(path)?;

@@ -232,6 +232,17 @@ fn print_estimates(j: &Value) {
     );
 }
 
+/// A servo's loop as words: its gain and its integral time, or that it is proportional only.
+fn servo_loop(p: &Value) -> String {
+    let Some(gain) = p["servo_gain_per_s"].as_f64() else {
+        return String::new();
+    };
+    match p["servo_integral_time_s"].as_f64() {
+        Some(t) => format!(", gain {gain:.4e} 1/s, integral time {t:.4e} s"),
+        None => format!(", gain {gain:.4e} 1/s, proportional"),
+    }
+}
+
 /// The boundaries, loads, platens, gauges and sensors, a line each.
 fn print_items(j: &Value) {
     for b in j["boundaries"].as_array().into_iter().flatten() {
@@ -260,6 +271,7 @@ fn print_items(j: &Value) {
             p["mass_kg"]
                 .as_f64()
                 .map_or(String::new(), |m| format!(", mass {m:.4e} kg"))
+                + &servo_loop(p)
         );
         if p["rotation"] == "free" {
             let axes = &p["seat_axes"];

@@ -159,8 +159,7 @@ fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<
     if let Some(i) = &summary.instability {
         eprintln!("error: the run stopped ({}): {}", i.kind, i.message);
     }
-    let sensors = !model.sensors.is_empty();
-    let report_failed = !args.no_report && !analyse_and_report(&out, sensors, args.quiet);
+    let report_failed = !args.no_report && !analyse_and_report(&out, args.quiet);
     if !args.quiet {
         eprintln!("run folder: {}", out.display());
     }
@@ -279,25 +278,19 @@ fn print_outcome(summary: &Summary) {
 }
 
 /// The AE analysis of the run's sensors and bar events (RUN_DIR/ae/), whose figures the
-/// report shows, when the deck has `sensors`, and the report; false when the report could not
-/// be drawn.
-fn analyse_and_report(out: &Path, sensors: bool, quiet: bool) -> bool {
+/// report shows, and the report; false when the report could not be drawn.
+fn analyse_and_report(out: &Path, quiet: bool) -> bool {
     // `ldem ae analyze RUN_DIR` redoes the analysis with other options
-    if !sensors {
-        if !quiet {
-            eprintln!("the deck has no [[sensor]]: no AE analysis");
-        }
-    } else {
-        match ldem_ae::analyze::analyze_run(out, &ldem_ae::analyze::AnalyzeOptions::default()) {
-            Ok(ae) if !quiet => {
+    match ldem_ae::analyze::analyze_run(out, &ldem_ae::analyze::AnalyzeOptions::default()) {
+        Ok(ae) => {
+            if !quiet {
                 eprintln!("AE analysis written to {}", out.join("ae").display());
                 for w in &ae.warnings {
                     eprintln!("warning (AE analysis): {w}");
                 }
             }
-            Ok(_) => {}
-            Err(e) => eprintln!("warning: the AE analysis could not be done: {e}"),
         }
+        Err(e) => eprintln!("warning: the AE analysis could not be done: {e}"),
     }
     let drawn = if quiet {
         ldem_report::report(out, &ldem_report::ReportOptions::default())

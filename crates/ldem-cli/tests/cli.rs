@@ -72,10 +72,11 @@ fn ldem_run(deck: &Path, out: &Path, extra: &[&str]) -> Output {
     ldem(&args)
 }
 
-/// A deck without sensors runs, says that it makes no AE analysis (rather than warning of a
-/// column missing from `sensors.csv`), writes no `ae/` folder, and still draws its report.
+/// A deck without sensors runs and is analysed: its bar events make the AE catalogue, its
+/// `ae_summary.json` says that the deck has no sensors, and no warning of a column missing from
+/// `sensors.csv` is printed (the analysis used to refuse such a file); the report is drawn.
 #[test]
-fn a_deck_without_sensors_says_it_makes_no_ae_analysis() {
+fn a_deck_without_sensors_gets_its_catalogue_of_bar_events() {
     let dir = tmp("no-sensors");
     let text = TINY.edited("[[sensor]]\nname = \"S1\"\nat = [0.0, 0.015, 0.04]\n", "");
     let deck = write_deck(&dir, &text);
@@ -88,12 +89,23 @@ fn a_deck_without_sensors_says_it_makes_no_ae_analysis() {
     ]);
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(r.status.success(), "{err}");
-    assert!(
-        err.contains("the deck has no [[sensor]]: no AE analysis"),
-        "{err}"
-    );
     assert!(!err.contains("could not be done"), "{err}");
-    assert!(!out.join("ae").exists() && out.join("report.html").exists());
+    let ae: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("ae/ae_summary.json")).unwrap())
+            .unwrap();
+    assert!(
+        ae["missing_inputs"][0]
+            .as_str()
+            .unwrap()
+            .contains("has none"),
+        "{ae}"
+    );
+    let catalogue = std::fs::read_to_string(out.join("ae/catalogue_events.csv")).unwrap();
+    assert!(
+        catalogue.lines().count() > 1,
+        "no catalogue event: {catalogue}"
+    );
+    assert!(out.join("report.html").exists());
 }
 
 #[test]
@@ -958,4 +970,37 @@ fn check_names_a_platens_seat_and_its_inertia() {
         .collect();
     assert_eq!(inertia.len(), 2, "{line}");
     assert!(inertia[0] > 0.0 && inertia[1] > inertia[0], "{line}");
+}
+
+/// `ldem check` prints a servo's loop: the elastic servo beam's default gain (its damping
+/// bound, `D_f` = 500 1/s, tests/platens.rs) and that it is proportional; with an integral
+/// time, that time.
+#[test]
+fn check_prints_a_servos_gain_and_integral_time() {
+    let beam = include_str!("../../ldem/tests/decks/servo_beam.toml");
+    let dir = tmp("servo-check");
+    let deck = write_deck(&dir, beam);
+    let line = |extra: &[&str]| {
+        let mut args = vec!["check", deck.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let out = ldem(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8_lossy(&out.stdout).to_string();
+        let load = text.lines().find(|l| l.starts_with("platen   load"));
+        load.unwrap_or_else(|| panic!("no load platen: {text}"))
+            .to_string()
+    };
+    let p = line(&[]);
+    assert!(p.ends_with("gain 5.0000e2 1/s, proportional"), "{p}");
+    let set =
+        "platen.2.motion={ servo = { gauge = \"cmod\", rate = 2.5e-3, integral_time = 2e-3 } }";
+    let pi = line(&["--set", set]);
+    assert!(
+        pi.ends_with("gain 5.0000e2 1/s, integral time 2.0000e-3 s"),
+        "{pi}"
+    );
 }

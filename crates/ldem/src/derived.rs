@@ -57,12 +57,12 @@ pub fn model_json(model: &Model) -> Value {
         })).collect::<Vec<_>>(),
         "loads": model.loads.iter().map(|l| json!({"name": l.name, "nodes": l.nodes.len()})).collect::<Vec<_>>(),
         "contact_scan_every_steps": (!model.platens.is_empty()).then(|| crate::solver::scan_interval(model)),
-        "platens": model.platens.iter().map(|p| json!({
+        "platens": model.platens.iter().zip(&deck.platen).map(|(p, d)| json!({
             "name": p.name, "drive": p.drive_name(), "normal": p.normal,
             "candidate_nodes": p.candidates.len(), "capped_nodes": p.capped(), "initial_gap_m": p.initial_gap, "seating_m": p.seating, "reach_m": p.reach,
             "mass_kg": match p.drive { crate::platen::Drive::Force { mass, .. } => Some(mass), _ => None },
             "servo_gain_per_s": match p.drive { crate::platen::Drive::Servo { gain, .. } => Some(gain), _ => None },
-            "servo_integral_time_s": match p.drive { crate::platen::Drive::Servo { reset, .. } if reset > 0.0 => Some(1.0 / reset), _ => None },
+            "servo_integral_time_s": match &d.motion { crate::deck::PlatenMotionDeck::Servo { servo } => servo.integral_time, _ => None },
             "rotation": if p.seat.is_some() { "free" } else { "fixed" },
             "seat_axes": p.seat.map(|s| s.axes),
             "seat_inertia_kg_m2": p.seat.map(|s| s.inertia.map(|i| if i.is_finite() { Some(i) } else { None })),

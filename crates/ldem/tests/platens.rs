@@ -6,6 +6,9 @@ use ldem::solver::{Solver, State};
 use ldem::{Deck, Model};
 use ldem_scratch::Edit;
 
+mod common;
+use common::History;
+
 const PRESS: &str = include_str!("decks/platen_press.toml");
 const PLATE: &str = include_str!("decks/plate_force_platens.toml");
 const ROLLERS: &str = include_str!("decks/roller_beam.toml");
@@ -23,13 +26,8 @@ fn run_deck(name: &str, text: &str, set: &[String]) -> (Summary, Vec<String>, Ve
     let m = model(text, set);
     let dir = ldem_scratch::Scratch::new(&format!("platens-{name}"));
     let s = run(&m, &dir, &RunOptions::default(), &mut |_| {}).expect("run");
-    let text = std::fs::read_to_string(dir.join("history.csv")).expect("history");
-    let mut lines = text.lines();
-    let names: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
-    (s, names, rows)
+    let h = History::read(&dir);
+    (s, h.names, h.rows)
 }
 
 fn col(names: &[String], name: &str) -> usize {
@@ -389,7 +387,10 @@ fn bad_caps_ramps_and_gauges_are_refused() {
         .map(|_| ())
         .unwrap_err()
         .to_string();
-    assert!(e.contains("servo.integral_time") && e.contains("0"), "{e}");
+    assert!(
+        e.contains("servo.integral_time") && e.contains("positive"),
+        "{e}"
+    );
 }
 
 /// A block driven up and sideways under a fixed strip that covers only its last column of
@@ -546,12 +547,12 @@ fn a_pi_servo_resumed_from_its_checkpoint_is_the_run_that_never_stopped() {
             .completed
     );
     ldem_scratch::assert_same_run_folders(&whole, &cut);
-    let lag = |name: &str, set: &[String]| {
-        let (_, names, rows) = run_deck(name, SERVO_BEAM, set);
-        let last = rows.last().unwrap();
-        2.5e-3 * last[col(&names, "time_s")] - last[col(&names, "cmod_d")]
+    let lag = |h: History| {
+        let last = h.rows.last().unwrap();
+        2.5e-3 * last[h.col("time_s")] - last[h.col("cmod_d")]
     };
-    let (p, i) = (lag("p-lag", &[]), lag("pi-lag", &pi));
+    let (_, names, rows) = run_deck("p-lag", SERVO_BEAM, &[]);
+    let (p, i) = (lag(History { names, rows }), lag(History::read(&whole)));
     println!("CMOD behind its target at the end: {p:.3e} m proportional, {i:.3e} m PI");
     assert!(p > 5e-6 && i.abs() < 0.1 * p, "{p} {i}");
 }

@@ -2,27 +2,36 @@
 //! notch's opening takes a beam through the snap-back that load-point control jumps. The beam
 //! is examples/snap-back-beam-slender.toml (span/depth 16, the crack confined to the notch's
 //! column of ductile bars), run for 45 ms under each control, two runs at once of one thread
-//! each (about 2 min).
+//! each (about 100 s).
 
+mod common;
+
+use common::History;
 use ldem::run::{run, RunOptions, Summary};
 use ldem::{Deck, Model};
 
 const SLENDER: &str = include_str!("../../../examples/snap-back-beam-slender.toml");
 /// The servo's opening rate, m/s.
 const RATE: f64 = 1.5e-3;
-/// The time the servo's PI loop takes to settle, s (see the test).
+/// The start-up left out of both runs, s: the weightless beam settling onto its rollers (its
+/// supports' reactions fall to zero at 4.4–4.5 ms) and the servo's PI loop settling (see the
+/// test).
 const START_UP: f64 = 8e-3;
 /// The softening examined: from the peak to the load's first fall below this fraction of it.
 const SOFTENED: f64 = 0.7;
 
-/// The load on the roller, the CMOD and the roller's travel of a run, row by row.
+/// A run's load on the roller, sum of the supports' reactions, CMOD and roller travel, row by
+/// row, and the first row after the start-up.
 struct Curve {
     t: Vec<f64>,
     load: Vec<f64>,
+    supports: Vec<f64>,
     cmod: Vec<f64>,
     roller: Vec<f64>,
+    start: usize,
 }
 
+/// Runs the beam with the overrides `set` on one thread into a scratch folder `name`.
 fn run_curve(name: &str, set: &[String]) -> (Summary, Curve) {
     let m = Model::build(&Deck::parse(SLENDER, set).expect("deck")).expect("model");
     let dir = ldem_scratch::Scratch::new(&format!("snap-back-{name}"));
@@ -31,32 +40,42 @@ fn run_curve(name: &str, set: &[String]) -> (Summary, Curve) {
         ..RunOptions::default()
     };
     let s = run(&m, &dir, &opts, &mut |_| {}).expect("run");
-    let text = std::fs::read_to_string(dir.join("history.csv")).expect("history");
-    let mut lines = text.lines();
-    let names: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
-    let col = |name: &str| -> Vec<f64> {
-        let k = names.iter().position(|n| *n == name).expect(name);
-        rows.iter().map(|r| r[k]).collect()
-    };
+    let h = History::read(&dir);
+    let abs = |name: &str| -> Vec<f64> { h.column(name).iter().map(|f| f.abs()).collect() };
+    let (left, right) = (abs("left_f"), abs("right_f"));
+    let t = h.column("time_s");
     let curve = Curve {
-        t: col("time_s"),
-        load: col("load_f").iter().map(|f| f.abs()).collect(),
-        cmod: col("cmod_d"),
-        roller: col("load_u"),
+        start: t.iter().position(|&t| t >= START_UP).unwrap(),
+        t,
+        load: abs("load_f"),
+        supports: left.iter().zip(&right).map(|(a, b)| a + b).collect(),
+        cmod: h.column("cmod_d"),
+        roller: h.column("load_u"),
     };
     (s, curve)
 }
 
+/// The largest fall of `force` within `window` s in rows `a..=b` of times `t`, over its value
+/// at row `peak`.
+fn largest_fall(t: &[f64], force: &[f64], peak: usize, [a, b]: [usize; 2], window: f64) -> f64 {
+    let mut largest: f64 = 0.0;
+    let mut j = a;
+    for i in a..=b {
+        while t[j] < t[i] - window {
+            j += 1;
+        }
+        let high = force[j..=i].iter().copied().fold(0.0, f64::max);
+        largest = largest.max(high - force[i]);
+    }
+    largest / force[peak]
+}
+
 impl Curve {
-    /// The rows of the peak after the start-up and of the load's first fall below
-    /// `SOFTENED` of it.
+    /// The rows of the load's peak after the start-up and of its first fall below `SOFTENED`
+    /// of it.
     fn softening(&self) -> (usize, usize) {
-        let first = self.t.iter().position(|&t| t >= START_UP).unwrap();
-        let mut peak = first;
-        for i in first..self.t.len() {
+        let mut peak = self.start;
+        for i in self.start..self.t.len() {
             if self.load[i] > self.load[peak] {
                 peak = i;
             }
@@ -67,24 +86,10 @@ impl Curve {
         panic!("the load never fell below {SOFTENED} of its peak");
     }
 
-    /// The largest fall of the load within `window` s in rows `a..=b`, over the peak.
-    fn largest_fall(&self, a: usize, b: usize, window: f64) -> f64 {
-        let mut largest: f64 = 0.0;
-        let mut j = a;
-        for i in a..=b {
-            while self.t[j] < self.t[i] - window {
-                j += 1;
-            }
-            let high = self.load[j..=i].iter().copied().fold(0.0, f64::max);
-            largest = largest.max(high - self.load[i]);
-        }
-        largest / self.load[a]
-    }
-
     /// The fastest opening of the CMOD over `window` s in rows `a..=b`, over its mean rate
     /// from the start-up to row `a`.
     fn cmod_surge(&self, a: usize, b: usize, window: f64) -> f64 {
-        let first = self.t.iter().position(|&t| t >= START_UP).unwrap();
+        let first = self.start;
         let mean = (self.cmod[a] - self.cmod[first]) / (self.t[a] - self.t[first]);
         let mut fastest: f64 = 0.0;
         let mut j = a;
@@ -118,16 +123,17 @@ impl Curve {
 /// travel, 1.3 % of its travel at the peak: a fall that steep in so small a step of the
 /// control is a jump). Under a PI servo on the CMOD (1.5 mm/s, gain 1e4 1/s, integral time
 /// T_i = 2 ms) the same beam passes its peak into the softening branch with none: within every
-/// 0.5 ms (0.75 µm of CMOD, 1.9 % of its value at the peak) the load falls by less than a
-/// tenth of its peak, and the CMOD opens no faster than 1.5 times its rate. The path it
-/// follows does snap back: after the peak the servo turns the roller back by at least 1 µm
-/// while the CMOD grows, which no control of the roller's travel can follow. The CMOD follows its prescribed
-/// opening `R·t` within 2 % after the start-up: with the gauge's 0.1 µm of opening per µm of
-/// roller travel the loop's gain is K = 1e3 1/s, so the PI loop has `ω_n = √(K/T_i)` = 707
-/// rad/s and `ζ = K/(2ω_n)` = 0.71 and settles within `4/(ζ·ω_n)` = 8 ms. Both balances close
-/// within 1 %. The softening is examined from the peak to 0.7 of it. (Measured: LP 8.7 times
-/// the rate, a fall of 0.16; servo 1.2 times, 0.064, the roller 2.1 µm back, the CMOD within
-/// 1.0 % of its target; docs/validation.md §8.)
+/// 0.5 ms (0.75 µm of CMOD, 1.9 % of its value at the peak) the load on the roller and the
+/// supports' reactions fall by less than a tenth of their peak, and the CMOD opens no faster
+/// than 1.5 times its rate. The path it follows does snap back: after the peak the servo turns
+/// the roller back by at least 1 µm while the CMOD grows, which no control of the roller's
+/// travel can follow. The CMOD follows its prescribed opening `R·t` within 2 % from the end of
+/// the start-up to the end of the run: with the gauge's 0.1 µm of opening per µm of roller
+/// travel the loop's gain is K = 1e3 1/s, so the PI loop has `ω_n = √(K/T_i)` = 707 rad/s and
+/// `ζ = K/(2ω_n)` = 0.71 and settles within `4/(ζ·ω_n)` = 8 ms. Both balances close within
+/// 1 %. The softening is examined from the peak to 0.7 of it. (Measured: LP 7.98 times the
+/// rate, a fall of 0.143; servo 1.23 times, 0.064 on the roller and 0.019 at the supports, the
+/// roller 2.11 µm back, the CMOD within 1.04 % of its target; docs/validation.md §8.)
 #[test]
 fn a_servo_takes_a_slender_beam_through_the_snap_back_that_load_point_control_jumps() {
     let duration = "solver.duration=0.045".to_string();
@@ -146,7 +152,8 @@ fn a_servo_takes_a_slender_beam_through_the_snap_back_that_load_point_control_ju
     }
 
     let (a, b) = lp.softening();
-    let (fall, surge) = (lp.largest_fall(a, b, 5e-4), lp.cmod_surge(a, b, 2e-4));
+    let fall = largest_fall(&lp.t, &lp.load, a, [a, b], 5e-4);
+    let surge = lp.cmod_surge(a, b, 2e-4);
     println!(
         "load point: peak {:.3} N at {:.2} ms, {SOFTENED} of it at {:.2} ms; largest fall in \
          0.5 ms {fall:.3}; CMOD {surge:.2} times its rate",
@@ -160,16 +167,19 @@ fn a_servo_takes_a_slender_beam_through_the_snap_back_that_load_point_control_ju
     );
 
     let (a, b) = sv.softening();
-    let (fall, surge) = (sv.largest_fall(a, b, 5e-4), sv.cmod_surge(a, b, 2e-4));
+    let fall = largest_fall(&sv.t, &sv.load, a, [a, b], 5e-4);
+    let peak_supports = (sv.start..=b).max_by(|&i, &k| sv.supports[i].total_cmp(&sv.supports[k]));
+    let at = peak_supports.unwrap();
+    let fall_supports = largest_fall(&sv.t, &sv.supports, at, [at, b], 5e-4);
+    let surge = sv.cmod_surge(a, b, 2e-4);
     let back = sv.roller_return(a, sv.t.len() - 1);
-    let lag = (0..=b)
-        .filter(|&i| sv.t[i] >= START_UP)
+    let lag = (sv.start..sv.t.len())
         .map(|i| (sv.cmod[i] / (RATE * sv.t[i]) - 1.0).abs())
         .fold(0.0, f64::max);
     println!(
         "servo: peak {:.3} N at {:.2} ms, {SOFTENED} of it at {:.2} ms; largest fall in 0.5 ms \
-         {fall:.3}; CMOD {surge:.2} times its rate, at most {:.2} % off its target; the roller \
-         {:.2} um back",
+         {fall:.3} (supports {fall_supports:.3}); CMOD {surge:.2} times its rate, at most {:.2} % \
+         off its target; the roller {:.2} um back",
         sv.load[a],
         sv.t[a] * 1e3,
         sv.t[b] * 1e3,
@@ -177,6 +187,9 @@ fn a_servo_takes_a_slender_beam_through_the_snap_back_that_load_point_control_ju
         back * 1e6
     );
     assert!(lag < 0.02, "the CMOD is {lag} off its target");
-    assert!(fall < 0.1 && surge < 1.5, "the servo's softening jumps");
+    assert!(
+        fall < 0.1 && fall_supports < 0.1 && surge < 1.5,
+        "the servo's softening jumps"
+    );
     assert!(back > 1e-6, "the path does not snap back: {back} m");
 }

@@ -183,11 +183,15 @@ impl Inputs {
                 )
             })
             .collect();
-        let waves = if sensors_path.is_file() {
-            Some(io::read_waveform_csv(&sensors_path)?)
-        } else {
+        let waves = if !sensors_path.is_file() {
             missing.push("sensors.csv".to_string());
             None
+        } else if io::waveform_channel_count(&sensors_path)? == 0 {
+            // the deck has no [[sensor]]: the bar events are still clustered
+            missing.push("the sensors of sensors.csv (the deck has none)".to_string());
+            None
+        } else {
+            Some(io::read_waveform_csv(&sensors_path)?)
         };
         let events = if events_path.is_file() {
             Some(io::read_events_csv(&events_path)?)

@@ -104,8 +104,13 @@ fn signal_columns(ctx: &Ctx) -> Result<(Vec<(usize, String)>, String), String> {
     }
     if panels_src.is_empty() {
         return Err(if ctx.runs.iter().any(|r| r.sensors.is_some()) {
-            "the deck has no [[sensor]] (sensors.csv has only its time column): no AE-signal figure"
-                .into()
+            if ctx.runs.len() == 1 {
+                "the deck has no [[sensor]] (sensors.csv has only its time column): no AE-signal \
+                 figure"
+                    .into()
+            } else {
+                "no run's deck has a [[sensor]]: no AE-signal figure".into()
+            }
         } else if ctx.runs.len() == 1 {
             "sensors.csv missing or unreadable: no AE-signal figure".into()
         } else {

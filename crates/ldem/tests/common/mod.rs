@@ -66,3 +66,34 @@ pub fn run_steps(solver: &mut Solver, state: &mut State, steps: usize) -> Vec<Ba
     }
     events
 }
+
+/// A run's `history.csv`: its column names and its rows.
+pub struct History {
+    pub names: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl History {
+    /// Reads `RUN_DIR/history.csv`.
+    pub fn read(run_dir: &std::path::Path) -> History {
+        let text = std::fs::read_to_string(run_dir.join("history.csv")).expect("history");
+        let mut lines = text.lines();
+        let names = lines.next().unwrap().split(',').map(String::from).collect();
+        let rows = lines
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect();
+        History { names, rows }
+    }
+
+    /// The index of column `name`.
+    pub fn col(&self, name: &str) -> usize {
+        let k = self.names.iter().position(|n| n == name);
+        k.unwrap_or_else(|| panic!("no column {name}"))
+    }
+
+    /// Column `name`, row by row.
+    pub fn column(&self, name: &str) -> Vec<f64> {
+        let k = self.col(name);
+        self.rows.iter().map(|r| r[k]).collect()
+    }
+}
