@@ -25,8 +25,10 @@ pub struct CheckArgs {
     pub threads: usize,
 }
 
-/// Seconds per step measured over a few steps of the model (energies included as in a run).
+/// Seconds per step measured over a few steps of the model, with the energies measured every
+/// `output.history_every` steps as in a run.
 pub fn seconds_per_step(model: &Model, threads: usize) -> f64 {
+    let every = model.deck.output.history_every.max(1) as u32;
     let pool = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
         Ok(p) => p,
         Err(_) => return f64::NAN,
@@ -40,8 +42,8 @@ pub fn seconds_per_step(model: &Model, threads: usize) -> f64 {
         let t = Instant::now();
         let mut n = 0u32;
         while n < 3 || (t.elapsed().as_secs_f64() < 0.3 && n < 100_000) {
-            solver.step(&mut state, false, &mut ev);
             n += 1;
+            solver.step(&mut state, n.is_multiple_of(every), &mut ev);
         }
         t.elapsed().as_secs_f64() / n as f64
     })
