@@ -450,8 +450,8 @@ fn nodes_that_slide_under_a_strip_join_its_contact() {
 /// fit per interval), the roller never loses the beam, and load over CMOD stays within 3 % of
 /// its mean: an elastic beam's load is proportional to its opening, and a loop that rang the
 /// bending mode would make the load swing (at four times the gain it falls by 96 % within
-/// 0.2 ms). What a servo cannot do on these lattices, hold the crack through the peak, is
-/// shown in docs/validation.md.
+/// 0.2 ms). A servo that holds a crack through the peak, on a beam that snaps back under
+/// load-point control, is tests/snap_back.rs.
 #[test]
 fn a_servo_opens_the_notch_at_its_rate() {
     let m = model(SERVO_BEAM, &[]);
