@@ -63,15 +63,17 @@ pub fn check_threads(n: usize) -> Result<usize> {
 /// Most worker threads per core `--threads` accepts.
 pub const THREADS_PER_CORE: usize = 4;
 
-/// The model of the deck file `path` with the overrides `sets`; when `announce`, a line on
-/// standard error first for a lattice that takes more than half a minute to build.
-pub fn load_model(path: &Path, sets: &[String], announce: bool) -> Result<Model> {
+/// The model of the deck file `path` with the overrides `sets`, built by each of `sharing`
+/// processes on this machine (1 but under `mpirun`); when `announce`, a line on standard
+/// error first for a lattice that takes more than half a minute to build.
+pub fn load_model(path: &Path, sets: &[String], sharing: usize, announce: bool) -> Result<Model> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read the deck file {}", path.display()))?;
     let deck = Deck::parse(&text, sets).with_context(|| format!("in {}", path.display()))?;
     // a lattice too large for 32-bit numbers or for this machine's memory is refused before
     // its build is announced
-    ldem::model::check_size(&deck).with_context(|| format!("in {}", path.display()))?;
+    ldem::model::check_size_shared(&deck, sharing)
+        .with_context(|| format!("in {}", path.display()))?;
     let bars = ldem::model::size_bound(&deck)[1] as f64;
     let seconds = bars * ldem::model::BUILD_SECONDS_PER_BAR;
     if announce && seconds > 30.0 {

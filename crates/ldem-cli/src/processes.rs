@@ -21,6 +21,8 @@ pub fn several() -> bool {
 pub struct Processes {
     /// The ranks, when there are several.
     pub ranks: Option<Arc<dyn Transport>>,
+    /// How many of the run's processes share this machine's memory (1 for one process).
+    pub on_this_machine: usize,
     #[cfg(feature = "mpi")]
     universe: Option<mpi::environment::Universe>,
 }
@@ -45,10 +47,13 @@ impl Processes {
             let world = universe.world();
             let size = world.size() as usize;
             SEVERAL.store(size > 1, Ordering::Relaxed);
+            // the processes that share this machine's memory (MPI_COMM_TYPE_SHARED)
+            let on_this_machine = world.split_shared(world.rank()).size() as usize;
             let ranks = (size > 1)
                 .then(|| Arc::new(mpi_transport::MpiRanks::new(world)) as Arc<dyn Transport>);
             Ok(Processes {
                 ranks,
+                on_this_machine,
                 universe: Some(universe),
             })
         }
@@ -61,7 +66,10 @@ impl Processes {
                      `cargo build --release -p ldem-cli --features mpi`, or run it without mpirun"
                 );
             }
-            Ok(Processes { ranks: None })
+            Ok(Processes {
+                ranks: None,
+                on_this_machine: 1,
+            })
         }
     }
 

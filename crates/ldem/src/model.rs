@@ -181,12 +181,21 @@ fn available_memory() -> Option<u128> {
 /// whole block of modules (an upper bound for any shape cut from it) in integer arithmetic that
 /// cannot overflow.
 pub fn check_size(deck: &Deck) -> Result<(), ModelError> {
+    check_size_shared(deck, 1)
+}
+
+/// The same for `sharing` processes of one run on this machine (`mpirun -n N` puts several
+/// on one), each of which builds and holds the whole model: they need `sharing` times the
+/// memory of one, and all of them read the machine's free memory before any allocates.
+pub fn check_size_shared(deck: &Deck, sharing: usize) -> Result<(), ModelError> {
     let [nx, ny, nz] = deck.lattice.modules.map(|n| n as u128);
     let [nodes, bars] = size_bound(deck);
-    let need = RUN_BASE_BYTES as u128 + bars * BUILD_BYTES_PER_BAR + nodes * BUILD_BYTES_PER_NODE;
+    let one = RUN_BASE_BYTES as u128 + bars * BUILD_BYTES_PER_BAR + nodes * BUILD_BYTES_PER_NODE;
+    let sharing = sharing.max(1) as u128;
+    let need = one * sharing;
     let what = format!(
         "{nx} x {ny} x {nz} modules: up to {nodes} nodes and {bars} bars, about {:.3e} bytes",
-        need as f64
+        one as f64
     );
     if nodes >= u32::MAX as u128 || bars >= u32::MAX as u128 {
         return Err(ModelError::invalid(
@@ -194,19 +203,30 @@ pub fn check_size(deck: &Deck) -> Result<(), ModelError> {
             format!("{what}; ldem numbers nodes and bars in 32 bits (at most 4.29e9): use fewer modules"),
         ));
     }
-    if let Some(free) = available_memory() {
-        if need > free {
-            return Err(ModelError::invalid(
-                "lattice.modules",
-                format!(
-                    "{what}, more than the {:.3e} bytes this machine has free: use fewer or \
-                     larger modules (memory grows with the cube of 1/module_length)",
-                    free as f64
-                ),
-            ));
-        }
+    match available_memory() {
+        Some(free) if need > free => Err(too_large_for(&what, free, [sharing, need])),
+        _ => Ok(()),
     }
-    Ok(())
+}
+
+/// The refusal of a lattice that needs more than the `free` bytes of this machine, `need` in
+/// all for its `sharing` processes.
+fn too_large_for(what: &str, free: u128, [sharing, need]: [u128; 2]) -> ModelError {
+    let (free, need) = (free as f64, need as f64);
+    let message = if sharing == 1 {
+        format!(
+            "{what}, more than the {free:.3e} bytes this machine has free: use fewer or larger \
+             modules (memory grows with the cube of 1/module_length)"
+        )
+    } else {
+        format!(
+            "{what} for each of the {sharing} processes of this run on this machine (each holds \
+             the whole model), {need:.3e} bytes in all, more than the {free:.3e} bytes it has \
+             free: run fewer processes on each machine and give each more --threads (the run's \
+             files are the same), or use fewer or larger modules"
+        )
+    };
+    ModelError::invalid("lattice.modules", message)
 }
 
 /// The most nodes and bars the lattice of `deck` can have: those of the whole box of its modules
@@ -743,6 +763,34 @@ impl Model {
 #[cfg(test)]
 mod tests {
     use super::TimeFunction;
+
+    /// Processes of one run on one machine each hold the whole model: a lattice that fits the
+    /// machine's free memory for one process is refused for as many processes as make twice
+    /// that memory (more than enough for the free memory read twice to differ), with a message
+    /// that names the processes and what to do; for one it is not.
+    #[test]
+    fn a_lattice_for_too_many_processes_on_one_machine_is_refused() {
+        let Some(free) = super::available_memory() else {
+            return; // no /proc/meminfo: nothing to compare with
+        };
+        let deck = crate::Deck::parse(include_str!("../tests/decks/tiny_tension.toml"), &[])
+            .expect("deck");
+        let [nodes, bars] = super::size_bound(&deck);
+        let one = super::RUN_BASE_BYTES as u128
+            + bars * super::BUILD_BYTES_PER_BAR
+            + nodes * super::BUILD_BYTES_PER_NODE;
+        assert!(super::check_size_shared(&deck, 1).is_ok());
+        let sharing = (2 * free / one + 1) as usize;
+        let e = super::check_size_shared(&deck, sharing)
+            .expect_err("refused")
+            .to_string();
+        assert!(
+            e.contains("lattice.modules")
+                && e.contains(&format!("each of the {sharing} processes"))
+                && e.contains("--threads"),
+            "{e}"
+        );
+    }
 
     /// A ramped velocity: the displacement and the velocity are continuous where the ramp ends,
     /// the velocity grows linearly from rest (central differences of a quadratic are exact, so
