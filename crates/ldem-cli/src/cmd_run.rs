@@ -113,8 +113,12 @@ fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<
     let root = processes.is_root();
     let interrupt = interrupt_flag();
     let (deck, out) = deck_and_out(&args)?;
-    let sharing = processes.on_this_machine;
-    let model = load_model(&deck, &args.set, sharing, root && !args.quiet)?;
+    let model = load_model(
+        &deck,
+        &args.set,
+        processes.on_this_machine,
+        root && !args.quiet,
+    )?;
     // (over several processes the signal may reach them on either side of this test: the run
     // loop of process 0 then stops at its first step, for all of them)
     if processes.ranks.is_none() && interrupt.load(Ordering::Relaxed) {

@@ -81,12 +81,7 @@ fn a_deck_without_sensors_gets_its_catalogue_of_bar_events() {
     let text = TINY.edited("[[sensor]]\nname = \"S1\"\nat = [0.0, 0.015, 0.04]\n", "");
     let deck = write_deck(&dir, &text);
     let out = dir.join("run");
-    let r = ldem(&[
-        "run",
-        deck.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let r = ldem_run(&deck, &out, &[]);
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(r.status.success(), "{err}");
     assert!(!err.contains("could not be done"), "{err}");

@@ -765,9 +765,10 @@ mod tests {
     use super::TimeFunction;
 
     /// Processes of one run on one machine each hold the whole model: a lattice that fits the
-    /// machine's free memory for one process is refused for as many processes as make twice
-    /// that memory (more than enough for the free memory read twice to differ), with a message
-    /// that names the processes and what to do; for one it is not.
+    /// machine's free memory for one process is refused for as many processes as make at least
+    /// twice that memory (each needs more than the program's base, `RUN_BASE_BYTES`; twice is
+    /// more than enough for the free memory read twice to differ), with a message that names
+    /// the processes and what to do; for one it is not.
     #[test]
     fn a_lattice_for_too_many_processes_on_one_machine_is_refused() {
         let Some(free) = super::available_memory() else {
@@ -775,12 +776,8 @@ mod tests {
         };
         let deck = crate::Deck::parse(include_str!("../tests/decks/tiny_tension.toml"), &[])
             .expect("deck");
-        let [nodes, bars] = super::size_bound(&deck);
-        let one = super::RUN_BASE_BYTES as u128
-            + bars * super::BUILD_BYTES_PER_BAR
-            + nodes * super::BUILD_BYTES_PER_NODE;
         assert!(super::check_size_shared(&deck, 1).is_ok());
-        let sharing = (2 * free / one + 1) as usize;
+        let sharing = (2 * free / super::RUN_BASE_BYTES as u128 + 1) as usize;
         let e = super::check_size_shared(&deck, sharing)
             .expect_err("refused")
             .to_string();

@@ -21,20 +21,12 @@ fn model(text: &str, set: &[String]) -> Model {
     Model::build(&Deck::parse(text, set).expect("deck")).expect("model")
 }
 
-/// Runs a deck into a scratch folder and returns its summary and `history.csv` as columns.
-fn run_deck(name: &str, text: &str, set: &[String]) -> (Summary, Vec<String>, Vec<Vec<f64>>) {
+/// Runs a deck into a scratch folder and returns its summary and `history.csv`.
+fn run_deck(name: &str, text: &str, set: &[String]) -> (Summary, History) {
     let m = model(text, set);
     let dir = ldem_scratch::Scratch::new(&format!("platens-{name}"));
     let s = run(&m, &dir, &RunOptions::default(), &mut |_| {}).expect("run");
-    let h = History::read(&dir);
-    (s, h.names, h.rows)
-}
-
-fn col(names: &[String], name: &str) -> usize {
-    names
-        .iter()
-        .position(|n| n == name)
-        .unwrap_or_else(|| panic!("no column {name}"))
+    (s, History::read(&dir))
 }
 
 /// Test 1. A rigid platen presses a 6×6×12 prism (60 × 60 × 120 mm, E = 30 GPa) on a sliding
@@ -46,16 +38,17 @@ fn col(names: &[String], name: &str) -> usize {
 /// past the face, its force falls to zero and no node touches it.
 #[test]
 fn a_platen_pressing_a_prism_measures_e() {
-    let (s, names, rows) = run_deck("press", PRESS, &[]);
+    let (s, h) = run_deck("press", PRESS, &[]);
     assert!(s.completed, "{:?}", s.instability);
-    let held = rows
+    let held = h
+        .rows
         .iter()
         .min_by(|a, b| (a[0] - 4.5e-3).abs().total_cmp(&(b[0] - 4.5e-3).abs()))
         .unwrap();
     let (f, u, d) = (
-        held[col(&names, "top_f")],
-        held[col(&names, "top_u")],
-        held[col(&names, "ext_d")],
+        held[h.col("top_f")],
+        held[h.col("top_u")],
+        held[h.col("ext_d")],
     );
     let (a, e) = (0.06 * 0.06, 30e9);
     let e_measured = (f / a) / (-d / 0.06);
@@ -66,18 +59,18 @@ fn a_platen_pressing_a_prism_measures_e() {
     );
     assert!((e_measured / e - 1.0).abs() < 0.02, "E {e_measured}");
     assert_eq!(
-        held[col(&names, "top_contacts")],
+        held[h.col("top_contacts")],
         49.0,
         "7 × 7 corner nodes of the face"
     );
-    let reaction = held[col(&names, "bottom_fz")];
+    let reaction = held[h.col("bottom_fz")];
     assert!(
         (reaction / f - 1.0).abs() < 1e-3,
         "reaction {reaction} against {f}"
     );
-    let last = rows.last().unwrap();
-    assert_eq!(last[col(&names, "top_f")], 0.0);
-    assert_eq!(last[col(&names, "top_contacts")], 0.0);
+    let last = h.rows.last().unwrap();
+    assert_eq!(last[h.col("top_f")], 0.0);
+    assert_eq!(last[h.col("top_contacts")], 0.0);
     assert!(
         s.energy.balance_error < 0.01,
         "balance {}",
@@ -102,9 +95,9 @@ fn a_force_platen_comes_to_rest_where_its_force_is_borne() {
         "material.fracture_energy=9e3",
     ]
     .map(String::from);
-    let (_, names, rows) = run_deck("press-prescribed", PRESS, &elastic);
-    let hold: Vec<f64> = (rows.iter().filter(|r| r[0] > 4e-3 && r[0] < 5e-3))
-        .map(|r| r[col(&names, "top_f")])
+    let (_, h) = run_deck("press-prescribed", PRESS, &elastic);
+    let hold: Vec<f64> = (h.rows.iter().filter(|r| r[0] > 4e-3 && r[0] < 5e-3))
+        .map(|r| r[h.col("top_f")])
         .collect();
     let f10 = hold.iter().sum::<f64>() / hold.len() as f64;
     let (force, u_borne) = (1.08e4, 1e-5 * 1.08e4 / f10);
@@ -115,27 +108,27 @@ fn a_force_platen_comes_to_rest_where_its_force_is_borne() {
             "solver.duration=0.03".into(),
             "platen.0.motion={ force = [[0.0, 0.0], [3e-3, 1.08e4], [1.0, 1.08e4]] }".into(),
         ]);
-        let (s, names, rows) = run_deck(&format!("press-force-{damping}"), PRESS, &set);
+        let (s, h) = run_deck(&format!("press-force-{damping}"), PRESS, &set);
         assert!(s.completed, "{:?}", s.instability);
-        let (t, k) = (col(&names, "time_s"), col(&names, "kinetic_j"));
+        let (t, k) = (h.col("time_s"), h.col("kinetic_j"));
         let top_k = |a: f64, b: f64| {
-            (rows.iter().filter(|r| r[t] > a && r[t] <= b))
+            (h.rows.iter().filter(|r| r[t] > a && r[t] <= b))
                 .map(|r| r[k])
                 .fold(0.0, f64::max)
         };
-        let last = &rows[rows.len() - 2];
-        let u = last[col(&names, "top_u")];
+        let last = &h.rows[h.rows.len() - 2];
+        let u = last[h.col("top_u")];
         println!(
             "D_f {damping}: u {u:.6e} m against {u_borne:.6e} m; work {:.6e} J, F·u/2 {:.6e} J; \
              largest kinetic energy 10-20 ms {:.3e} J, 20-30 ms {:.3e} J",
-            last[col(&names, "external_work_j")],
+            last[h.col("external_work_j")],
             0.5 * force * u_borne,
             top_k(0.01, 0.02),
             top_k(0.02, 0.03)
         );
         if damping == "500" {
             assert!((u / u_borne - 1.0).abs() < 1e-3, "u {u} against {u_borne}");
-            let work = last[col(&names, "external_work_j")];
+            let work = last[h.col("external_work_j")];
             assert!(
                 (work / (0.5 * force * u_borne) - 1.0).abs() < 5e-3,
                 "work {work}"
@@ -159,7 +152,7 @@ fn a_force_platen_comes_to_rest_where_its_force_is_borne() {
 /// energy balance (the platens' work, kinetic energy and damping included) closes within 1 %.
 #[test]
 fn force_platens_hold_their_force_while_the_plate_cracks() {
-    let (s, names, rows) = run_deck("plate", PLATE, &[]);
+    let (s, h) = run_deck("plate", PLATE, &[]);
     assert!(
         s.completed && s.instability.is_none(),
         "{:?}",
@@ -167,8 +160,9 @@ fn force_platens_hold_their_force_while_the_plate_cracks() {
     );
     assert!(s.bars_broken > 1000, "{} bars broken", s.bars_broken);
     for p in ["pxm", "pxp", "pym", "pyp"] {
-        let c = col(&names, &format!("{p}_f"));
-        let hold: Vec<(f64, f64)> = rows
+        let c = h.col(&format!("{p}_f"));
+        let hold: Vec<(f64, f64)> = h
+            .rows
             .iter()
             .filter(|r| r[0] > 1.2e-3)
             .map(|r| (r[0], r[c]))
@@ -231,17 +225,17 @@ fn rollers_and_jaws_bear_on_the_nodes_that_touch_them() {
         let touching = no_node_crosses_a_platen(&m, m.steps as usize);
         println!("rollers at {deg}°: nodes on each roller {touching:?}");
         assert!(touching.iter().all(|&t| t > 0), "{touching:?}");
-        let (s, names, rows) = run_deck(&format!("rollers{deg}"), ROLLERS, &set);
+        let (s, h) = run_deck(&format!("rollers{deg}"), ROLLERS, &set);
         assert!(
             s.energy.balance_error < 0.01,
             "balance {}",
             s.energy.balance_error
         );
-        let last = rows.last().unwrap();
+        let last = h.rows.last().unwrap();
         let (load, left, right) = (
-            last[col(&names, "load_f")],
-            last[col(&names, "left_f")],
-            last[col(&names, "right_f")],
+            last[h.col("load_f")],
+            last[h.col("left_f")],
+            last[h.col("right_f")],
         );
         println!("  load {load:.4e} N, supports {left:.4e} + {right:.4e} N");
         if deg == "0" {
@@ -280,15 +274,12 @@ fn rollers_and_jaws_bear_on_the_nodes_that_touch_them() {
 fn capped_strips_give_a_disk_the_same_stiffness_at_any_rotation() {
     let stiffness = |deg: &str| {
         let set = [format!("lattice.rotation_deg={deg}")];
-        let (s, names, rows) = run_deck(&format!("capped{deg}"), CAPPED_DISK, &set);
+        let (s, h) = run_deck(&format!("capped{deg}"), CAPPED_DISK, &set);
         assert!(s.completed && s.energy.balance_error < 0.01, "{s:?}");
-        let (u, f, fb) = (
-            col(&names, "top_u"),
-            col(&names, "top_f"),
-            col(&names, "bottom_f"),
-        );
+        let (u, f, fb) = (h.col("top_u"), h.col("top_f"), h.col("bottom_f"));
         let at = |d: f64| {
-            let w = rows
+            let w = h
+                .rows
                 .windows(2)
                 .find(|w| w[0][u] <= d && d <= w[1][u])
                 .unwrap();
@@ -459,17 +450,17 @@ fn a_servo_opens_the_notch_at_its_rate() {
         panic!("the load roller is servo-driven")
     };
     assert_eq!(gain, 500.0, "the transit bound (8 900 1/s) is above D_f");
-    let (s, names, rows) = run_deck("servo", SERVO_BEAM, &[]);
+    let (s, h) = run_deck("servo", SERVO_BEAM, &[]);
     assert!(s.completed, "{:?}", s.instability);
     assert_eq!(s.bars_damaged + s.bars_broken, 0, "elastic");
     let (t, d, f, n) = (
-        col(&names, "time_s"),
-        col(&names, "cmod_d"),
-        col(&names, "load_f"),
-        col(&names, "load_contacts"),
+        h.col("time_s"),
+        h.col("cmod_d"),
+        h.col("load_f"),
+        h.col("load_contacts"),
     );
     let start = 5.0 / (gain * 0.7);
-    let after: Vec<&Vec<f64>> = rows.iter().filter(|r| r[t] >= start).collect();
+    let after: Vec<&Vec<f64>> = h.rows.iter().filter(|r| r[t] >= start).collect();
     let end = after.last().unwrap()[t];
     for k in 0..8 {
         let (a, b) = (
@@ -551,8 +542,10 @@ fn a_pi_servo_resumed_from_its_checkpoint_is_the_run_that_never_stopped() {
         let last = h.rows.last().unwrap();
         2.5e-3 * last[h.col("time_s")] - last[h.col("cmod_d")]
     };
-    let (_, names, rows) = run_deck("p-lag", SERVO_BEAM, &[]);
-    let (p, i) = (lag(History { names, rows }), lag(History::read(&whole)));
+    let (p, i) = (
+        lag(run_deck("p-lag", SERVO_BEAM, &[]).1),
+        lag(History::read(&whole)),
+    );
     println!("CMOD behind its target at the end: {p:.3e} m proportional, {i:.3e} m PI");
     assert!(p > 5e-6 && i.abs() < 0.1 * p, "{p} {i}");
 }
@@ -597,7 +590,7 @@ fn a_platen_on_a_spherical_seat_tilts_until_its_load_passes_the_seat() {
         (tilt / theory - 1.0).abs() < 0.1,
         "tilt {tilt} against {theory}"
     );
-    let (s, _, _) = run_deck("seat", &free, &set);
+    let (s, _) = run_deck("seat", &free, &set);
     assert!(s.energy.balance_error.abs() < 0.01, "{:?}", s.energy);
 }
 
@@ -618,14 +611,14 @@ fn a_seat_at_the_papers_damping_comes_to_rest() {
         "solver.duration=5e-3".to_string(),
         "solver.damping=500".to_string(),
     ];
-    let (s, names, rows) = run_deck("seat-500", &free, &set);
+    let (s, h) = run_deck("seat-500", &free, &set);
     let (t, k, w, n) = (
-        col(&names, "time_s"),
-        col(&names, "kinetic_j"),
-        col(&names, "external_work_j"),
-        col(&names, "top_contacts"),
+        h.col("time_s"),
+        h.col("kinetic_j"),
+        h.col("external_work_j"),
+        h.col("top_contacts"),
     );
-    let hold: Vec<&Vec<f64>> = rows.iter().filter(|r| r[t] >= 3.5e-3).collect();
+    let hold: Vec<&Vec<f64>> = h.rows.iter().filter(|r| r[t] >= 3.5e-3).collect();
     let worst = hold.iter().map(|r| r[k] / r[w]).fold(0.0, f64::max);
     println!("hold: largest kinetic energy / work {worst:.2e}");
     assert!(worst < 1e-4, "the seat rocks: K/W = {worst}");
