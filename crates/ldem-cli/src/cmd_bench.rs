@@ -64,7 +64,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&j)?);
     } else {
         println!(
-            "ldem      nodes {} bars {} steps {} processes {} threads {}: {:.3} s, {:.3e} bar updates/s, {:.0} bytes/bar/step ({:.1} GB/s), peak memory {:.1} MB ({:.0} bytes/bar), {} events, {} + {} bytes sent per step (across the cut + all-gather)",
+            "ldem      nodes {} bars {} steps {} processes {} threads {}: {:.3} s, {:.3e} bar updates/s, {:.0} bytes/bar/step ({:.1} GB/s), peak memory {:.1} MB ({:.0} bytes/bar), resident after the steps {:.1} MB, {} events, {} + {} bytes sent per step (across the cut + all-gather)",
             r.nodes,
             r.bars,
             r.steps,
@@ -76,6 +76,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
             r.traffic_gb_per_s,
             r.peak_memory_bytes as f64 / 1e6,
             r.peak_memory_per_bar,
+            r.resident_memory_bytes as f64 / 1e6,
             r.events,
             r.bytes_across_cut_per_step,
             r.bytes_gathered_per_step

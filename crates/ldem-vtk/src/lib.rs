@@ -34,7 +34,7 @@ mod write;
 
 pub use pvd::{read_pvd, PvdWriter};
 pub use read::read_vtu;
-pub use write::write_vtu;
+pub use write::{write_vtu, write_vtu_of};
 
 /// The values of one data array, borrowed from the caller.
 #[derive(Debug, Clone, Copy)]
@@ -66,6 +66,32 @@ pub enum FieldData<'a> {
 /// rest, when producing is a collective that others wait on).
 #[derive(Clone, Copy)]
 pub struct Producer<'a>(pub &'a dyn Fn(Push<'_>) -> io::Result<()>);
+
+/// The lines of a `.vtu` ([`write_vtu_of`]): given, or `count` lines whose point indices
+/// (two a line, as `f64`, each a whole number) a producer pushes in order, so that the writer
+/// need not hold them (parts gathered from other processes block by block).
+#[derive(Clone, Copy, Debug)]
+pub enum Lines<'a> {
+    /// The lines, each a pair of point indices.
+    Given(&'a [[u32; 2]]),
+    /// `count` lines from `produce`.
+    Streamed { count: usize, produce: Producer<'a> },
+}
+
+impl Lines<'_> {
+    /// The number of lines.
+    pub fn len(&self) -> usize {
+        match self {
+            Lines::Given(l) => l.len(),
+            Lines::Streamed { count, .. } => *count,
+        }
+    }
+
+    /// True when there is no line.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
 
 /// What a [`Producer`] hands its values to.
 pub type Push<'p> = &'p mut dyn FnMut(&[f64]) -> io::Result<()>;

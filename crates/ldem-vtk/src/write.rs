@@ -9,7 +9,7 @@ use std::path::Path;
 use base64::engine::general_purpose::STANDARD;
 use base64::write::EncoderWriter;
 
-use crate::{replace, Field, FieldData, Producer, Values};
+use crate::{replace, Field, FieldData, Lines, Producer, Values};
 
 /// Input bytes of a data array encoded per block (a multiple of 3, so that every block but the
 /// last encodes whole).
@@ -119,23 +119,70 @@ fn write_field<W: Write>(out: &mut W, f: &Field) -> io::Result<()> {
             components,
             as_u8,
             produce,
-        } => write_streamed(out, f.name, tuples * components, as_u8, produce)?,
+        } => {
+            let encoding = if as_u8 { Encoding::U8 } else { Encoding::F64 };
+            write_streamed(out, f.name, tuples * components, encoding, produce)?
+        }
     }
     end_array(out)
 }
 
-/// The payload of a [`FieldData::Streamed`] array of `n` values: its byte count, then each
-/// value pushed, as `f64` or `u8`; an error if the producer pushes more or fewer than `n`.
+/// How the values of a streamed array are stored: `Float64`, `UInt8` (each a whole number
+/// 0–255), or the connectivity's integers of 4 or 8 bytes (each a whole number below the
+/// number of points).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Encoding {
+    F64,
+    U8,
+    Int { bytes: usize, points: usize },
+}
+
+impl Encoding {
+    fn size(self) -> usize {
+        match self {
+            Encoding::F64 => 8,
+            Encoding::U8 => 1,
+            Encoding::Int { bytes, .. } => bytes,
+        }
+    }
+
+    /// Appends the bytes of `values`, or says why one cannot be stored so.
+    fn put(self, values: &[f64], bytes: &mut Vec<u8>) -> Result<(), &'static str> {
+        let whole_below = |top: f64| {
+            values
+                .iter()
+                .all(|&v| (0.0..top).contains(&v) && v.fract() == 0.0)
+        };
+        match self {
+            Encoding::F64 => values
+                .iter()
+                .for_each(|v| bytes.extend_from_slice(&v.to_le_bytes())),
+            Encoding::U8 if whole_below(256.0) => bytes.extend(values.iter().map(|&v| v as u8)),
+            Encoding::U8 => return Err("of UInt8 has a value that is not a whole number 0-255"),
+            Encoding::Int { bytes: 4, points } if whole_below(points as f64) => values
+                .iter()
+                .for_each(|&v| bytes.extend_from_slice(&(v as i32).to_le_bytes())),
+            Encoding::Int { points, .. } if whole_below(points as f64) => values
+                .iter()
+                .for_each(|&v| bytes.extend_from_slice(&(v as i64).to_le_bytes())),
+            Encoding::Int { .. } => return Err("names a point beyond the points"),
+        }
+        Ok(())
+    }
+}
+
+/// The payload of a streamed array of `n` values ([`FieldData::Streamed`], or streamed
+/// lines' connectivity): its byte count, then each value pushed, stored as `encoding` says;
+/// an error if the producer pushes more or fewer than `n`, or a value `encoding` cannot store.
 fn write_streamed<W: Write>(
     out: &mut W,
     name: &str,
     n: usize,
-    as_u8: bool,
+    encoding: Encoding,
     Producer(produce): Producer,
 ) -> io::Result<()> {
-    let size = if as_u8 { 1 } else { 8 };
     let mut enc = EncoderWriter::new(out, &STANDARD);
-    enc.write_all(&((n * size) as u64).to_le_bytes())?;
+    enc.write_all(&((n * encoding.size()) as u64).to_le_bytes())?;
     let invalid = |what: String| io::Error::new(io::ErrorKind::InvalidData, what);
     let mut pushed = 0usize;
     let mut bytes = Vec::new();
@@ -143,28 +190,18 @@ fn write_streamed<W: Write>(
     let mut failed: Option<io::Error> = None;
     let produced = produce(&mut |values: &[f64]| {
         pushed += values.len();
+        bytes.clear();
         let step = if failed.is_some() {
             Ok(())
         } else if pushed > n {
             Err(invalid(format!(
                 "streamed field {name:?} has {pushed} values or more, expected {n}"
             )))
-        } else if as_u8
-            && values
-                .iter()
-                .any(|&v| !(0.0..=255.0).contains(&v) || v.fract() != 0.0)
-        {
-            Err(invalid(format!(
-                "streamed field {name:?} of UInt8 has a value that is not a whole number 0-255"
-            )))
         } else {
-            bytes.clear();
-            if as_u8 {
-                bytes.extend(values.iter().map(|&v| v as u8));
-            } else {
-                (values.iter()).for_each(|v| bytes.extend_from_slice(&v.to_le_bytes()));
+            match encoding.put(values, &mut bytes) {
+                Ok(()) => enc.write_all(&bytes),
+                Err(why) => Err(invalid(format!("streamed field {name:?} {why}"))),
             }
-            enc.write_all(&bytes)
         };
         match step {
             Err(e) if failed.is_none() => {
@@ -212,13 +249,30 @@ pub fn write_vtu(
     point_fields: &[Field],
     cell_fields: &[Field],
 ) -> io::Result<()> {
+    write_vtu_of(path, points, Lines::Given(lines), point_fields, cell_fields)
+}
+
+/// [`write_vtu`] of lines given or streamed ([`Lines`]): the same bytes for the same lines.
+/// Streamed lines that name a point beyond the points are an `InvalidData` error, and nothing
+/// is written.
+pub fn write_vtu_of(
+    path: &Path,
+    points: &[[f64; 3]],
+    lines: Lines,
+    point_fields: &[Field],
+    cell_fields: &[Field],
+) -> io::Result<()> {
     for f in point_fields {
         check_len("point", f.name, f.data.len(), points.len())?;
     }
     for f in cell_fields {
         check_len("cell", f.name, f.data.len(), lines.len())?;
     }
-    if let Some(bad) = lines
+    let given = match lines {
+        Lines::Given(given) => given,
+        Lines::Streamed { .. } => &[],
+    };
+    if let Some(bad) = given
         .iter()
         .find(|l| l[0] as usize >= points.len() || l[1] as usize >= points.len())
     {
@@ -240,7 +294,7 @@ pub fn write_vtu(
 fn write_vtu_body(
     w: &mut BufWriter<File>,
     points: &[[f64; 3]],
-    lines: &[[u32; 2]],
+    lines: Lines,
     point_fields: &[Field],
     cell_fields: &[Field],
 ) -> io::Result<()> {
@@ -268,23 +322,47 @@ fn write_vtu_body(
 
     // cells
     w.write_all(b"      <Cells>\n")?;
-    let small =
-        points.len() <= i32::MAX as usize && lines.len().saturating_mul(2) <= i32::MAX as usize;
-    if small {
-        write_cells(w, lines, "Int32", 4, |b, v| {
-            b.extend_from_slice(&(v as i32).to_le_bytes())
-        })?;
-    } else {
-        write_cells(w, lines, "Int64", 8, |b, v| {
-            b.extend_from_slice(&v.to_le_bytes())
-        })?;
+    let n = lines.len();
+    let small = points.len() <= i32::MAX as usize && n.saturating_mul(2) <= i32::MAX as usize;
+    let (int_type, size) = if small { ("Int32", 4) } else { ("Int64", 8) };
+    begin_array(w, int_type, "connectivity", 1)?;
+    match lines {
+        Lines::Given(lines) => write_payload(w, lines, 2 * size, |b, p| {
+            for l in p {
+                put_int(b, size, l[0] as i64);
+                put_int(b, size, l[1] as i64);
+            }
+        })?,
+        Lines::Streamed { produce, .. } => {
+            let points = points.len();
+            let encoding = Encoding::Int {
+                bytes: size,
+                points,
+            };
+            write_streamed(w, "connectivity", 2 * n, encoding, produce)?
+        }
     }
+    end_array(w)?;
+    begin_array(w, int_type, "offsets", 1)?;
+    write_payload_of(w, n, size, |b, range| {
+        range.for_each(|i| put_int(b, size, 2 * (i as i64 + 1)))
+    })?;
+    end_array(w)?;
     begin_array(w, "UInt8", "types", 1)?;
-    write_payload(w, lines, 1, |b, p| b.resize(p.len(), 3u8))?;
+    write_payload_of(w, n, 1, |b, range| b.resize(range.len(), 3u8))?;
     end_array(w)?;
     w.write_all(b"      </Cells>\n")?;
 
     w.write_all(b"    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n")
+}
+
+/// Appends `v` as a little-endian integer of `size` (4 or 8) bytes.
+fn put_int(b: &mut Vec<u8>, size: usize, v: i64) {
+    if size == 4 {
+        b.extend_from_slice(&(v as i32).to_le_bytes());
+    } else {
+        b.extend_from_slice(&v.to_le_bytes());
+    }
 }
 
 /// A `<PointData>` or `<CellData>` element and its arrays, naming its first scalar array
@@ -313,34 +391,6 @@ fn write_data_section<W: Write>(
         write_field(w, f)?;
     }
     writeln!(w, "      </{tag}>")
-}
-
-/// The `connectivity` and `offsets` arrays of `lines` as the integer type `int_type` of `size`
-/// bytes, whose little-endian bytes `put` appends.
-fn write_cells<W: Write>(
-    w: &mut W,
-    lines: &[[u32; 2]],
-    int_type: &str,
-    size: usize,
-    put: impl Fn(&mut Vec<u8>, i64),
-) -> io::Result<()> {
-    begin_array(w, int_type, "connectivity", 1)?;
-    write_payload(w, lines, 2 * size, |b, p| {
-        p.iter().for_each(|l| {
-            put(b, l[0] as i64);
-            put(b, l[1] as i64);
-        })
-    })?;
-    end_array(w)?;
-    begin_array(w, int_type, "offsets", 1)?;
-    let mut k = 0i64;
-    write_payload(w, lines, size, |b, p| {
-        for _ in p {
-            k += 2;
-            put(b, k);
-        }
-    })?;
-    end_array(w)
 }
 
 #[cfg(test)]

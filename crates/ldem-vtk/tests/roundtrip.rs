@@ -317,6 +317,21 @@ fn a_computed_field_writes_the_bytes_of_its_values() {
     assert_eq!(bits(&v.values), bits(&values));
 }
 
+/// Pushes `values` in pieces of 1, 2, …, `longest` values, again and again, as the parts of
+/// several processes of uneven sizes arrive.
+fn push_in_pieces(values: &[f64], push: Push, longest: usize) -> std::io::Result<()> {
+    let mut at = 0;
+    for len in (1..=longest).cycle() {
+        if at == values.len() {
+            return Ok(());
+        }
+        let end = (at + len).min(values.len());
+        push(&values[at..end])?;
+        at = end;
+    }
+    Ok(())
+}
+
 /// Streamed fields (`FieldData::Streamed`, pushed in pieces of uneven length, as the parts of
 /// several processes arrive) write the same bytes as the arrays of their values: a vector
 /// field as `Vec3`, a state code as `U8`; a producer that pushes one value too few or too many
@@ -333,19 +348,7 @@ fn a_streamed_field_writes_the_bytes_of_its_values() {
     let codes: Vec<u8> = (0..lines.len()).map(|i| (i % 3) as u8).collect();
     let flat: Vec<f64> = vectors.iter().flatten().copied().collect();
     let as_f64: Vec<f64> = codes.iter().map(|&c| c as f64).collect();
-    // pieces of 1, 2, …, 997 values, then the rest
-    let in_pieces = |values: &[f64], push: Push| {
-        let mut at = 0;
-        for len in (1..998).cycle() {
-            let end = (at + len).min(values.len());
-            push(&values[at..end])?;
-            at = end;
-            if at == values.len() {
-                return Ok(());
-            }
-        }
-        Ok(())
-    };
+    let in_pieces = |values: &[f64], push: Push| push_in_pieces(values, push, 997);
     let vector_producer = |push: Push| in_pieces(&flat, push);
     let code_producer = |push: Push| in_pieces(&as_f64, push);
     let (held, streamed) = (dir.join("held.vtu"), dir.join("streamed.vtu"));
@@ -408,5 +411,47 @@ fn a_streamed_field_writes_the_bytes_of_its_values() {
     let bad = dir.join("bad.vtu");
     let e = write(&bad, FieldData::Vec3(&vectors), cell).expect_err("refused");
     assert!(e.to_string().contains("not a whole number 0-255"), "{e}");
+    assert!(!bad.exists(), "a file was left");
+}
+
+/// Streamed lines (`Lines::Streamed`, their point indices pushed in pieces of uneven length,
+/// as the parts of several processes arrive) write the same bytes as the lines given; a line
+/// that names a point beyond the points, or a count that is not the lines', is an error, not
+/// a file.
+#[test]
+fn streamed_lines_write_the_bytes_of_the_lines_given() {
+    let dir = temp_dir("streamed-lines");
+    let n = 30_011;
+    let pts: Vec<[f64; 3]> = (0..n).map(|i| [i as f64, -0.5, 0.125]).collect();
+    // each point to a point some way on, so that no index is its position's
+    let lines: Vec<[u32; 2]> = (0..n as u32 - 7).map(|i| [i, i + 1 + i % 7]).collect();
+    let ends: Vec<f64> = lines.iter().flatten().map(|&i| i as f64).collect();
+    let in_pieces = |values: &[f64], push: Push| push_in_pieces(values, push, 1000);
+    let (given, streamed) = (dir.join("given.vtu"), dir.join("streamed.vtu"));
+    write_vtu(&given, &pts, &lines, &[], &[]).expect("written");
+    let producer = |push: Push| in_pieces(&ends, push);
+    let of = |count: usize| Lines::Streamed {
+        count,
+        produce: Producer(&producer),
+    };
+    write_vtu_of(&streamed, &pts, of(lines.len()), &[], &[]).expect("written");
+    assert_eq!(
+        std::fs::read(&given).unwrap(),
+        std::fs::read(&streamed).unwrap(),
+        "the two files differ"
+    );
+    let bad = dir.join("bad.vtu");
+    let e = write_vtu_of(&bad, &pts, of(lines.len() + 1), &[], &[]).expect_err("refused");
+    assert!(e.to_string().contains("has only"), "{e}");
+    assert!(!bad.exists(), "a file was left");
+    let mut beyond = ends.clone();
+    beyond[ends.len() / 3] = n as f64;
+    let producer = |push: Push| in_pieces(&beyond, push);
+    let lines_beyond = Lines::Streamed {
+        count: lines.len(),
+        produce: Producer(&producer),
+    };
+    let e = write_vtu_of(&bad, &pts, lines_beyond, &[], &[]).expect_err("refused");
+    assert!(e.to_string().contains("names a point beyond"), "{e}");
     assert!(!bad.exists(), "a file was left");
 }

@@ -278,7 +278,7 @@ impl Checkpoint {
             let mut o = Out::new(w);
             header(&mut o, model, state.step, generation);
             o.u64(rank as u64);
-            encode_piece(&mut o, state, own);
+            encode_piece(&mut o, model, state, own);
             o.finish()
         })
         .map_err(|e| io_error(&path, e))
@@ -299,7 +299,7 @@ impl Checkpoint {
         let pieces = r.u64().ok_or_else(|| r.failure(&path, damaged))?;
         let mut state = State::new(model);
         state.step = step;
-        let decoded = decode_piece(&mut r, &mut state, [0, 0])
+        let decoded = decode_piece(&mut r, model, &mut state, [0, 0])
             .and_then(|at| Some((at, decode(&mut r, model, channels, state, generation)?)));
         let (mut at, mut c) = decoded.ok_or_else(|| r.failure(&path, damaged))?;
         for rank in 1..pieces as usize {
@@ -330,7 +330,7 @@ impl<S: Borrow<State>> Checkpoint<S> {
             let mut o = Out::new(w);
             header(&mut o, model, s.step, self.generation);
             o.u64(pieces as u64);
-            encode_piece(&mut o, s, own);
+            encode_piece(&mut o, model, s, own);
             self.encode_rest(&mut o);
             o.finish()
         })
@@ -465,29 +465,51 @@ fn read_header(r: &mut In<impl Read>, model: &Model) -> Result<[u64; 2], &'stati
     }
 }
 
-/// A rank's piece of the state: its nodes and bars, their positions, velocities, largest
-/// strains and bar states.
-fn encode_piece(o: &mut Out<impl Write>, s: &State, [nodes, bars]: [Range<usize>; 2]) {
+/// A rank's piece of the state: its nodes and bars (numbered among all), their positions,
+/// velocities, largest strains and bar states.
+fn encode_piece(
+    o: &mut Out<impl Write>,
+    model: &Model,
+    s: &State,
+    [nodes, bars]: [Range<usize>; 2],
+) {
     for v in [nodes.start, nodes.end, bars.start, bars.end] {
         o.u64(v as u64);
     }
     o.vec3s(&s.x[nodes.clone()]);
     o.vec3s(&s.v[nodes]);
-    o.f64s(s.max_strain[bars.clone()].iter().copied());
-    o.u64(bars.len() as u64);
-    o.bytes(&s.bar_state[bars]);
+    let local = model.local_bars(bars);
+    o.f64s(s.max_strain[local.clone()].iter().copied());
+    o.u64(local.len() as u64);
+    o.bytes(&s.bar_state[local]);
 }
 
 /// Reads into `s` a piece that starts at node and bar `from`; returns where the next begins.
-fn decode_piece(r: &mut In<impl Read>, s: &mut State, from: [usize; 2]) -> Option<[usize; 2]> {
+/// Of its bars, those `model` holds go into `s` (all of them, but on a process of a run over
+/// several: `crate::slab`).
+fn decode_piece(
+    r: &mut In<impl Read>,
+    model: &Model,
+    s: &mut State,
+    from: [usize; 2],
+) -> Option<[usize; 2]> {
     let [n0, n1, b0, b1] = [r.u64()?, r.u64()?, r.u64()?, r.u64()?].map(|v| v as usize);
     let fits = [n0, b0] == from && n0 <= n1 && n1 <= s.x.len() && b0 <= b1;
-    (fits && b1 <= s.max_strain.len()).then_some(())?;
+    (fits && b1 <= model.bars()).then_some(())?;
     r.vec3s_into(&mut s.x[n0..n1])?;
     r.vec3s_into(&mut s.v[n0..n1])?;
-    r.f64s_into(&mut s.max_strain[b0..b1])?;
+    // the piece's bars that this process holds, among the piece's and in its arrays
+    let held = model.held_bars();
+    let start = b0.max(held.start).min(b1);
+    let end = b1.min(held.end).max(start);
+    let (of_piece, local) = (start - b0..end - b0, model.local_bars(start..end));
+    let max_strain = r.f64s(b1 - b0)?;
+    s.max_strain[local.clone()].copy_from_slice(&max_strain[of_piece.clone()]);
+    drop(max_strain);
     (r.u64()? as usize == b1 - b0).then_some(())?;
-    r.fill(&mut s.bar_state[b0..b1])?;
+    let mut states = vec![0u8; b1 - b0];
+    r.fill(&mut states)?;
+    s.bar_state[local].copy_from_slice(&states[of_piece]);
     Some([n1, b1])
 }
 
@@ -534,7 +556,7 @@ fn read_piece(
             state.step
         )));
     }
-    let decoded = decode_piece(&mut r, state, from).filter(|_| r.at_end());
+    let decoded = decode_piece(&mut r, model, state, from).filter(|_| r.at_end());
     decoded.ok_or_else(|| r.failure(&path, "the piece of the checkpoint is truncated or damaged"))
 }
 

@@ -8,9 +8,8 @@ use serde_json::{json, Value};
 
 /// The derived model as one JSON object (keys of docs/files.md).
 pub fn model_json(model: &Model) -> Value {
-    let normal = (0..model.bars())
-        .filter(|&b| model.bar_type(b) == BarType::Normal)
-        .count();
+    let all = (model.all_bars_json.clone()).unwrap_or_else(|| all_bars_json(model));
+    let normal = all["bars_normal"].as_u64().unwrap_or(0) as usize;
     let m = &model.material;
     let deck = &model.deck;
     let c_p = (deck.material.young_modulus / deck.material.density).sqrt();
@@ -86,7 +85,7 @@ pub fn model_json(model: &Model) -> Value {
             "normal": bar_json(BarType::Normal),
             "diagonal": bar_json(BarType::Diagonal),
         },
-        "random_field": random_field_json(model),
+        "random_field": random_field_json(model, &all),
         "warnings": model.warnings,
     })
 }
@@ -105,9 +104,8 @@ pub fn realised_stats(v: impl ExactSizeIterator<Item = f64> + Clone) -> Value {
 
 /// The random fields as asked for and as realised over the model's bars (a region's
 /// critical-strain factor scales `ε_p` and, squared, `G_f` of its bars, and so shows here).
-fn random_field_json(model: &Model) -> Value {
+fn random_field_json(model: &Model, all: &Value) -> Value {
     let m = &model.deck.material;
-    let bars = 0..model.bars();
     json!({
         "correlation": m.correlation,
         "correlation_length_m": m.correlation_length,
@@ -116,6 +114,26 @@ fn random_field_json(model: &Model) -> Value {
             "fracture_energy_cv": m.fracture_energy_cv,
             "young_modulus_cv": m.young_modulus_cv,
         },
+        "fracture_energy_n_per_m": all["fracture_energy_n_per_m"],
+        "critical_strain": all["critical_strain"],
+        "young_modulus_pa": all["young_modulus_pa"],
+    })
+}
+
+/// What `model.json` says of all the bars of a model that holds them all: the normal bars'
+/// count and the random fields as realised over the bars ([`Model::all_bars_json`]).
+pub fn all_bars_json(model: &Model) -> Value {
+    assert_eq!(
+        model.held_bars(),
+        0..model.bars(),
+        "a model that holds every bar"
+    );
+    let bars = 0..model.bars();
+    let normal = (bars.clone())
+        .filter(|&b| model.bar_type(b) == BarType::Normal)
+        .count();
+    json!({
+        "bars_normal": normal,
         "fracture_energy_n_per_m": realised_stats(bars.clone().map(|b| model.bar_fracture_energy(b))),
         "critical_strain": realised_stats(model.critical_strain.iter().copied()),
         "young_modulus_pa": realised_stats(bars.map(|b| model.bar_young_modulus(b))),

@@ -8,6 +8,7 @@
 pub mod bench;
 pub mod boundary;
 pub mod checkpoint;
+pub mod cut;
 pub mod deck;
 pub mod derived;
 pub mod error;
@@ -25,7 +26,8 @@ pub mod random;
 pub mod ranks;
 pub mod run;
 pub mod seat;
-pub mod snapshot_state;
+pub mod slab;
+pub mod snapshot_arrays;
 pub mod solver;
 mod stability;
 

@@ -7,6 +7,7 @@
 //! (`crate::boundary`), sensors, gauges and platens, the time step, and last the renumbering.
 
 use crate::boundary::{AppliedLoad, Boundary, Constraints, PrescribedNode};
+use crate::cut::SweepCut;
 use crate::deck::{interpolate, Deck, DirectionDeck, TimeStepDeck};
 use crate::error::ModelError;
 use crate::gauge::Gauge;
@@ -78,6 +79,7 @@ pub struct Sensor {
 }
 
 /// The model: everything that does not change during a run.
+#[derive(Clone)]
 pub struct Model {
     /// The deck it was built from (overrides applied).
     pub deck: Deck,
@@ -93,7 +95,10 @@ pub struct Model {
     /// Lumped nodal masses, kg.
     pub mass: Vec<f64>,
     /// Bar end nodes, the first below the second; bars sorted by first node, then second
-    /// (the solver's sweep order, see [`Model::build`]'s numbering).
+    /// (the solver's sweep order, see [`Model::build`]'s numbering). This and every other
+    /// array of the bars (here, in the lattice and in the state) holds the bars
+    /// [`Model::held_bars`], all of them but on a process of a run over several
+    /// (`crate::slab`), and is indexed from the first of them ([`Model::local_bars`]).
     pub bar_nodes: Vec<[u32; 2]>,
     /// `E·A` of each bar, N.
     pub ea: Vec<f64>,
@@ -140,6 +145,14 @@ pub struct Model {
     pub power_iterations: usize,
     /// What `ldem check` and the run warn about (a sensor far from the point asked for, …).
     pub warnings: Vec<String>,
+    /// The cut of the sweep into chunks, made from all the bars.
+    pub cut: SweepCut,
+    /// The first bar held ([`Model::held_bars`]).
+    pub first_held_bar: usize,
+    /// What `model.json` says of all the bars (counts by type, the random fields as
+    /// realised), kept when a process gives up the others' bars; `None` while it holds them
+    /// all (`crate::derived` computes it from them).
+    pub all_bars_json: Option<serde_json::Value>,
 }
 
 /// Prescribed speeds above this fraction of `sqrt(E/ρ)` draw a warning: a quasi-static test
@@ -185,8 +198,9 @@ pub fn check_size(deck: &Deck) -> Result<(), ModelError> {
 }
 
 /// The same for `sharing` processes of one run on this machine (`mpirun -n N` puts several
-/// on one), each of which builds and holds the whole model: they need `sharing` times the
-/// memory of one, and all of them read the machine's free memory before any allocates.
+/// on one), each of which builds the whole model (the peak of its memory; after it, it keeps
+/// its own bars only: `crate::slab`): they need `sharing` times the memory of one, and all of
+/// them read the machine's free memory before any allocates.
 pub fn check_size_shared(deck: &Deck, sharing: usize) -> Result<(), ModelError> {
     let [nx, ny, nz] = deck.lattice.modules.map(|n| n as u128);
     let [nodes, bars] = size_bound(deck);
@@ -220,7 +234,7 @@ fn too_large_for(what: &str, free: u128, [sharing, need]: [u128; 2]) -> ModelErr
         )
     } else {
         format!(
-            "{what} for each of the {sharing} processes of this run on this machine (each holds \
+            "{what} for each of the {sharing} processes of this run on this machine (each builds \
              the whole model), {need:.3e} bytes in all, more than the {free:.3e} bytes it has \
              free: run fewer processes on each machine and give each more --threads (the run's \
              files are the same), or use fewer or larger modules"
@@ -538,11 +552,15 @@ impl Model {
             steps: 0,
             power_iterations: 0,
             warnings,
+            cut: SweepCut::default(),
+            first_held_bar: 0,
+            all_bars_json: None,
         };
         model.choose_time_step()?;
         // Last, so that the random fields, the perturbation and the time step stay those drawn
         // in the lattice's own numbering; the sweep's numbering is applied to the finished model.
         model.renumber();
+        model.cut = SweepCut::of(&model.bar_nodes, model.nodes(), deck.solver.sweep_chunks);
         Ok(model)
     }
 
@@ -623,12 +641,33 @@ impl Model {
         self.x0.len()
     }
 
-    /// Number of bars.
+    /// Number of bars of the model (those this process holds: [`Model::held_bars`]).
     pub fn bars(&self) -> usize {
-        self.bar_nodes.len()
+        self.cut.bars()
     }
 
-    /// Young's modulus of bar `b`, Pa: the random field's value, or the deck's `E`.
+    /// The bars whose arrays this process holds, in the numbering of all bars: all of them,
+    /// but on a process of a run over several, which holds those of its own chunks.
+    pub fn held_bars(&self) -> std::ops::Range<usize> {
+        self.first_held_bar..self.first_held_bar + self.bar_nodes.len()
+    }
+
+    /// The indices into the arrays of the bars of the bars `bars` (numbered among all), which
+    /// this process holds.
+    pub fn local_bars(&self, bars: std::ops::Range<usize>) -> std::ops::Range<usize> {
+        let held = self.held_bars();
+        if bars.is_empty() {
+            return 0..0;
+        }
+        assert!(
+            held.start <= bars.start && bars.end <= held.end,
+            "bars {bars:?} not held ({held:?})"
+        );
+        bars.start - held.start..bars.end - held.start
+    }
+
+    /// Young's modulus of bar `b` (an index into the arrays of the bars held), Pa: the random
+    /// field's value, or the deck's `E`.
     pub fn bar_young_modulus(&self, b: usize) -> f64 {
         if self.young_modulus.is_empty() {
             self.deck.material.young_modulus
@@ -637,14 +676,14 @@ impl Model {
         }
     }
 
-    /// Specific fracture energy of bar `b`, `G_f = d_eq·E·ε_p²` (Eq. 12), N/m: the random
+    /// Specific fracture energy of bar `b` (an index into the arrays of the bars held), `G_f = d_eq·E·ε_p²` (Eq. 12), N/m: the random
     /// field's value, times the square of a region's critical-strain factor.
     pub fn bar_fracture_energy(&self, b: usize) -> f64 {
         let ep = self.critical_strain[b];
         self.material.d_eq_m * self.bar_young_modulus(b) * ep * ep
     }
 
-    /// The type of bar `b`.
+    /// The type of bar `b` (an index into the arrays of the bars held).
     pub fn bar_type(&self, b: usize) -> BarType {
         self.lattice.bar_type[b]
     }
@@ -733,7 +772,7 @@ impl Model {
             let (a, c) = (old_to_new[b[0] as usize], old_to_new[b[1] as usize]);
             *b = [a.min(c), a.max(c)];
         }
-        let mut bar_order: Vec<u32> = (0..self.bars() as u32).collect();
+        let mut bar_order: Vec<u32> = (0..self.bar_nodes.len() as u32).collect();
         bar_order.sort_by_key(|&b| {
             let [a, c] = self.bar_nodes[b as usize];
             ((a as u64) << 32) | c as u64

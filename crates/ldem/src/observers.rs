@@ -86,8 +86,7 @@ impl Events {
                     c.rupture_events += 1;
                 }
             }
-            self.file
-                .line(&event_row(model, e, model.deck.solver.duration))?;
+            self.file.line(&event_row(e, model.deck.solver.duration))?;
         }
         Ok(())
     }

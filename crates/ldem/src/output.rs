@@ -5,9 +5,9 @@
 use crate::error::RunError;
 use crate::material::BarType;
 use crate::model::Model;
-use crate::snapshot_state::{StateArray, STATE_ARRAYS};
-use crate::solver::{bar_state, BarEvent, EventKind, Solver, State, StepMeasures};
-use ldem_vtk::{Field, FieldData, Producer, Push, PvdWriter, Values};
+use crate::snapshot_arrays::{material_arrays, snapshot_arrays, SnapshotArray, STATE_ARRAYS};
+use crate::solver::{bar_state, BarEvent, Solver, State, StepMeasures};
+use ldem_vtk::{Field, FieldData, Lines, Producer, Push, PvdWriter, Values};
 use std::cell::{Cell, RefCell};
 use std::fs::File;
 use std::io::Write;
@@ -327,32 +327,25 @@ pub fn resistance(force: [f64; 3], direction: [f64; 3]) -> f64 {
 pub const EVENTS_HEADER: &str = "time_s,t_norm,bar,kind,type,x_m,y_m,z_m,critical_strain,energy_j";
 
 /// One row of `events.csv`, normalising time by `t_ref`.
-pub fn event_row(model: &Model, e: &BarEvent, t_ref: f64) -> String {
-    let b = e.bar as usize;
-    let [na, nc] = model.bar_nodes[b];
-    let (pa, pc) = (model.x0[na as usize], model.x0[nc as usize]);
-    let (ea, ep, er, l0) = (
-        model.ea[b],
-        model.critical_strain[b],
-        model.limit_strain[b],
-        model.l0[b],
-    );
-    let energy = match e.kind {
-        EventKind::Damage => 0.5 * ea * ep * ep * l0,
-        EventKind::Rupture => 0.5 * ea * ep * er * l0,
+pub fn event_row(e: &BarEvent, t_ref: f64) -> String {
+    let p = e.midpoint;
+    let kind = if e.diagonal {
+        BarType::Diagonal
+    } else {
+        BarType::Normal
     };
     format!(
         "{:.9e},{:.6e},{},{},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}",
         e.time,
         e.time / t_ref,
-        b,
+        e.bar,
         e.kind.name(),
-        model.bar_type(b).name(),
-        0.5 * (pa[0] + pc[0]),
-        0.5 * (pa[1] + pc[1]),
-        0.5 * (pa[2] + pc[2]),
-        ep,
-        energy
+        kind.name(),
+        p[0],
+        p[1],
+        p[2],
+        e.critical_strain,
+        e.energy
     )
 }
 
@@ -431,76 +424,20 @@ impl Snapshots {
     /// The bars' fields but `state` and `type` are computed as they are written, not held. In
     /// a run over several processes (rank 0; the others call [`Snapshots::send_parts`] at the
     /// same step) the arrays of the state are written as the ranks' parts arrive
-    /// (`snapshot_state`), the same bytes.
+    /// (`snapshot_arrays`), the same bytes.
     pub fn write(
         &mut self,
         model: &Model,
         state: &State,
         solver: &mut Solver,
     ) -> Result<(), RunError> {
-        let nb = model.bars();
-        let several = solver.spread_over_ranks();
-        self.displacement.clear();
-        if !several {
-            self.displacement
-                .extend((0..model.nodes()).map(|n| state.displacement(model, n)));
-        }
-        if self.bar_type.len() != nb {
-            self.bar_type = (0..nb)
-                .map(|b| (model.bar_type(b) == BarType::Diagonal) as u8)
-                .collect();
-        }
-        // (this process's bars: on rank 0 of several, the others' copies are stale)
-        let own = solver.owned_bars();
-        debug_assert!(state.bar_state[own].iter().all(|&s| s <= bar_state::BROKEN));
         let name = format!("snapshot_{:04}.vtu", self.count);
         let path = self.dir.join(&name);
-        // several processes: each array of the state gathered as it is written, in the order
-        // of STATE_ARRAYS, which is the order of the fields below
-        let gathered = Gathered {
-            solver: RefCell::new(solver),
-            state,
-            done: Cell::new(0),
+        let written = if solver.spread_over_ranks() {
+            write_gathered(model, state, solver, &path)
+        } else {
+            self.write_whole(model, state, &path)
         };
-        let producers = STATE_ARRAYS.map(|array| {
-            let gathered = &gathered;
-            move |push: Push| gathered.produce(array, push)
-        });
-        let values = STATE_ARRAYS.map(|array| move |b: usize| array.bar_value(model, state, b));
-        let field = |i: usize| {
-            let array = STATE_ARRAYS[i];
-            let data = if several {
-                FieldData::Streamed {
-                    tuples: if array.of_nodes() { model.nodes() } else { nb },
-                    components: array.components(),
-                    as_u8: array == StateArray::Code,
-                    produce: Producer(&producers[i]),
-                }
-            } else {
-                match array {
-                    StateArray::Displacement => FieldData::Vec3(&self.displacement),
-                    StateArray::Code => FieldData::U8(&state.bar_state),
-                    _ => FieldData::Computed(nb, Values(&values[i])),
-                }
-            };
-            Field {
-                name: array.name(),
-                data,
-            }
-        };
-        let fracture_energy = |b: usize| model.bar_fracture_energy(b);
-        let of_nodes = |nodes: bool| {
-            (0..STATE_ARRAYS.len()).filter(move |&i| STATE_ARRAYS[i].of_nodes() == nodes)
-        };
-        let points: Vec<Field> = of_nodes(true).map(field).collect();
-        let mut cells: Vec<Field> = of_nodes(false).map(field).collect();
-        cells.extend(material_fields(model, &self.bar_type, &fracture_energy));
-        let written = ldem_vtk::write_vtu(&path, &model.x0, &model.bar_nodes, &points, &cells);
-        // the other ranks wait on the gathers of the arrays a failed write did not reach
-        if several {
-            let left = &STATE_ARRAYS[gathered.done.get()..];
-            drop_gathers(gathered.solver.into_inner(), state, left);
-        }
         written.map_err(|e| io_error(&path, e))?;
         self.pvd
             .add(state.time, &format!("snapshots/{name}"))
@@ -509,58 +446,141 @@ impl Snapshots {
         Ok(())
     }
 
+    /// The snapshot of one process, which holds every node and bar and their state.
+    fn write_whole(&mut self, model: &Model, state: &State, path: &Path) -> std::io::Result<()> {
+        let nb = model.bars();
+        self.displacement.clear();
+        self.displacement
+            .extend((0..model.nodes()).map(|n| state.displacement(model, n)));
+        if self.bar_type.len() != nb {
+            self.bar_type = (0..nb)
+                .map(|b| (model.bar_type(b) == BarType::Diagonal) as u8)
+                .collect();
+        }
+        debug_assert!(state.bar_state.iter().all(|&s| s <= bar_state::BROKEN));
+        let values = STATE_ARRAYS.map(|array| move |b: usize| array.bar_value(model, state, b));
+        let points = [Field {
+            name: SnapshotArray::Displacement.name(),
+            data: FieldData::Vec3(&self.displacement),
+        }];
+        let mut cells: Vec<Field> = (1..STATE_ARRAYS.len())
+            .map(|i| Field {
+                name: STATE_ARRAYS[i].name(),
+                data: match STATE_ARRAYS[i] {
+                    SnapshotArray::Code => FieldData::U8(&state.bar_state),
+                    _ => FieldData::Computed(nb, Values(&values[i])),
+                },
+            })
+            .collect();
+        let fracture_energy = |b: usize| model.bar_fracture_energy(b);
+        cells.extend(material_fields(model, &self.bar_type, &fracture_energy));
+        ldem_vtk::write_vtu(path, &model.x0, &model.bar_nodes, &points, &cells)
+    }
+
     /// A rank other than 0 of a run over several processes: its part of each array of the
-    /// state of the snapshot rank 0 writes at this step ([`Snapshots::write`]).
+    /// snapshot rank 0 writes at this step ([`Snapshots::write`]).
     pub fn send_parts(solver: &mut Solver, state: &State) {
-        drop_gathers(solver, state, &STATE_ARRAYS);
+        let arrays = snapshot_arrays(solver.model);
+        drop_gathers(solver, state, &arrays);
     }
 }
 
+/// Rank 0's snapshot of a run over several processes: every array of the bars and of the
+/// state, and the connectivity, gathered from the ranks as it is written, in the file's order
+/// ([`snapshot_arrays`]), so that rank 0 needs neither the others' state nor their bars; the
+/// same bytes as one process writes.
+fn write_gathered(
+    model: &Model,
+    state: &State,
+    solver: &mut Solver,
+    path: &Path,
+) -> std::io::Result<()> {
+    let arrays = snapshot_arrays(model);
+    let gathered = Gathered {
+        solver: RefCell::new(solver),
+        state,
+        arrays: &arrays,
+        done: Cell::new(0),
+    };
+    let producers: Vec<_> = (arrays.iter())
+        .map(|&array| {
+            let gathered = &gathered;
+            move |push: Push| gathered.produce(array, push)
+        })
+        .collect();
+    let streamed = |i: usize| {
+        let array = arrays[i];
+        Field {
+            name: array.name(),
+            data: FieldData::Streamed {
+                tuples: if array.of_nodes() {
+                    model.nodes()
+                } else {
+                    model.bars()
+                },
+                components: array.components(),
+                as_u8: array.as_u8(),
+                produce: Producer(&producers[i]),
+            },
+        }
+    };
+    let ends = arrays.len() - 1;
+    let points: Vec<Field> = (0..ends)
+        .filter(|&i| arrays[i].of_nodes())
+        .map(streamed)
+        .collect();
+    let cells: Vec<Field> = (0..ends)
+        .filter(|&i| !arrays[i].of_nodes())
+        .map(streamed)
+        .collect();
+    let lines = Lines::Streamed {
+        count: model.bars(),
+        produce: Producer(&producers[ends]),
+    };
+    let written = ldem_vtk::write_vtu_of(path, &model.x0, lines, &points, &cells);
+    // the other ranks wait on the gathers of the arrays a failed write did not reach
+    let left = &arrays[gathered.done.get()..];
+    drop_gathers(gathered.solver.into_inner(), state, left);
+    written
+}
+
 /// The cell fields of a snapshot that hold the bars' material: `type`, `critical_strain`,
-/// `fracture_energy` and, when it is random, `young_modulus`.
+/// `fracture_energy` and, when it is random, `young_modulus` ([`material_arrays`]).
 fn material_fields<'a>(
     model: &'a Model,
     bar_type: &'a [u8],
     fracture_energy: &'a dyn Fn(usize) -> f64,
 ) -> Vec<Field<'a>> {
-    let mut fields = vec![
-        Field {
-            name: "type",
-            data: FieldData::U8(bar_type),
-        },
-        Field {
-            name: "critical_strain",
-            data: FieldData::F64(&model.critical_strain),
-        },
-        Field {
-            name: "fracture_energy",
-            data: FieldData::Computed(model.bars(), Values(fracture_energy)),
-        },
-    ];
-    if !model.young_modulus.is_empty() {
-        fields.push(Field {
-            name: "young_modulus",
-            data: FieldData::F64(&model.young_modulus),
-        });
-    }
-    fields
+    (material_arrays(model).into_iter())
+        .map(|array| Field {
+            name: array.name(),
+            data: match array {
+                SnapshotArray::Type => FieldData::U8(bar_type),
+                SnapshotArray::CriticalStrain => FieldData::F64(&model.critical_strain),
+                SnapshotArray::FractureEnergy => {
+                    FieldData::Computed(model.bars(), Values(fracture_energy))
+                }
+                _ => FieldData::F64(&model.young_modulus),
+            },
+        })
+        .collect()
 }
 
-/// Rank 0's gathers of a snapshot's arrays of the state, in the order of [`STATE_ARRAYS`]:
-/// `done` of them so far.
+/// Rank 0's gathers of a snapshot's arrays, in the order of `arrays`: `done` of them so far.
 struct Gathered<'s, 'm> {
     solver: RefCell<&'s mut Solver<'m>>,
     state: &'s State,
+    arrays: &'s [SnapshotArray],
     done: Cell<usize>,
 }
 
 impl Gathered<'_, '_> {
     /// Gathers `array`, the next one, into `push`; the first error of `push` after the gather
     /// has run to its end (the other ranks wait on all of it).
-    fn produce(&self, array: StateArray, push: Push) -> std::io::Result<()> {
+    fn produce(&self, array: SnapshotArray, push: Push) -> std::io::Result<()> {
         // the other ranks send the arrays in this order: a field out of it would take one
         // array's values for another's
-        assert_eq!(STATE_ARRAYS[self.done.get()], array, "fields out of order");
+        assert_eq!(self.arrays[self.done.get()], array, "fields out of order");
         self.done.set(self.done.get() + 1);
         let mut pushed = Ok(());
         let mut take = |block: &[f64]| {
@@ -575,7 +595,7 @@ impl Gathered<'_, '_> {
 
 /// The gathers of `arrays` of a snapshot, their values dropped: a rank other than 0 sends its
 /// parts, and rank 0 lets the others finish those a failed write did not reach.
-fn drop_gathers(solver: &mut Solver, state: &State, arrays: &[StateArray]) {
+fn drop_gathers(solver: &mut Solver, state: &State, arrays: &[SnapshotArray]) {
     for &array in arrays {
         solver.gather_snapshot_array(state, array, &mut |_| {});
     }

@@ -52,10 +52,19 @@ fn run_with(
     }
     let mut progress = Some(progress);
     let group = LocalRanks::group(ranks);
+    // each rank keeps its own bars, as `ldem run` under mpirun does
+    let models: Vec<Model> = (0..ranks)
+        .map(|r| {
+            let mut m = model.clone();
+            ldem::slab::hold_bars_of_rank(&mut m, r, ranks);
+            m
+        })
+        .collect();
     std::thread::scope(|s| {
         let runs: Vec<_> = group
             .into_iter()
-            .map(|r| {
+            .zip(&models)
+            .map(|(r, model)| {
                 let mut progress = progress.take();
                 let flag = flag.clone();
                 s.spawn(move || {
@@ -116,6 +125,55 @@ fn the_tiny_disk_splits_into_enough_chunks_for_three_ranks() {
         chunks >= 4,
         "{chunks} chunks: the tests below would not split the sweep"
     );
+}
+
+/// Each rank keeps the bars of its own chunks only (`ldem::slab`), and every test of this file
+/// runs its ranks so: their bars tile the model's in order, each array of the bars holds the
+/// whole model's values of those bars bitwise (and no room for the others'), and a rank holds
+/// 1/N of the bars within one chunk's imbalance (the chunks have about equal bars).
+#[test]
+fn each_rank_holds_the_bars_of_its_own_chunks_only() {
+    let m = tiny_disk();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let widest = (m.cut.chunks.iter()).map(|c| c.b1 - c.b0).max().unwrap();
+    for n in [2, 3, 4] {
+        let mut next = 0;
+        for (r, t) in LocalRanks::group(n).into_iter().enumerate() {
+            let mut mr = m.clone();
+            ldem::slab::hold_bars_of_rank(&mut mr, r, n);
+            let held = mr.held_bars();
+            let solver = Solver::on_ranks(&mr, &[], Some(Arc::new(t)));
+            assert_eq!(held, solver.owned_bars(), "rank {r} of {n}");
+            assert_eq!(held.start, next, "rank {r} of {n}");
+            next = held.end;
+            let share = m.bars() as f64 / n as f64;
+            assert!(
+                (held.len() as f64 - share).abs() <= widest as f64,
+                "rank {r} of {n} holds {} bars, 1/{n} of them is {share}",
+                held.len()
+            );
+            assert_eq!(mr.bar_nodes, m.bar_nodes[held.clone()]);
+            assert_eq!(mr.lattice.bar_type, m.lattice.bar_type[held.clone()]);
+            for (mine, all) in [
+                (&mr.ea, &m.ea),
+                (&mr.l0, &m.l0),
+                (&mr.inv_l0, &m.inv_l0),
+                (&mr.critical_strain, &m.critical_strain),
+                (&mr.limit_strain, &m.limit_strain),
+            ] {
+                assert_eq!(bits(mine), bits(&all[held.clone()]), "rank {r} of {n}");
+                assert_eq!(mine.capacity(), held.len(), "room for bars not held");
+            }
+            let state = State::new(&mr);
+            assert_eq!(state.max_strain.len(), held.len());
+            // what model.json says of all the bars is what the whole model says
+            assert_eq!(
+                ldem::derived::model_json(&mr),
+                ldem::derived::model_json(&m)
+            );
+        }
+        assert_eq!(next, m.bars(), "{n} ranks");
+    }
 }
 
 #[test]

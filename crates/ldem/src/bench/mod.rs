@@ -45,6 +45,10 @@ pub struct BenchResult {
     pub peak_memory_bytes: u64,
     /// Peak memory per bar, bytes.
     pub peak_memory_per_bar: f64,
+    /// Resident memory of the process after the timed steps, bytes (Linux `VmRSS`; 0 where
+    /// unknown): below the peak, which is the build's, on a process of several, which holds
+    /// only its own bars after it (`crate::slab`).
+    pub resident_memory_bytes: u64,
     /// Bar events recorded during the timed steps.
     pub events: usize,
     /// Bars damaged (not broken) at the end.
@@ -126,10 +130,20 @@ at = [0.0, {top}, 0.0]
 
 /// Peak resident memory of this process, bytes (0 where `/proc` is not available).
 pub fn peak_memory_bytes() -> u64 {
+    status_bytes("VmHWM:")
+}
+
+/// The resident memory of this process now, bytes (0 where `/proc` is not there).
+pub fn resident_memory_bytes() -> u64 {
+    status_bytes("VmRSS:")
+}
+
+/// The size `/proc/self/status` gives under `key`, bytes (0 where it is not there).
+fn status_bytes(key: &str) -> u64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
         .and_then(|s| {
-            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| {
+            s.lines().find(|l| l.starts_with(key)).and_then(|l| {
                 l.split_whitespace()
                     .nth(1)
                     .and_then(|v| v.parse::<u64>().ok())
@@ -157,9 +171,10 @@ pub fn run_bench(
     ranks: Option<Arc<dyn Transport>>,
 ) -> Result<BenchResult, ModelError> {
     let processes = ranks.as_ref().map_or(1, |r| r.size());
-    let model = Model::build(&bench_deck(modules))?;
+    let mut model = Model::build(&bench_deck(modules))?;
     if let Some(r) = &ranks {
         Solver::new(&model).check_ranks(r.size())?;
+        crate::slab::hold_bars_of_rank(&mut model, r.rank(), r.size());
     }
     let pool = thread_pool(threads)?;
     let threads = pool.current_num_threads();
@@ -193,6 +208,7 @@ pub fn run_bench(
             traffic_gb_per_s: bpb * rate / 1e9,
             peak_memory_bytes: peak,
             peak_memory_per_bar: peak as f64 / model.bars() as f64,
+            resident_memory_bytes: resident_memory_bytes(),
             events: events.len(),
             bars_damaged,
             bars_broken,

@@ -30,8 +30,11 @@ use super::{BarEvent, EventKind, Solver, State, SHARED};
 use crate::error::ModelError;
 use crate::health::NodeScan;
 use crate::ranks::Transport;
-use crate::snapshot_state::StateArray;
+use crate::snapshot_arrays::SnapshotArray;
 use std::ops::Range;
+
+/// Numbers a bar event takes in the all-gather: time, bar, kind, type, midpoint, `ε_p`, energy.
+const EVENT_WORDS: usize = 9;
 
 impl Solver<'_> {
     /// The chunks of rank `r`.
@@ -115,7 +118,9 @@ impl Solver<'_> {
         mine.push(events.len() as f64);
         for e in events {
             let kind = (e.kind == EventKind::Rupture) as u8 as f64;
-            mine.extend([e.time, e.bar as f64, kind]);
+            mine.extend([e.time, e.bar as f64, kind, e.diagonal as u8 as f64]);
+            mine.extend(e.midpoint);
+            mine.extend([e.critical_strain, e.energy]);
         }
         let own = self.own.clone();
         for (s, d) in self.chunk_sums[own.clone()]
@@ -148,7 +153,7 @@ impl Solver<'_> {
     ) -> usize {
         let n = all[k] as usize;
         k += 1;
-        for e in all[k..k + 3 * n].chunks_exact(3) {
+        for e in all[k..k + EVENT_WORDS * n].chunks_exact(EVENT_WORDS) {
             let kind = if e[2] == 0.0 {
                 EventKind::Damage
             } else {
@@ -158,9 +163,13 @@ impl Solver<'_> {
                 time: e[0],
                 bar: e[1] as u32,
                 kind,
+                diagonal: e[3] != 0.0,
+                midpoint: [e[4], e[5], e[6]],
+                critical_strain: e[7],
+                energy: e[8],
             });
         }
-        k += 3 * n;
+        k += EVENT_WORDS * n;
         let c = self.chunks_of(r);
         let sums = self.chunk_sums[c.clone()].iter_mut();
         for ((s, d), v) in sums
@@ -241,12 +250,12 @@ impl Solver<'_> {
     pub fn gather_snapshot_array(
         &mut self,
         state: &State,
-        array: StateArray,
+        array: SnapshotArray,
         take: &mut dyn FnMut(&[f64]),
     ) {
         let mut mine = std::mem::take(&mut self.pack);
         mine.clear();
-        let own = [self.owned_nodes(), self.owned_bars()];
+        let own = [self.owned_nodes(), self.model.local_bars(self.owned_bars())];
         array.fill(self.model, state, own, &mut mine);
         match self.ranks.clone() {
             Some(ranks) => ranks.gather_blocks(&mine, &mut |_, block| take(block)),
@@ -258,7 +267,7 @@ impl Solver<'_> {
     /// The damaged (not broken) and the broken bars of the whole model, on every rank: each
     /// rank counts its own bars, and the counts are summed over the ranks (`ldem bench`).
     pub fn bar_counts(&mut self, state: &State) -> (usize, usize) {
-        let mine = state.bar_counts_in(self.owned_bars());
+        let mine = state.bar_counts_in(self.model.local_bars(self.owned_bars()));
         let Some(ranks) = self.ranks.clone() else {
             return mine;
         };
@@ -300,7 +309,8 @@ impl Solver<'_> {
         n
     }
 
-    /// The bars of this rank's chunks (all of them on one process), increasing.
+    /// The bars of this rank's chunks (all of them on one process), increasing, numbered among
+    /// all bars (their indices into the arrays of the bars held: [`Model::local_bars`]).
     pub fn owned_bars(&self) -> Range<usize> {
         let [_, b, ..] = self.extent(self.own.clone());
         b

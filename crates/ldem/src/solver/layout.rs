@@ -1,19 +1,21 @@
-//! The layout of the step, built once: the cut of the sweep into chunks of consecutive nodes
-//! and their bars, the halo slots of bars that cross into a later chunk, the deferred nodes
-//! and their halo lists, the rings of node forces, and the slots of prescribed components,
-//! loads and sensors. No equation of the paper; it fixes the order of summation (bitwise
+//! The layout of the step, built once from the model's cut of the sweep ([`crate::cut`]):
+//! the chunks with their deferred nodes and rings, the halo slots of bars that cross into a
+//! later chunk, the deferred nodes and their halo lists, and the slots of prescribed
+//! components, loads and sensors. It reads no bar of the model but the ones it holds. No equation of the paper; it fixes the order of summation (bitwise
 //! the same for any number of threads).
 
 use super::contact;
 use super::exchange;
 use super::view::ChunkSums;
-use super::{Solver, StepMeasures, BAND_FACTOR, BAR_CHUNK, BATCH, DEFERRED, SHARED, TILE};
+use super::{Solver, StepMeasures, DEFERRED, SHARED};
+use crate::cut::CutChunk;
 use crate::model::Model;
 use crate::ranks::Transport;
 use std::sync::Arc;
 
 /// One chunk of the sweep: nodes `n0..n1`, the bars whose first node is among them
-/// (`b0..b1`), their halo slots `halo0..halo1`, their event tiles from `tile0`, their deferred
+/// (`b0..b1`, numbered among all the model's bars: [`Chunk::local`] numbers them among those
+/// this process holds), their halo slots `halo0..halo1`, their event tiles from `tile0`, their deferred
 /// nodes `deferred0..deferred1` in the deferred list, and their force rings from `ring0`.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Chunk {
@@ -27,6 +29,35 @@ pub(super) struct Chunk {
     pub(super) deferred0: usize,
     pub(super) deferred1: usize,
     pub(super) ring0: usize,
+}
+
+impl Chunk {
+    /// The chunk of the cut, its deferred nodes and ring not yet placed.
+    fn of(c: &CutChunk) -> Chunk {
+        Chunk {
+            n0: c.n0,
+            n1: c.n1,
+            b0: c.b0,
+            b1: c.b1,
+            halo0: c.halo0,
+            halo1: c.halo1,
+            tile0: c.tile0,
+            deferred0: 0,
+            deferred1: 0,
+            ring0: 0,
+        }
+    }
+
+    /// The same chunk with its bars numbered among the bars a process holds, the first of
+    /// which is bar `first` of the model: the indices of the model's and the state's arrays
+    /// of bars. Only for a chunk of those bars.
+    pub(super) fn local(&self, first: usize) -> Chunk {
+        Chunk {
+            b0: self.b0 - first,
+            b1: self.b1 - first,
+            ..*self
+        }
+    }
 }
 
 /// One prescribed component: its node and the node's deferred index, its boundary, component,
@@ -79,22 +110,20 @@ impl<'m> Solver<'m> {
         added: &[Vec<u32>],
         ranks: Option<Arc<dyn Transport>>,
     ) -> Self {
-        let band = check_sweep_order(model);
-        let Cut {
-            mut chunks,
-            halo_nodes,
-            tiles,
-        } = cut_chunks(model, band);
+        check_held_bars(model);
+        let cut = &model.cut;
+        let halo_nodes = &cut.halo_nodes;
+        let mut chunks: Vec<Chunk> = cut.chunks.iter().map(Chunk::of).collect();
         let candidates = platen_candidates(model, added);
-        let (node_flags, deferred) = mark_deferred(model, &halo_nodes, &candidates);
-        let ring = place_rings(model, &mut chunks, &deferred);
+        let (node_flags, deferred) = mark_deferred(model, halo_nodes, &candidates);
+        let ring = place_rings(cut.ring, &mut chunks, &deferred);
         let nn = model.nodes();
         let mut slot_of = vec![u32::MAX; nn];
         for (i, &n) in deferred.iter().enumerate() {
             slot_of[n as usize] = i as u32;
         }
         let (deferred_halo_offsets, deferred_halo) =
-            halo_lists(&halo_nodes, &slot_of, deferred.len());
+            halo_lists(halo_nodes, &slot_of, deferred.len());
         let nd = deferred.len();
         let nchunks_built = chunks.len();
         let PlatenSlots {
@@ -112,7 +141,7 @@ impl<'m> Solver<'m> {
         });
         let neighbours = match &ranks {
             Some(r) if r.size() > 1 && r.size() <= chunks.len() => {
-                exchange::Neighbours::new(&chunks, &halo_nodes, &deferred, &node_flags, r.as_ref())
+                exchange::Neighbours::new(&chunks, halo_nodes, &deferred, &node_flags, r.as_ref())
             }
             _ => exchange::Neighbours::default(),
         };
@@ -136,7 +165,7 @@ impl<'m> Solver<'m> {
             rings: vec![[0.0; 3]; ring * nchunks_built],
             ring_mask: ring - 1,
             halo: vec![[0.0; 3]; halo_nodes.len()],
-            tile_flags: vec![0; tiles],
+            tile_flags: vec![0; cut.tiles],
             deferred_halo_offsets,
             deferred_halo,
             deferred_force: vec![[0.0; 3]; nd],
@@ -179,14 +208,15 @@ impl<'m> Solver<'m> {
     }
 }
 
-/// Checks the model's arrays and the sweep's order of the bars (by first node, each bar's
-/// second node after its first: what makes the sweep's unchecked indexing sound), and returns
-/// the band, the largest node distance of a bar.
-fn check_sweep_order(model: &Model) -> usize {
+/// Checks the lengths of the model's arrays and the sweep's order of the bars it holds (by
+/// first node, each bar's second node after its first; with the cut's chunks, made from all
+/// bars, what makes the sweep's unchecked indexing sound), and that it holds the bars of whole
+/// chunks.
+fn check_held_bars(model: &Model) {
     let nn = model.nodes();
-    let nb = model.bars();
+    let nb = model.bar_nodes.len();
     assert!(
-        nn < u32::MAX as usize && nb < u32::MAX as usize,
+        nn < u32::MAX as usize && model.bars() < u32::MAX as usize,
         "too large a model"
     );
     assert!(
@@ -199,101 +229,23 @@ fn check_sweep_order(model: &Model) -> usize {
             && model.constrained.len() == nn,
         "model arrays of inconsistent lengths"
     );
+    let held = model.held_bars();
+    let cut = &model.cut;
+    assert!(
+        cut.bars() == model.bars()
+            && held.len() == nb
+            && (held.is_empty()
+                || cut.chunks.iter().any(|c| c.b0 == held.start)
+                    && cut.chunks.iter().any(|c| c.b1 == held.end)),
+        "bars held that are not those of whole chunks of the cut"
+    );
     let mut prev = 0u32;
-    let mut band = 0usize;
     for &[a, c] in &model.bar_nodes {
         assert!(
             a < c && (c as usize) < nn && a >= prev,
             "bars not in sweep order"
         );
         prev = a;
-        band = band.max((c - a) as usize);
-    }
-    band
-}
-
-/// The first bar of each node, and one past the last node's (bars by first node).
-fn first_bars(model: &Model) -> Vec<usize> {
-    let nn = model.nodes();
-    let mut first_bar = vec![0usize; nn + 1];
-    for &[a, _] in &model.bar_nodes {
-        first_bar[a as usize + 1] += 1;
-    }
-    for n in 0..nn {
-        first_bar[n + 1] += first_bar[n];
-    }
-    first_bar
-}
-
-/// The number of chunks: at least [`BAR_CHUNK`] bars and [`BAND_FACTOR`] bands each; a
-/// multiple of 4 when there are several, for an even split on 1, 2 or 4 threads; more if the
-/// deck asks (`solver.sweep_chunks`, for more processes), of `BAR_CHUNK` bars at least.
-fn chunk_count(model: &Model, band: usize) -> usize {
-    let (nn, nb) = (model.nodes(), model.bars());
-    let band_bars = band * nb / nn.max(1);
-    let target = BAR_CHUNK.max(BAND_FACTOR * band_bars);
-    let mut nchunks = nb.div_ceil(target).max(1);
-    if nchunks > 1 {
-        nchunks = nchunks.next_multiple_of(4).min(nb.div_ceil(BAR_CHUNK));
-    }
-    if let Some(asked) = model.deck.solver.sweep_chunks {
-        nchunks = nchunks.max(asked.min(nb.div_ceil(BAR_CHUNK)));
-    }
-    nchunks
-}
-
-/// The sweep cut into chunks: each chunk, the halo node of each bar that crosses into a later
-/// chunk (chunk by chunk, in bar order), and the number of event tiles.
-struct Cut {
-    chunks: Vec<Chunk>,
-    halo_nodes: Vec<u32>,
-    tiles: usize,
-}
-
-/// Cuts the nodes into chunks of about equal numbers of bars ([`chunk_count`]).
-fn cut_chunks(model: &Model, band: usize) -> Cut {
-    let (nn, nb) = (model.nodes(), model.bars());
-    let first_bar = first_bars(model);
-    let nchunks = chunk_count(model, band);
-    let per_chunk = nb.div_ceil(nchunks).max(1);
-    let mut chunks = Vec::with_capacity(nchunks);
-    let (mut n0, mut halo0, mut tile0) = (0usize, 0usize, 0usize);
-    let mut halo_nodes = Vec::new();
-    while n0 < nn {
-        let b0 = first_bar[n0];
-        let mut n1 = n0 + 1;
-        while n1 < nn && first_bar[n1] < b0 + per_chunk {
-            n1 += 1;
-        }
-        if chunks.len() + 1 == nchunks {
-            n1 = nn;
-        }
-        let b1 = first_bar[n1];
-        for &[_, c] in &model.bar_nodes[b0..b1] {
-            if c as usize >= n1 {
-                halo_nodes.push(c);
-            }
-        }
-        chunks.push(Chunk {
-            n0,
-            n1,
-            b0,
-            b1,
-            halo0,
-            halo1: halo_nodes.len(),
-            tile0,
-            deferred0: 0,
-            deferred1: 0,
-            ring0: 0,
-        });
-        halo0 = halo_nodes.len();
-        tile0 += (b1 - b0).div_ceil(TILE);
-        n0 = n1;
-    }
-    Cut {
-        chunks,
-        halo_nodes,
-        tiles: tile0,
     }
 }
 
@@ -324,36 +276,12 @@ fn mark_deferred(
     (node_flags, deferred)
 }
 
-/// Sets each chunk's range of deferred nodes and its ring of node forces, and returns the
-/// ring's length. A node's slot is live from its first bar in the sweep to its integration at
-/// the end of a batch; the ring is longer than the longest such stretch of nodes.
-fn place_rings(model: &Model, chunks: &mut [Chunk], deferred: &[u32]) -> usize {
-    let mut span = 1usize;
-    for ch in chunks.iter_mut() {
+/// Sets each chunk's range of deferred nodes and its ring of `ring` node forces (the cut's,
+/// [`crate::cut::SweepCut::ring`]), and returns `ring`.
+fn place_rings(ring: usize, chunks: &mut [Chunk], deferred: &[u32]) -> usize {
+    for (i, ch) in chunks.iter_mut().enumerate() {
         ch.deferred0 = deferred.partition_point(|&d| (d as usize) < ch.n0);
         ch.deferred1 = deferred.partition_point(|&d| (d as usize) < ch.n1);
-        let mut next = ch.n0;
-        let mut j = ch.b0;
-        while j < ch.b1 {
-            let end = (j + BATCH).min(ch.b1);
-            let a_next = if end < ch.b1 {
-                model.bar_nodes[end][0] as usize
-            } else {
-                ch.n1
-            };
-            let mut top = a_next.max(next + 1) - 1;
-            for &[_, c] in &model.bar_nodes[j..end] {
-                if (c as usize) < ch.n1 {
-                    top = top.max(c as usize);
-                }
-            }
-            span = span.max(top + 1 - next);
-            next = a_next;
-            j = end;
-        }
-    }
-    let ring = (span + 1).next_power_of_two();
-    for (i, ch) in chunks.iter_mut().enumerate() {
         ch.ring0 = ring * i;
     }
     ring

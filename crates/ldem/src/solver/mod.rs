@@ -54,18 +54,8 @@ use std::sync::Arc;
 use sweep::sweep_chunk;
 use view::ChunkSums;
 
-/// Fewest bars of a chunk of the sweep (a parallel work item with its own partial sums); a
-/// chunk spans at least [`BAND_FACTOR`] bands of the numbering too, so that few bars cross
-/// into the next chunk.
-pub const BAR_CHUNK: usize = 4096;
-/// Chunks span at least this many times the bars of one band (the bars within the largest
-/// node distance of a bar).
-pub const BAND_FACTOR: usize = 16;
-/// Bars per event flag: a bar that changes state marks its tile, and only marked tiles are
-/// scanned for events.
-pub const TILE: usize = 256;
-/// Bars between two integrations of the nodes the sweep has passed.
-const BATCH: usize = 128;
+use crate::cut::BATCH;
+pub use crate::cut::{BAND_FACTOR, BAR_CHUNK, TILE};
 /// Flag of [`Solver`]'s node flags: integrated after the sweep.
 const DEFERRED: u8 = 0x80;
 /// Flag of [`Solver`]'s node flags (with [`DEFERRED`]): read by every rank of a run over
@@ -190,8 +180,8 @@ impl<'m> Solver<'m> {
         assert!(
             state.x.len() == m.nodes()
                 && state.v.len() == m.nodes()
-                && state.max_strain.len() == m.bars()
-                && state.bar_state.len() == m.bars(),
+                && state.max_strain.len() == m.bar_nodes.len()
+                && state.bar_state.len() == m.bar_nodes.len(),
             "state of another model"
         );
         self.refresh_contact(state);
@@ -252,14 +242,16 @@ impl<'m> Solver<'m> {
         let shared = self.shared(state);
         let flags = &self.node_flags;
         let own = self.own.clone();
+        let first = m.held_bars().start;
         self.chunk_sums[own.clone()]
             .par_iter_mut()
             .zip(self.chunks[own].par_iter())
             .for_each(|(sums, ch)| {
                 // SAFETY: `Solver::new` checked the order of the bars and the lengths of the
                 // model's arrays, `step` those of the state; the chunks partition the nodes and
-                // the bars (the contract of `view`).
-                *sums = unsafe { sweep_chunk::<MEASURE>(m, flags, k, ch, shared) };
+                // the bars, and this process holds the bars of its own (the contract of `view`).
+                let ch = ch.local(first);
+                *sums = unsafe { sweep_chunk::<MEASURE>(m, flags, k, &ch, shared) };
             });
     }
 }

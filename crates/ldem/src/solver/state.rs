@@ -17,9 +17,10 @@ pub struct State {
     pub x: Vec<[f64; 3]>,
     /// Node velocities at `t_{n−½}`, m/s.
     pub v: Vec<[f64; 3]>,
-    /// Largest tensile strain each bar has reached.
+    /// Largest tensile strain each bar has reached (of the bars the model holds, indexed as its
+    /// arrays of bars: [`Model::held_bars`]).
     pub max_strain: Vec<f64>,
-    /// State of each bar ([`bar_state`]).
+    /// State of each bar ([`bar_state`]), as `max_strain`.
     pub bar_state: Vec<u8>,
     /// Work of reactions and applied loads so far, J.
     pub external_work: f64,
@@ -52,8 +53,8 @@ impl State {
             time: 0.0,
             x: model.x0.clone(),
             v: vec![[0.0; 3]; model.nodes()],
-            max_strain: vec![0.0; model.bars()],
-            bar_state: vec![bar_state::INTACT; model.bars()],
+            max_strain: vec![0.0; model.bar_nodes.len()],
+            bar_state: vec![bar_state::INTACT; model.bar_nodes.len()],
             external_work: 0.0,
             damping_energy: 0.0,
             platen_u: vec![0.0; model.platens.len()],
@@ -72,7 +73,8 @@ impl State {
         [x[0] - x0[0], x[1] - x0[1], x[2] - x0[2]]
     }
 
-    /// Strain and axial force (N) of bar `b` in the current positions, with the arithmetic of
+    /// Strain and axial force (N) of bar `b` (an index into the arrays of the bars held) in the
+    /// current positions, with the arithmetic of
     /// the step (bitwise the strain and force it computes from these positions).
     pub fn bar_strain_force(&self, model: &Model, b: usize) -> (f64, f64) {
         let [a, c] = model.bar_nodes[b];
@@ -90,12 +92,12 @@ impl State {
         (eps, f)
     }
 
-    /// Number of damaged (not broken) and of broken bars.
+    /// Number of damaged (not broken) and of broken bars (of those held).
     pub fn bar_counts(&self) -> (usize, usize) {
         self.bar_counts_in(0..self.bar_state.len())
     }
 
-    /// The same among the bars `bars`.
+    /// The same among the bars `bars` (indices into the arrays of the bars held).
     pub fn bar_counts_in(&self, bars: std::ops::Range<usize>) -> (usize, usize) {
         let states = &self.bar_state[bars];
         let count = |code: u8| states.iter().filter(|&&s| s == code).count();

@@ -11,9 +11,12 @@
 //! pass of `passes`) rely on what `Solver::on_ranks` checks and builds, and `Solver::step`
 //! checks of the state:
 //! - `model.bar_nodes` is sorted by first node with `a < c < nodes` for every bar, the model's
-//!   per-bar and per-node arrays have the lengths of its bars and nodes, and so do the arrays
-//!   behind a [`Shared`] (`x`, `v`, `node_coef`: nodes; `max_strain`: bars; `halo`,
-//!   `tile_flags`, `rings`, `deferred_force`, `contact_force`: as the layout laid them out).
+//!   per-bar and per-node arrays have the lengths of the bars it holds and of its nodes, and
+//!   so do the arrays behind a [`Shared`] (`x`, `v`, `node_coef`: nodes; `max_strain`: bars
+//!   held; `halo`, `tile_flags`, `rings`, `deferred_force`, `contact_force`: as the layout laid
+//!   them out). The chunks a process sweeps are chunks of the bars it holds (all of them, or
+//!   its own of a run over several: `crate::slab`), and the sweep takes each with its bars
+//!   numbered among those held (`Chunk::local`).
 //! - Chunks run in parallel; chunk `ch` touches `max_strain[b0..b1]`, its halo slots, tiles,
 //!   ring and deferred nodes' forces (its own); `v` and `x` of its nodes `n0..n1`, read and
 //!   written (its own); and `x` (and `v`, with stiffness damping) of the upper nodes of its
