@@ -423,8 +423,9 @@ impl Snapshots {
     /// (`ε_p`), `fracture_energy` (`G_f`, N/m) and, when it is random, `young_modulus` (Pa).
     /// The bars' fields but `state` and `type` are computed as they are written, not held. In
     /// a run over several processes (rank 0; the others call [`Snapshots::send_parts`] at the
-    /// same step) the arrays of the state are written as the ranks' parts arrive
-    /// (`snapshot_arrays`), the same bytes.
+    /// same step) every array of the bars and of the state, and the connectivity, is written
+    /// as the ranks' parts arrive (`snapshot_arrays`): rank 0 holds neither the others' state
+    /// nor their bars (`crate::slab`), and the bytes are the same.
     pub fn write(
         &mut self,
         model: &Model,

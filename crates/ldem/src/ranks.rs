@@ -4,7 +4,7 @@
 //!
 //! Under `mpirun` the transport is MPI (the `mpi` feature of `ldem-cli`); [`LocalRanks`] stands
 //! in for it with threads of one process, so that the decomposition is tested without MPI.
-//! Every rank builds the same model; rank `r` of `N` owns the chunks `r·C/N .. (r+1)·C/N` of
+//! Every rank builds the same model (and keeps the bars of its own chunks: `crate::slab`); rank `r` of `N` owns the chunks `r·C/N .. (r+1)·C/N` of
 //! the sweep (`solver::Solver`), which is the same cut for any `N`, so that every sum is taken
 //! in the same order as on one process.
 

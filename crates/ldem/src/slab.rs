@@ -46,4 +46,5 @@ pub fn hold_bars(model: &mut Model, bars: Range<usize>) {
     keep(&mut model.lattice.bar_type, &local);
     keep(&mut model.lattice.area_quarters, &local);
     model.first_held_bar = bars.start;
+    crate::model::give_back_freed_memory();
 }

@@ -310,7 +310,7 @@ impl Solver<'_> {
     }
 
     /// The bars of this rank's chunks (all of them on one process), increasing, numbered among
-    /// all bars (their indices into the arrays of the bars held: [`Model::local_bars`]).
+    /// all bars (their indices into the arrays of the bars held: [`crate::model::Model::local_bars`]).
     pub fn owned_bars(&self) -> Range<usize> {
         let [_, b, ..] = self.extent(self.own.clone());
         b
