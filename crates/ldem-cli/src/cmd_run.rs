@@ -93,8 +93,8 @@ pub const EXIT_REPORT: i32 = 4;
 /// reached its end but its report failed.
 pub fn execute(args: RunArgs) -> Result<i32> {
     crate::check_threads(args.threads)?;
-    // under `mpirun` (the `mpi` feature): every process builds the model and keeps its own
-    // bars, rank 0 writes (the others only their pieces of each checkpoint)
+    // under `mpirun` (the `mpi` feature): every process keeps its own bars of the model that
+    // process 0 builds whole, rank 0 writes (the others only their pieces of each checkpoint)
     let processes = crate::processes::Processes::start()?;
     let result = execute_on(args, &processes);
     if let (Err(e), Some(r)) = (&result, &processes.ranks) {
@@ -113,17 +113,16 @@ fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<
     let root = processes.is_root();
     let interrupt = interrupt_flag();
     let (deck, out) = deck_and_out(&args)?;
-    let mut model = load_model(
+    // over several processes, process 0 builds the whole model and sends each process the
+    // constants of its bars, and each keeps the bars of its own chunks only (rank 0 writes the
+    // others' parts of the events and snapshots as they send them)
+    let model = load_model(
         &deck,
         &args.set,
         processes.on_this_machine,
         root && !args.quiet,
+        processes.ranks.as_deref(),
     )?;
-    if let Some(r) = &processes.ranks {
-        // each process keeps the bars of its own chunks only (rank 0 writes the others' parts
-        // of the events and snapshots as they send them)
-        ldem::slab::hold_bars_of_rank(&mut model, r.rank(), r.size());
-    }
     // (over several processes the signal may reach them on either side of this test: the run
     // loop of process 0 then stops at its first step, for all of them)
     if processes.ranks.is_none() && interrupt.load(Ordering::Relaxed) {

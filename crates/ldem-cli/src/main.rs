@@ -66,7 +66,17 @@ pub const THREADS_PER_CORE: usize = 4;
 /// The model of the deck file `path` with the overrides `sets`, built by each of `sharing`
 /// processes on this machine (1 but under `mpirun`); when `announce`, a line on standard
 /// error first for a lattice that takes more than half a minute to build.
-pub fn load_model(path: &Path, sets: &[String], sharing: usize, announce: bool) -> Result<Model> {
+/// The model of the deck at `path` with the overrides `sets`, checked against this machine's
+/// memory for `sharing` processes; on a process of a run over several (`ranks`), built as
+/// such a process keeps it ([`ldem::slab::build_for_rank`]). `announce`: say so first when
+/// the build will take long.
+pub fn load_model(
+    path: &Path,
+    sets: &[String],
+    sharing: usize,
+    announce: bool,
+    ranks: Option<&dyn ldem::ranks::Transport>,
+) -> Result<Model> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read the deck file {}", path.display()))?;
     let deck = Deck::parse(&text, sets).with_context(|| format!("in {}", path.display()))?;
@@ -83,7 +93,11 @@ pub fn load_model(path: &Path, sets: &[String], sharing: usize, announce: bool) 
             seconds
         );
     }
-    Model::build(&deck).with_context(|| format!("in {}", path.display()))
+    match ranks {
+        Some(r) => ldem::slab::build_for_rank(&deck, r),
+        None => Model::build(&deck),
+    }
+    .with_context(|| format!("in {}", path.display()))
 }
 
 fn preset(name: &str) -> Result<()> {

@@ -249,6 +249,32 @@ mod mpi_transport {
             self.world().0.process_at_rank(0).broadcast_into(words);
         }
 
+        fn scatter(&self, parts: &[&[f64]], mine: &mut Vec<f64>) {
+            // rank by rank in blocks, as gather_blocks and for its reasons (32-bit counts; the
+            // model's arrays of a part may hold more than 2^31 numbers)
+            let world = self.world();
+            let root = world.0.process_at_rank(0);
+            mine.clear();
+            if self.rank == 0 {
+                let mut lens: Vec<u64> = parts.iter().map(|p| p.len() as u64).collect();
+                root.broadcast_into(&mut lens[..]);
+                mine.extend_from_slice(parts[0]);
+                for (r, part) in parts.iter().enumerate().skip(1) {
+                    let to = world.0.process_at_rank(r as mpi::Rank);
+                    for block in part.chunks(GATHER_BLOCK) {
+                        to.send_with_tag(block, GATHER_TAG);
+                    }
+                }
+            } else {
+                let mut lens = vec![0u64; self.size];
+                root.broadcast_into(&mut lens[..]);
+                mine.resize(lens[self.rank] as usize, 0.0);
+                for block in mine.chunks_mut(GATHER_BLOCK) {
+                    root.receive_into_with_tag(block, GATHER_TAG);
+                }
+            }
+        }
+
         fn shift_up(&self, to_next: &[f64], from_prev: &mut Vec<f64>) {
             self.shift(to_next, self.above(), self.below(), from_prev);
         }

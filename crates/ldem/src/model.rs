@@ -198,9 +198,10 @@ pub fn check_size(deck: &Deck) -> Result<(), ModelError> {
 }
 
 /// The same for `sharing` processes of one run on this machine (`mpirun -n N` puts several
-/// on one), each of which builds the whole model (the peak of its memory; after it, it keeps
-/// its own bars only: `crate::slab`): they need `sharing` times the memory of one, and all of
-/// them read the machine's free memory before any allocates.
+/// on one), each counted as a build of the whole model: process 0's peak, and more than the
+/// others need (they build the model without the bars' constants and keep their own bars:
+/// `crate::slab`), so that they need at most `sharing` times the memory of one; all of them
+/// read the machine's free memory before any allocates.
 pub fn check_size_shared(deck: &Deck, sharing: usize) -> Result<(), ModelError> {
     let [nx, ny, nz] = deck.lattice.modules.map(|n| n as u128);
     let [nodes, bars] = size_bound(deck);
@@ -247,8 +248,8 @@ fn too_large_for(what: &str, free: u128, [sharing, need]: [u128; 2]) -> ModelErr
         )
     } else {
         format!(
-            "{what} for each of the {sharing} processes of this run on this machine (each builds \
-             the whole model), {need:.3e} bytes in all, more than the {free:.3e} bytes it has \
+            "{what} for each of the {sharing} processes of this run on this machine (each counted \
+             as a build of the whole model), {need:.3e} bytes in all, more than the {free:.3e} bytes it has \
              free: run fewer processes on each machine and give each more --threads (the run's \
              files are the same), or use fewer or larger modules"
         )
@@ -416,7 +417,8 @@ fn perturbed_positions(deck: &Deck, lattice: &Lattice) -> Vec<[f64; 3]> {
     x0
 }
 
-/// The per-bar constants, in the lattice's bar order.
+/// The per-bar constants, in the lattice's bar order (none: `default`).
+#[derive(Default)]
 struct BarConstants {
     /// `E·A` with the face/edge shares (Eqs. 1–2), N.
     ea: Vec<f64>,
@@ -500,6 +502,21 @@ impl Model {
     /// planes of nodes (see [`crate::solver`]). Every node- and bar-indexed field, node set,
     /// sensor and load is renumbered with them, so all outputs use this one numbering.
     pub fn build(deck: &Deck) -> Result<Model, ModelError> {
+        Model::build_stages(deck, true)
+    }
+
+    /// The model of `deck` without its bars' constants (`E·A`, `ℓ0`, `1/ℓ0`, `ε_p`, `ε_r`, `E`:
+    /// empty) and its time step (zero): the lattice, its numbering and cut, the nodes and
+    /// everything built from them. What a process of a run over several builds, which gets the
+    /// constants of its own bars and the time step from process 0 (`crate::slab`): it draws no
+    /// random field and makes no stable-step estimate, so that its peak of memory is the
+    /// lattice's.
+    pub fn build_without_bar_constants(deck: &Deck) -> Result<Model, ModelError> {
+        Model::build_stages(deck, false)
+    }
+
+    /// [`Model::build`], with the bars' constants and the time step when `constants`.
+    fn build_stages(deck: &Deck, constants: bool) -> Result<Model, ModelError> {
         deck.validate()?;
         check_size(deck)?;
         let mut lattice = kept_lattice(deck)?;
@@ -510,7 +527,11 @@ impl Model {
         let mass: Vec<f64> = (lattice.mass_share.iter())
             .map(|s| s * density * l * l * l)
             .collect();
-        let bars = BarConstants::of(deck, &lattice, &material, &x0);
+        let bars = if constants {
+            BarConstants::of(deck, &lattice, &material, &x0)
+        } else {
+            BarConstants::default()
+        };
         let Constraints {
             constrained,
             prescribed,
@@ -569,7 +590,9 @@ impl Model {
             first_held_bar: 0,
             all_bars_json: None,
         };
-        model.choose_time_step()?;
+        if constants {
+            model.choose_time_step()?;
+        }
         // Last, so that the random fields, the perturbation and the time step stay those drawn
         // in the lattice's own numbering; the sweep's numbering is applied to the finished model.
         model.renumber();
@@ -750,7 +773,11 @@ impl Model {
         for (new, &old) in new_to_old.iter().enumerate() {
             old_to_new[old as usize] = new as u32;
         }
+        // (an array left empty, as Young's modulus when it is not random, stays so)
         fn permute<T: Copy>(v: &mut Vec<T>, new_to_old: &[u32]) {
+            if v.is_empty() {
+                return;
+            }
             let p: Vec<T> = new_to_old.iter().map(|&o| v[o as usize]).collect();
             *v = p;
         }
@@ -799,9 +826,7 @@ impl Model {
         permute(&mut self.inv_l0, &bar_order);
         permute(&mut self.critical_strain, &bar_order);
         permute(&mut self.limit_strain, &bar_order);
-        if !self.young_modulus.is_empty() {
-            permute(&mut self.young_modulus, &bar_order);
-        }
+        permute(&mut self.young_modulus, &bar_order);
     }
 
     /// The peak resident memory of `ldem run` on this model, bytes, an estimate

@@ -4,9 +4,10 @@
 //!
 //! Under `mpirun` the transport is MPI (the `mpi` feature of `ldem-cli`); [`LocalRanks`] stands
 //! in for it with threads of one process, so that the decomposition is tested without MPI.
-//! Every rank builds the same model (and keeps the bars of its own chunks: `crate::slab`); rank `r` of `N` owns the chunks `r·C/N .. (r+1)·C/N` of
-//! the sweep (`solver::Solver`), which is the same cut for any `N`, so that every sum is taken
-//! in the same order as on one process.
+//! Every rank has the same model, of which it keeps the bars of its own chunks (`crate::slab`:
+//! rank 0 builds it whole and sends the others their bars' constants); rank `r` of `N` owns
+//! the chunks `r·C/N .. (r+1)·C/N` of the sweep (`solver::Solver`), which is the same cut for
+//! any `N`, so that every sum is taken in the same order as on one process.
 
 use crate::observers::Stop;
 use std::sync::{Arc, Barrier, Mutex};
@@ -32,6 +33,9 @@ pub trait Transport: Send + Sync {
     }
     /// Rank 0's `words` into `words` on every rank.
     fn broadcast(&self, words: &mut [u64]);
+    /// Rank 0's `parts[r]` into `mine` on each rank `r` (its own too); `parts` is read on rank
+    /// 0 only (one slice per rank), `mine` holds exactly the part received.
+    fn scatter(&self, parts: &[&[f64]], mine: &mut Vec<f64>);
     /// Sends `to_next` to rank + 1 (nothing from the last rank) and receives into `from_prev`
     /// what rank − 1 sent (left empty on rank 0).
     fn shift_up(&self, to_next: &[f64], from_prev: &mut Vec<f64>);
@@ -222,6 +226,18 @@ impl Transport for LocalRanks {
 
     fn shift_down(&self, to_prev: &[f64], from_next: &mut Vec<f64>) {
         self.swap(to_prev, self.above(), from_next);
+    }
+
+    fn scatter(&self, parts: &[&[f64]], mine: &mut Vec<f64>) {
+        if self.rank == 0 {
+            let mut slots = self.slots();
+            for (slot, part) in slots.iter_mut().zip(parts) {
+                *slot = part.to_vec();
+            }
+        }
+        self.board.barrier.wait();
+        *mine = std::mem::take(&mut self.slots()[self.rank]);
+        self.board.barrier.wait();
     }
 
     fn broadcast(&self, words: &mut [u64]) {

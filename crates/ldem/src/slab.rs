@@ -1,13 +1,103 @@
-//! What a process of a run over several keeps of the model: the arrays of the bars of its own
-//! chunks of the sweep ([`crate::ranks::owned_chunks`]), the other bars' given up after the
-//! build (docs/performance.md, "Several processes"). No equation of the paper. The nodes, the
-//! cut of the sweep ([`crate::cut`]) and everything else of the model stay whole; what rank 0
-//! writes of the others' bars (their events' rows, the bar arrays of a snapshot) comes from
-//! their owners.
+//! What a process of a run over several builds and keeps of the model: the arrays of the bars
+//! of its own chunks of the sweep ([`crate::ranks::owned_chunks`]), the other bars' given up
+//! (docs/performance.md, "Several processes"). No equation of the paper. Process 0 builds the
+//! whole model as one process does and sends each process the constants of its bars and the
+//! time step; the others build the model without them (no random field drawn, no stable-step
+//! estimate), so that only process 0's peak of memory is the whole model's, and every number
+//! is bitwise that of one process. The nodes, the cut of the sweep ([`crate::cut`]) and
+//! everything else of the model stay whole; what rank 0 writes of the others' bars (their
+//! events' rows, the bar arrays of a snapshot) comes from their owners.
 
+use crate::deck::Deck;
+use crate::error::ModelError;
 use crate::model::Model;
-use crate::ranks::owned_chunks;
+use crate::ranks::{owned_chunks, Transport};
 use std::ops::Range;
+
+/// The model of `deck` as rank `ranks.rank()` of a run over `ranks.size()` keeps it: rank 0
+/// builds it whole ([`Model::build`]), gives every rank the time step and the constants of
+/// its bars, and keeps its own; the others build it without the bars' constants
+/// ([`Model::build_without_bar_constants`]) and keep the bars of their chunks with the
+/// constants received. A run over more ranks than chunks, which its solver refuses, is built
+/// whole on every rank, as it was before the cut.
+pub fn build_for_rank(deck: &Deck, ranks: &dyn Transport) -> Result<Model, ModelError> {
+    let (rank, size) = (ranks.rank(), ranks.size());
+    let mut model = if rank == 0 {
+        Model::build(deck)?
+    } else {
+        Model::build_without_bar_constants(deck)?
+    };
+    let chunks = model.cut.chunks.len();
+    if size < 2 || size > chunks {
+        if rank != 0 {
+            model = Model::build(deck)?;
+        }
+        return Ok(model);
+    }
+    share_time_step(&mut model, ranks);
+    let parts: Vec<Range<usize>> = (0..size)
+        .map(|r| model.cut.bars_of(owned_chunks(r, size, chunks)))
+        .collect();
+    if rank == 0 {
+        keep_all_bars_json(&mut model);
+        // (rank 0's own part comes back too, and is dropped: it keeps its own arrays)
+        let mut own = Vec::new();
+        for array in constants(&mut model) {
+            let of_ranks: Vec<&[f64]> = parts.iter().map(|p| &array[p.clone()]).collect();
+            ranks.scatter(&of_ranks, &mut own);
+            own = Vec::new();
+        }
+        hold_bars(&mut model, parts[0].clone());
+    } else {
+        hold_bars(&mut model, parts[rank].clone());
+        for array in constants(&mut model) {
+            ranks.scatter(&[], array);
+        }
+    }
+    crate::model::give_back_freed_memory();
+    Ok(model)
+}
+
+/// Rank 0's time step, stable step, Gershgorin bound, steps and power iterations on every rank.
+fn share_time_step(model: &mut Model, ranks: &dyn Transport) {
+    let mut words = [
+        model.time_step.to_bits(),
+        model.stable_time_step.to_bits(),
+        model.gershgorin_time_step.to_bits(),
+        model.steps,
+        model.power_iterations as u64,
+    ];
+    ranks.broadcast(&mut words);
+    model.time_step = f64::from_bits(words[0]);
+    model.stable_time_step = f64::from_bits(words[1]);
+    model.gershgorin_time_step = f64::from_bits(words[2]);
+    model.steps = words[3];
+    model.power_iterations = words[4] as usize;
+}
+
+/// The model's arrays of the bars' constants that process 0 sends, in the order it sends them
+/// (Young's modulus only when it is random; else an array that stays empty).
+fn constants(model: &mut Model) -> Vec<&mut Vec<f64>> {
+    let random_e = model.deck.material.young_modulus_cv > 0.0;
+    let mut all = vec![
+        &mut model.ea,
+        &mut model.l0,
+        &mut model.inv_l0,
+        &mut model.critical_strain,
+        &mut model.limit_strain,
+    ];
+    if random_e {
+        all.push(&mut model.young_modulus);
+    }
+    all
+}
+
+/// Keeps what `model.json` says of all the bars, before the model gives some up.
+fn keep_all_bars_json(model: &mut Model) {
+    if model.all_bars_json.is_none() {
+        model.all_bars_json = Some(crate::derived::all_bars_json(model));
+    }
+}
 
 /// Keeps the arrays of the bars of rank `rank`'s chunks of a run over `size` ranks. A run
 /// that cannot be spread so (more ranks than chunks) keeps every bar, and is refused when its
@@ -18,17 +108,16 @@ pub fn hold_bars_of_rank(model: &mut Model, rank: usize, size: usize) {
         return;
     }
     let bars = model.cut.bars_of(owned_chunks(rank, size, chunks));
+    keep_all_bars_json(model);
     hold_bars(model, bars);
+    crate::model::give_back_freed_memory();
 }
 
-/// Keeps the arrays of the bars `bars` (of whole chunks, among those held), and frees the
-/// others'. What `model.json` says of all the bars is kept first.
-pub fn hold_bars(model: &mut Model, bars: Range<usize>) {
+/// Keeps the arrays of the bars `bars` (of whole chunks, among those held; an array left
+/// empty stays so), and frees the others'.
+fn hold_bars(model: &mut Model, bars: Range<usize>) {
     if model.held_bars() == bars {
         return;
-    }
-    if model.all_bars_json.is_none() {
-        model.all_bars_json = Some(crate::derived::all_bars_json(model));
     }
     let local = model.local_bars(bars.clone());
     fn keep<T: Copy>(v: &mut Vec<T>, local: &Range<usize>) {
@@ -46,5 +135,4 @@ pub fn hold_bars(model: &mut Model, bars: Range<usize>) {
     keep(&mut model.lattice.bar_type, &local);
     keep(&mut model.lattice.area_quarters, &local);
     model.first_held_bar = bars.start;
-    crate::model::give_back_freed_memory();
 }

@@ -127,6 +127,11 @@ fn the_tiny_disk_splits_into_enough_chunks_for_three_ranks() {
     );
 }
 
+/// The arrays of the constants of the bars a model holds: `E·A`, `ℓ0`, `1/ℓ0`, `ε_p`, `ε_r`.
+fn bar_constants(m: &Model) -> Vec<&Vec<f64>> {
+    vec![&m.ea, &m.l0, &m.inv_l0, &m.critical_strain, &m.limit_strain]
+}
+
 /// Each rank keeps the bars of its own chunks only (`ldem::slab`), and every test of this file
 /// runs its ranks so: their bars tile the model's in order, each array of the bars holds the
 /// whole model's values of those bars bitwise (and no room for the others'), and a rank holds
@@ -154,13 +159,7 @@ fn each_rank_holds_the_bars_of_its_own_chunks_only() {
             );
             assert_eq!(mr.bar_nodes, m.bar_nodes[held.clone()]);
             assert_eq!(mr.lattice.bar_type, m.lattice.bar_type[held.clone()]);
-            for (mine, all) in [
-                (&mr.ea, &m.ea),
-                (&mr.l0, &m.l0),
-                (&mr.inv_l0, &m.inv_l0),
-                (&mr.critical_strain, &m.critical_strain),
-                (&mr.limit_strain, &m.limit_strain),
-            ] {
+            for (mine, all) in bar_constants(&mr).into_iter().zip(bar_constants(&m)) {
                 assert_eq!(bits(mine), bits(&all[held.clone()]), "rank {r} of {n}");
                 assert_eq!(mine.capacity(), held.len(), "room for bars not held");
             }
@@ -173,6 +172,54 @@ fn each_rank_holds_the_bars_of_its_own_chunks_only() {
             );
         }
         assert_eq!(next, m.bars(), "{n} ranks");
+    }
+}
+
+/// What `ldem run` under mpirun builds on each rank (`ldem::slab::build_for_rank`: process 0
+/// builds the whole model and sends the others their bars' constants and the time step; they
+/// build it without them) is the whole model as that rank keeps it, bitwise: every array of the
+/// nodes and of its bars, the cut, the time step and the steps, with random `E` too.
+#[test]
+fn each_rank_builds_the_model_it_keeps_with_process_0s_constants() {
+    let sets = ["material.young_modulus_cv=0.2".to_string()];
+    let deck = ldem::Deck::parse(TINY_DISK, &sets).unwrap();
+    let whole = Model::build(&deck).unwrap();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let flat = |v: &[[f64; 3]]| bits(v.as_flattened());
+    for n in [2, 3] {
+        let built: Vec<Model> = std::thread::scope(|s| {
+            let runs: Vec<_> = (LocalRanks::group(n).into_iter())
+                .map(|r| {
+                    let deck = &deck;
+                    s.spawn(move || ldem::slab::build_for_rank(deck, &r).unwrap())
+                })
+                .collect();
+            runs.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        for (r, m) in built.iter().enumerate() {
+            let mut kept = whole.clone();
+            ldem::slab::hold_bars_of_rank(&mut kept, r, n);
+            assert!(
+                kept.held_bars().len() < whole.bars(),
+                "rank {r} of {n} keeps a part"
+            );
+            assert_eq!(m.held_bars(), kept.held_bars(), "rank {r} of {n}");
+            assert_eq!(m.bar_nodes, kept.bar_nodes);
+            assert_eq!(m.lattice.bar_type, kept.lattice.bar_type);
+            assert_eq!(m.lattice.area_quarters, kept.lattice.area_quarters);
+            let (mut mine, mut theirs) = (bar_constants(m), bar_constants(&kept));
+            mine.extend([&m.young_modulus, &m.mass]);
+            theirs.extend([&kept.young_modulus, &kept.mass]);
+            for (a, b) in mine.into_iter().zip(theirs) {
+                assert!(!a.is_empty());
+                assert_eq!(bits(a), bits(b), "rank {r} of {n}");
+            }
+            assert_eq!(flat(&m.x0), flat(&kept.x0));
+            assert_eq!(m.cut.chunks, kept.cut.chunks);
+            assert_eq!(m.cut.halo_nodes, kept.cut.halo_nodes);
+            let steps = |m: &Model| (m.time_step.to_bits(), m.stable_time_step.to_bits(), m.steps);
+            assert_eq!(steps(m), steps(&whole), "rank {r} of {n}");
+        }
     }
 }
 

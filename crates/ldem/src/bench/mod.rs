@@ -171,10 +171,14 @@ pub fn run_bench(
     ranks: Option<Arc<dyn Transport>>,
 ) -> Result<BenchResult, ModelError> {
     let processes = ranks.as_ref().map_or(1, |r| r.size());
-    let mut model = Model::build(&bench_deck(modules))?;
+    // over several processes, built as a run's processes build it (`crate::slab`)
+    let deck = bench_deck(modules);
+    let model = match &ranks {
+        Some(r) => crate::slab::build_for_rank(&deck, r.as_ref())?,
+        None => Model::build(&deck)?,
+    };
     if let Some(r) = &ranks {
-        Solver::new(&model).check_ranks(r.size())?;
-        crate::slab::hold_bars_of_rank(&mut model, r.rank(), r.size());
+        Solver::on_ranks(&model, &[], Some(r.clone())).check_ranks(r.size())?;
     }
     let pool = thread_pool(threads)?;
     let threads = pool.current_num_threads();
