@@ -81,6 +81,15 @@ pub fn run(args: BenchArgs) -> Result<()> {
             r.bytes_across_cut_per_step,
             r.bytes_gathered_per_step
         );
+        if r.processes > 1 {
+            let each: Vec<String> = (r.memory_per_process.iter())
+                .map(|m| format!("{:.1}/{:.1}", m[0] as f64 / 1e6, m[1] as f64 / 1e6))
+                .collect();
+            println!(
+                "memory of each process, peak/resident after the steps, MB: {}",
+                each.join(", ")
+            );
+        }
         if let Some(rf) = &reference {
             println!(
                 "reference nodes {} bars {} steps {} threads {}: {:.3} s, {:.3e} bar updates/s",

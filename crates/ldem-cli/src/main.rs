@@ -63,13 +63,11 @@ pub fn check_threads(n: usize) -> Result<usize> {
 /// Most worker threads per core `--threads` accepts.
 pub const THREADS_PER_CORE: usize = 4;
 
-/// The model of the deck file `path` with the overrides `sets`, built by each of `sharing`
-/// processes on this machine (1 but under `mpirun`); when `announce`, a line on standard
-/// error first for a lattice that takes more than half a minute to build.
-/// The model of the deck at `path` with the overrides `sets`, checked against this machine's
-/// memory for `sharing` processes; on a process of a run over several (`ranks`), built as
-/// such a process keeps it ([`ldem::slab::build_for_rank`]). `announce`: say so first when
-/// the build will take long.
+/// The model of the deck file `path` with the overrides `sets`, checked against this
+/// machine's memory for the `sharing` processes of the run on it (1 but under `mpirun`); on a
+/// process of a run over several (`ranks`), built as such a process keeps it
+/// ([`ldem::held::build_for_rank`]). When `announce`, a line on standard error first for a
+/// lattice that takes more than half a minute to build.
 pub fn load_model(
     path: &Path,
     sets: &[String],
@@ -82,7 +80,8 @@ pub fn load_model(
     let deck = Deck::parse(&text, sets).with_context(|| format!("in {}", path.display()))?;
     // a lattice too large for 32-bit numbers or for this machine's memory is refused before
     // its build is announced
-    ldem::model::check_size_shared(&deck, sharing)
+    let processes = ranks.map_or(1, |r| r.size());
+    ldem::model::check_size_shared(&deck, [sharing, processes])
         .with_context(|| format!("in {}", path.display()))?;
     let bars = ldem::model::size_bound(&deck)[1] as f64;
     let seconds = bars * ldem::model::BUILD_SECONDS_PER_BAR;
@@ -94,7 +93,7 @@ pub fn load_model(
         );
     }
     match ranks {
-        Some(r) => ldem::slab::build_for_rank(&deck, r),
+        Some(r) => ldem::held::build_for_rank(&deck, r),
         None => Model::build(&deck),
     }
     .with_context(|| format!("in {}", path.display()))

@@ -173,6 +173,8 @@ mod mpi_transport {
     const GATHER_BLOCK: usize = 1 << 16;
     /// The tag of those messages.
     const GATHER_TAG: mpi::Tag = 15;
+    /// The tag of the messages of [`Transport::scatter`] (blocks of [`GATHER_BLOCK`]).
+    const SCATTER_TAG: mpi::Tag = 16;
 
     /// The offsets of consecutive pieces of `counts` elements (MPI counts them in 32 bits).
     fn offsets(counts: &[Count]) -> Vec<Count> {
@@ -256,13 +258,14 @@ mod mpi_transport {
             let root = world.0.process_at_rank(0);
             mine.clear();
             if self.rank == 0 {
+                assert_eq!(parts.len(), self.size, "a part for each rank");
                 let mut lens: Vec<u64> = parts.iter().map(|p| p.len() as u64).collect();
                 root.broadcast_into(&mut lens[..]);
                 mine.extend_from_slice(parts[0]);
                 for (r, part) in parts.iter().enumerate().skip(1) {
                     let to = world.0.process_at_rank(r as mpi::Rank);
                     for block in part.chunks(GATHER_BLOCK) {
-                        to.send_with_tag(block, GATHER_TAG);
+                        to.send_with_tag(block, SCATTER_TAG);
                     }
                 }
             } else {
@@ -270,7 +273,7 @@ mod mpi_transport {
                 root.broadcast_into(&mut lens[..]);
                 mine.resize(lens[self.rank] as usize, 0.0);
                 for block in mine.chunks_mut(GATHER_BLOCK) {
-                    root.receive_into_with_tag(block, GATHER_TAG);
+                    root.receive_into_with_tag(block, SCATTER_TAG);
                 }
             }
         }

@@ -486,7 +486,7 @@ fn encode_piece(
 
 /// Reads into `s` a piece that starts at node and bar `from`; returns where the next begins.
 /// Of its bars, those `model` holds go into `s` (all of them, but on a process of a run over
-/// several: `crate::slab`).
+/// several: `crate::held`).
 fn decode_piece(
     r: &mut In<impl Read>,
     model: &Model,

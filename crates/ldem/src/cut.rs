@@ -4,7 +4,10 @@
 //! distance of a bar) and the length of the ring of node forces a chunk needs. No equation
 //! of the paper; it fixes the order of summation of the step (`crate::solver`), and it is
 //! what lets a process of a run over several hold only the bars of its own chunks
-//! (`crate::slab`): everything the layout of the step needs from the other chunks is here.
+//! (`crate::held`): everything the layout of the step needs from the other chunks is here,
+//! and whether the sweep can be spread over a number of processes.
+
+use crate::error::ModelError;
 
 /// Fewest bars of a chunk of the sweep (a parallel work item with its own partial sums); a
 /// chunk spans at least [`BAND_FACTOR`] bands of the numbering too, so that few bars cross
@@ -70,6 +73,41 @@ impl SweepCut {
     /// Bars of all chunks.
     pub fn bars(&self) -> usize {
         self.chunks.last().map_or(0, |c| c.b1)
+    }
+
+    /// Whether every halo bar reaches into the next chunk only (what the exchange between
+    /// processes carries: `solver::exchange`).
+    pub fn reach_next_only(&self) -> bool {
+        self.chunks.windows(2).all(|w| {
+            self.halo_nodes[w[0].halo0..w[0].halo1]
+                .iter()
+                .all(|&c| (c as usize) < w[1].n1)
+        })
+    }
+
+    /// Whether the sweep can be spread over `size` processes: a chunk for each at least, and
+    /// halo bars that reach into the next chunk only.
+    pub fn check_ranks(&self, size: usize) -> Result<(), ModelError> {
+        let chunks = self.chunks.len();
+        if size > chunks {
+            return Err(ModelError::invalid(
+                "mpirun -n",
+                format!(
+                    "{size} processes for a model whose sweep is cut into {chunks} chunks: use \
+                     at most {chunks} (a process sweeps whole chunks), or cut it finer with \
+                     solver.sweep_chunks"
+                ),
+            ));
+        }
+        if size > 1 && !self.reach_next_only() {
+            return Err(ModelError::invalid(
+                "mpirun -n",
+                "this model's sweep has a bar that reaches past the next chunk, which the \
+                 exchange between processes does not carry: ask for fewer solver.sweep_chunks, \
+                 or run it on one process",
+            ));
+        }
+        Ok(())
     }
 
     /// The bars of the chunks `c`.

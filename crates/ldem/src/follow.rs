@@ -1,6 +1,7 @@
 //! The run loop of a rank other than 0 in a run over several processes (docs/performance.md,
 //! "Several processes"): it has the model as rank 0 has it, with the bars of its own part only
-//! (`crate::slab`: their constants and the time step come from rank 0), and its state (or reads it from the run folder's checkpoint), steps its part of the model as rank 0 tells it
+//! (`crate::held`: their constants and the time step come from rank 0), and its state (or
+//! reads it from the run folder's checkpoint), steps its part of the model as rank 0 tells it
 //! ([`Control`]), sends rank 0 the health scan of its nodes at each history row and its parts
 //! of a snapshot's arrays when asked, and writes nothing but its piece of each
 //! checkpoint (`crate::checkpoint`).

@@ -18,6 +18,12 @@ use crate::platen::Platen;
 use crate::random::{perturb, rng, Stream, WeibullField};
 use std::sync::Arc;
 
+/// An operation on each of the model's arrays of the bars ([`Model::each_bar_array`]).
+pub trait BarArrayOp {
+    /// Applies the operation to one array of the bars.
+    fn apply<T: Copy>(&mut self, v: &mut Vec<T>);
+}
+
 /// A function of time that scales a prescribed displacement.
 #[derive(Clone, Debug)]
 pub enum TimeFunction {
@@ -98,7 +104,7 @@ pub struct Model {
     /// (the solver's sweep order, see [`Model::build`]'s numbering). This and every other
     /// array of the bars (here, in the lattice and in the state) holds the bars
     /// [`Model::held_bars`], all of them but on a process of a run over several
-    /// (`crate::slab`), and is indexed from the first of them ([`Model::local_bars`]).
+    /// (`crate::held`), and is indexed from the first of them ([`Model::local_bars`]).
     pub bar_nodes: Vec<[u32; 2]>,
     /// `E·A` of each bar, N.
     pub ea: Vec<f64>,
@@ -150,8 +156,9 @@ pub struct Model {
     /// The first bar held ([`Model::held_bars`]).
     pub first_held_bar: usize,
     /// What `model.json` says of all the bars (counts by type, the random fields as
-    /// realised), kept when a process gives up the others' bars; `None` while it holds them
-    /// all (`crate::derived` computes it from them).
+    /// realised), kept when process 0 gives up the others' bars; `None` while it holds them
+    /// all (`crate::derived` computes it from them), and on the other processes of a run over
+    /// several, which write no `model.json` and never see all the bars' constants.
     pub all_bars_json: Option<serde_json::Value>,
 }
 
@@ -166,6 +173,18 @@ pub const QUASI_STATIC_FRACTION_OF_CP: f64 = 0.01;
 /// (docs/performance.md, "Memory").
 const BUILD_BYTES_PER_BAR: u128 = 90;
 const BUILD_BYTES_PER_NODE: u128 = 250;
+
+/// Bytes per bar of the whole block of modules that a process other than 0 of a run over
+/// several needs at most beside its nodes' ([`BUILD_BYTES_PER_NODE`]): the lattice's bars
+/// (end nodes, type, area share) and the sort of their renumbering while it builds the model
+/// without the bars' constants (`crate::held`), and after it [`HELD_BYTES_PER_BAR`] for each of
+/// the bars it keeps, about one `N`-th of them. With the nodes, twice the measured peak of
+/// process 1 of `mpirun -n 2 ldem bench --modules 120x60x60` (673 against 351 MB:
+/// docs/performance.md), as [`BUILD_BYTES_PER_BAR`] is 1.2–1.7 times one process's.
+const PART_BYTES_PER_BAR: u128 = 24;
+/// See [`PART_BYTES_PER_BAR`]: the bars' constants, end nodes, type and state a process keeps,
+/// and their share of the solver's layout.
+const HELD_BYTES_PER_BAR: u128 = 72;
 
 /// The resident memory of `ldem run` before a model: the program, its libraries and threads.
 pub const RUN_BASE_BYTES: usize = 8_500_000;
@@ -194,20 +213,22 @@ fn available_memory() -> Option<u128> {
 /// whole block of modules (an upper bound for any shape cut from it) in integer arithmetic that
 /// cannot overflow.
 pub fn check_size(deck: &Deck) -> Result<(), ModelError> {
-    check_size_shared(deck, 1)
+    check_size_shared(deck, [1, 1])
 }
 
-/// The same for `sharing` processes of one run on this machine (`mpirun -n N` puts several
-/// on one), each counted as a build of the whole model: process 0's peak, and more than the
-/// others need (they build the model without the bars' constants and keep their own bars:
-/// `crate::slab`), so that they need at most `sharing` times the memory of one; all of them
-/// read the machine's free memory before any allocates.
-pub fn check_size_shared(deck: &Deck, sharing: usize) -> Result<(), ModelError> {
+/// The same for `sharing` processes on this machine of a run over `processes` (`mpirun -n N`
+/// puts several on one): one of them counted as process 0, which builds the whole model, and
+/// the others as processes that build it without the bars' constants and keep the bars of
+/// their own part ([`PART_BYTES_PER_BAR`], `crate::held`); all of them read the machine's
+/// free memory before any allocates.
+pub fn check_size_shared(deck: &Deck, [sharing, processes]: [usize; 2]) -> Result<(), ModelError> {
     let [nx, ny, nz] = deck.lattice.modules.map(|n| n as u128);
     let [nodes, bars] = size_bound(deck);
-    let one = RUN_BASE_BYTES as u128 + bars * BUILD_BYTES_PER_BAR + nodes * BUILD_BYTES_PER_NODE;
-    let sharing = sharing.max(1) as u128;
-    let need = one * sharing;
+    let base = RUN_BASE_BYTES as u128 + nodes * BUILD_BYTES_PER_NODE;
+    let one = base + bars * BUILD_BYTES_PER_BAR;
+    let (sharing, processes) = (sharing.max(1) as u128, processes.max(1) as u128);
+    let part = base + bars * PART_BYTES_PER_BAR + bars * HELD_BYTES_PER_BAR / processes;
+    let need = one + (sharing - 1) * part;
     let what = format!(
         "{nx} x {ny} x {nz} modules: up to {nodes} nodes and {bars} bars, about {:.3e} bytes",
         one as f64
@@ -219,13 +240,13 @@ pub fn check_size_shared(deck: &Deck, sharing: usize) -> Result<(), ModelError> 
         ));
     }
     match available_memory() {
-        Some(free) if need > free => Err(too_large_for(&what, free, [sharing, need])),
+        Some(free) if need > free => Err(too_large_for(&what, free, [sharing, part, need])),
         _ => Ok(()),
     }
 }
 
 /// Hands the memory freed back to the operating system (after the build's transient arrays,
-/// and after a process of a run over several frees the others' bars: `crate::slab`): glibc
+/// and after a process of a run over several frees the others' bars: `crate::held`): glibc
 /// keeps freed blocks of its heap for later allocations, so that the resident memory would
 /// stay at the build's peak, and `malloc_trim` returns their pages. Elsewhere the allocator's
 /// own policy stands.
@@ -238,9 +259,9 @@ pub fn give_back_freed_memory() {
 }
 
 /// The refusal of a lattice that needs more than the `free` bytes of this machine, `need` in
-/// all for its `sharing` processes.
-fn too_large_for(what: &str, free: u128, [sharing, need]: [u128; 2]) -> ModelError {
-    let (free, need) = (free as f64, need as f64);
+/// all for its `sharing` processes, `part` for each but process 0.
+fn too_large_for(what: &str, free: u128, [sharing, part, need]: [u128; 3]) -> ModelError {
+    let (free, part, need) = (free as f64, part as f64, need as f64);
     let message = if sharing == 1 {
         format!(
             "{what}, more than the {free:.3e} bytes this machine has free: use fewer or larger \
@@ -248,10 +269,12 @@ fn too_large_for(what: &str, free: u128, [sharing, need]: [u128; 2]) -> ModelErr
         )
     } else {
         format!(
-            "{what} for each of the {sharing} processes of this run on this machine (each counted \
-             as a build of the whole model), {need:.3e} bytes in all, more than the {free:.3e} bytes it has \
-             free: run fewer processes on each machine and give each more --threads (the run's \
-             files are the same), or use fewer or larger modules"
+            "{what} for process 0, which builds the whole model, and about {part:.3e} for each \
+             of the {} other processes of this run on this machine, which build their parts: \
+             {need:.3e} bytes in all, more than the {free:.3e} bytes it has free: run fewer \
+             processes on each machine and give each more --threads (the run's files are the \
+             same), or use fewer or larger modules",
+            sharing - 1
         )
     };
     ModelError::invalid("lattice.modules", message)
@@ -508,7 +531,7 @@ impl Model {
     /// The model of `deck` without its bars' constants (`E·A`, `ℓ0`, `1/ℓ0`, `ε_p`, `ε_r`, `E`:
     /// empty) and its time step (zero): the lattice, its numbering and cut, the nodes and
     /// everything built from them. What a process of a run over several builds, which gets the
-    /// constants of its own bars and the time step from process 0 (`crate::slab`): it draws no
+    /// constants of its own bars and the time step from process 0 (`crate::held`): it draws no
     /// random field and makes no stable-step estimate, so that its peak of memory is the
     /// lattice's.
     pub fn build_without_bar_constants(deck: &Deck) -> Result<Model, ModelError> {
@@ -678,7 +701,8 @@ impl Model {
         self.x0.len()
     }
 
-    /// Number of bars of the model (those this process holds: [`Model::held_bars`]).
+    /// Number of bars of the model, all of them (this process may hold fewer:
+    /// [`Model::held_bars`], which sizes the arrays of the bars).
     pub fn bars(&self) -> usize {
         self.cut.bars()
     }
@@ -713,8 +737,9 @@ impl Model {
         }
     }
 
-    /// Specific fracture energy of bar `b` (an index into the arrays of the bars held), `G_f = d_eq·E·ε_p²` (Eq. 12), N/m: the random
-    /// field's value, times the square of a region's critical-strain factor.
+    /// Specific fracture energy of bar `b` (an index into the arrays of the bars held),
+    /// `G_f = d_eq·E·ε_p²` (Eq. 12), N/m: the random field's value, times the square of a
+    /// region's critical-strain factor.
     pub fn bar_fracture_energy(&self, b: usize) -> f64 {
         let ep = self.critical_strain[b];
         self.material.d_eq_m * self.bar_young_modulus(b) * ep * ep
@@ -818,15 +843,28 @@ impl Model {
             let [a, c] = self.bar_nodes[b as usize];
             ((a as u64) << 32) | c as u64
         });
-        permute(&mut self.bar_nodes, &bar_order);
-        permute(&mut self.lattice.bar_type, &bar_order);
-        permute(&mut self.lattice.area_quarters, &bar_order);
-        permute(&mut self.ea, &bar_order);
-        permute(&mut self.l0, &bar_order);
-        permute(&mut self.inv_l0, &bar_order);
-        permute(&mut self.critical_strain, &bar_order);
-        permute(&mut self.limit_strain, &bar_order);
-        permute(&mut self.young_modulus, &bar_order);
+        struct Permute<'a>(&'a [u32]);
+        impl BarArrayOp for Permute<'_> {
+            fn apply<T: Copy>(&mut self, v: &mut Vec<T>) {
+                permute(v, self.0)
+            }
+        }
+        self.each_bar_array(&mut Permute(&bar_order));
+    }
+
+    /// Applies `op` to each of the model's arrays of the bars (end nodes, type, area share,
+    /// `E·A`, `ℓ0`, `1/ℓ0`, `ε_p`, `ε_r`, `E`; one left empty too): the one list of them, for
+    /// what changes them all alike (the renumbering, `crate::held`).
+    pub fn each_bar_array(&mut self, op: &mut impl BarArrayOp) {
+        op.apply(&mut self.bar_nodes);
+        op.apply(&mut self.lattice.bar_type);
+        op.apply(&mut self.lattice.area_quarters);
+        op.apply(&mut self.ea);
+        op.apply(&mut self.l0);
+        op.apply(&mut self.inv_l0);
+        op.apply(&mut self.critical_strain);
+        op.apply(&mut self.limit_strain);
+        op.apply(&mut self.young_modulus);
     }
 
     /// The peak resident memory of `ldem run` on this model, bytes, an estimate
@@ -842,9 +880,9 @@ impl Model {
 mod tests {
     use super::TimeFunction;
 
-    /// Processes of one run on one machine each hold the whole model: a lattice that fits the
-    /// machine's free memory for one process is refused for as many processes as make at least
-    /// twice that memory (each needs more than the program's base, `RUN_BASE_BYTES`; twice is
+    /// Processes of one run on one machine each need memory: a lattice that fits the machine's
+    /// free memory for one process is refused for as many processes as make at least twice
+    /// that memory (each needs more than the program's base, `RUN_BASE_BYTES`; twice is
     /// more than enough for the free memory read twice to differ), with a message that names
     /// the processes and what to do; for one it is not.
     #[test]
@@ -854,14 +892,14 @@ mod tests {
         };
         let deck = crate::Deck::parse(include_str!("../tests/decks/tiny_tension.toml"), &[])
             .expect("deck");
-        assert!(super::check_size_shared(&deck, 1).is_ok());
+        assert!(super::check_size_shared(&deck, [1, 1]).is_ok());
         let sharing = (2 * free / super::RUN_BASE_BYTES as u128 + 1) as usize;
-        let e = super::check_size_shared(&deck, sharing)
+        let e = super::check_size_shared(&deck, [sharing, sharing])
             .expect_err("refused")
             .to_string();
         assert!(
             e.contains("lattice.modules")
-                && e.contains(&format!("each of the {sharing} processes"))
+                && e.contains(&format!("each of the {} other processes", sharing - 1))
                 && e.contains("--threads"),
             "{e}"
         );

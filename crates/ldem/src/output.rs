@@ -425,7 +425,7 @@ impl Snapshots {
     /// a run over several processes (rank 0; the others call [`Snapshots::send_parts`] at the
     /// same step) every array of the bars and of the state, and the connectivity, is written
     /// as the ranks' parts arrive (`snapshot_arrays`): rank 0 holds neither the others' state
-    /// nor their bars (`crate::slab`), and the bytes are the same.
+    /// nor their bars (`crate::held`), and the bytes are the same.
     pub fn write(
         &mut self,
         model: &Model,
@@ -450,6 +450,7 @@ impl Snapshots {
     /// The snapshot of one process, which holds every node and bar and their state.
     fn write_whole(&mut self, model: &Model, state: &State, path: &Path) -> std::io::Result<()> {
         let nb = model.bars();
+        assert_eq!(model.held_bars(), 0..nb, "one process holds every bar");
         self.displacement.clear();
         self.displacement
             .extend((0..model.nodes()).map(|n| state.displacement(model, n)));

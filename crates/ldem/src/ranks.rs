@@ -4,8 +4,9 @@
 //!
 //! Under `mpirun` the transport is MPI (the `mpi` feature of `ldem-cli`); [`LocalRanks`] stands
 //! in for it with threads of one process, so that the decomposition is tested without MPI.
-//! Every rank has the same model, of which it keeps the bars of its own chunks (`crate::slab`:
-//! rank 0 builds it whole and sends the others their bars' constants); rank `r` of `N` owns
+//! Every rank has the same model but for the bars: it keeps those of its own chunks
+//! (`crate::held`: rank 0 builds the model whole and sends the others their bars' constants,
+//! and only rank 0 knows what `model.json` says of all of them); rank `r` of `N` owns
 //! the chunks `r·C/N .. (r+1)·C/N` of the sweep (`solver::Solver`), which is the same cut for
 //! any `N`, so that every sum is taken in the same order as on one process.
 

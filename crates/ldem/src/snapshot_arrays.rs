@@ -5,7 +5,7 @@
 //! Young's modulus when it is random, and its end nodes (the cells' connectivity). A process
 //! computes them for its own nodes and bars; in a run over several processes rank 0 writes
 //! each array as the ranks' parts arrive, in rank order, so that it needs neither the others'
-//! state nor their bars (`output::Snapshots::write`, `crate::slab`).
+//! state nor their bars (`output::Snapshots::write`, `crate::held`).
 
 use crate::material::{envelope_force, BarType};
 use crate::model::Model;

@@ -47,8 +47,11 @@ pub struct BenchResult {
     pub peak_memory_per_bar: f64,
     /// Resident memory of the process after the timed steps, bytes (Linux `VmRSS`; 0 where
     /// unknown): below the peak, which is the build's, on a process of several, which holds
-    /// only its own bars after it (`crate::slab`).
+    /// only its own bars after it (`crate::held`).
     pub resident_memory_bytes: u64,
+    /// Each process's peak and resident memory after the timed steps, bytes, in rank order
+    /// (one entry on one process).
+    pub memory_per_process: Vec<[u64; 2]>,
     /// Bar events recorded during the timed steps.
     pub events: usize,
     /// Bars damaged (not broken) at the end.
@@ -138,6 +141,20 @@ pub fn resident_memory_bytes() -> u64 {
     status_bytes("VmRSS:")
 }
 
+/// Every process's peak and resident memory now, bytes, in rank order, on every process (a
+/// collective over `ranks`; this process's alone without them).
+fn memory_per_process(ranks: Option<&dyn Transport>) -> Vec<[u64; 2]> {
+    let mine = [peak_memory_bytes(), resident_memory_bytes()];
+    let Some(ranks) = ranks else {
+        return vec![mine];
+    };
+    let mut all = Vec::new();
+    ranks.all_gather(&mine.map(|b| b as f64), &mut all);
+    all.chunks_exact(2)
+        .map(|w| [w[0] as u64, w[1] as u64])
+        .collect()
+}
+
 /// The size `/proc/self/status` gives under `key`, bytes (0 where it is not there).
 fn status_bytes(key: &str) -> u64 {
     std::fs::read_to_string("/proc/self/status")
@@ -171,10 +188,10 @@ pub fn run_bench(
     ranks: Option<Arc<dyn Transport>>,
 ) -> Result<BenchResult, ModelError> {
     let processes = ranks.as_ref().map_or(1, |r| r.size());
-    // over several processes, built as a run's processes build it (`crate::slab`)
+    // over several processes, built as a run's processes build it (`crate::held`)
     let deck = bench_deck(modules);
     let model = match &ranks {
-        Some(r) => crate::slab::build_for_rank(&deck, r.as_ref())?,
+        Some(r) => crate::held::build_for_rank(&deck, r.as_ref())?,
         None => Model::build(&deck)?,
     };
     if let Some(r) = &ranks {
@@ -182,6 +199,7 @@ pub fn run_bench(
     }
     let pool = thread_pool(threads)?;
     let threads = pool.current_num_threads();
+    let transport = ranks.clone();
     Ok(pool.install(|| {
         let mut solver = Solver::on_ranks(&model, &[], ranks);
         let mut state = State::new(&model);
@@ -213,6 +231,7 @@ pub fn run_bench(
             peak_memory_bytes: peak,
             peak_memory_per_bar: peak as f64 / model.bars() as f64,
             resident_memory_bytes: resident_memory_bytes(),
+            memory_per_process: memory_per_process(transport.as_deref()),
             events: events.len(),
             bars_damaged,
             bars_broken,

@@ -36,7 +36,7 @@ impl EventKind {
 }
 
 /// A bar event, with what `events.csv` says of its bar (so that the process that writes it
-/// need not hold the bar: `crate::slab`).
+/// need not hold the bar: `crate::held`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BarEvent {
     /// Time at which it was detected, s.

@@ -347,26 +347,7 @@ impl Solver<'_> {
     /// Whether this layout's sweep can be spread over `size` ranks: a chunk for each at
     /// least, and halo bars that reach into the next chunk only (the exchange of the module).
     pub fn check_ranks(&self, size: usize) -> Result<(), ModelError> {
-        let chunks = self.chunks.len();
-        if size > chunks {
-            return Err(ModelError::invalid(
-                "mpirun -n",
-                format!(
-                    "{size} processes for a model whose sweep is cut into {chunks} chunks: use \
-                     at most {chunks} (a process sweeps whole chunks), or cut it finer with \
-                     solver.sweep_chunks"
-                ),
-            ));
-        }
-        if size > 1 && !self.reach_next_only {
-            return Err(ModelError::invalid(
-                "mpirun -n",
-                "this model's sweep has a bar that reaches past the next chunk, which the \
-                 exchange between processes does not carry: ask for fewer solver.sweep_chunks, \
-                 or run it on one process",
-            ));
-        }
-        Ok(())
+        self.model.cut.check_ranks(size)
     }
 }
 

@@ -1,8 +1,8 @@
 //! The layout of the step, built once from the model's cut of the sweep ([`crate::cut`]):
 //! the chunks with their deferred nodes and rings, the halo slots of bars that cross into a
 //! later chunk, the deferred nodes and their halo lists, and the slots of prescribed
-//! components, loads and sensors. It reads no bar of the model but the ones it holds. No equation of the paper; it fixes the order of summation (bitwise
-//! the same for any number of threads).
+//! components, loads and sensors. It reads no bar but those the model holds. No equation of
+//! the paper; it fixes the order of summation (bitwise the same for any number of threads).
 
 use super::contact;
 use super::exchange;
@@ -15,8 +15,9 @@ use std::sync::Arc;
 
 /// One chunk of the sweep: nodes `n0..n1`, the bars whose first node is among them
 /// (`b0..b1`, numbered among all the model's bars: [`Chunk::local`] numbers them among those
-/// this process holds), their halo slots `halo0..halo1`, their event tiles from `tile0`, their deferred
-/// nodes `deferred0..deferred1` in the deferred list, and their force rings from `ring0`.
+/// this process holds), their halo slots `halo0..halo1`, their event tiles from `tile0`, their
+/// deferred nodes `deferred0..deferred1` in the deferred list, and their force rings from
+/// `ring0`.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Chunk {
     pub(super) n0: usize,
@@ -134,11 +135,8 @@ impl<'m> Solver<'m> {
         let own = ranks.as_ref().map_or(0..chunks.len(), |r| {
             crate::ranks::owned_chunks(r.rank(), r.size(), chunks.len())
         });
-        let reach_next_only = chunks.windows(2).all(|w| {
-            halo_nodes[w[0].halo0..w[0].halo1]
-                .iter()
-                .all(|&c| (c as usize) < w[1].n1)
-        });
+        // (the chunks this process sweeps are of the bars it holds: asserts)
+        model.local_bars(cut.bars_of(own.clone()));
         let neighbours = match &ranks {
             Some(r) if r.size() > 1 && r.size() <= chunks.len() => {
                 exchange::Neighbours::new(&chunks, halo_nodes, &deferred, &node_flags, r.as_ref())
@@ -153,7 +151,6 @@ impl<'m> Solver<'m> {
             unpack: Vec::new(),
             neighbours,
             sent: [0; 2],
-            reach_next_only,
             chunk_sums: vec![ChunkSums::default(); chunks.len()],
             chunks,
             node_flags,
@@ -208,10 +205,10 @@ impl<'m> Solver<'m> {
     }
 }
 
-/// Checks the lengths of the model's arrays and the sweep's order of the bars it holds (by
-/// first node, each bar's second node after its first; with the cut's chunks, made from all
-/// bars, what makes the sweep's unchecked indexing sound), and that it holds the bars of whole
-/// chunks.
+/// Checks the lengths of the model's arrays, that it holds the bars of whole chunks of its cut
+/// and that they are those the cut was made from, in the sweep's order (by first node, each
+/// bar's second node after its first): with the cut's chunks, what makes the sweep's
+/// unchecked indexing sound.
 fn check_held_bars(model: &Model) {
     let nn = model.nodes();
     let nb = model.bar_nodes.len();
@@ -230,22 +227,28 @@ fn check_held_bars(model: &Model) {
         "model arrays of inconsistent lengths"
     );
     let held = model.held_bars();
-    let cut = &model.cut;
-    assert!(
-        cut.bars() == model.bars()
-            && held.len() == nb
-            && (held.is_empty()
-                || cut.chunks.iter().any(|c| c.b0 == held.start)
-                    && cut.chunks.iter().any(|c| c.b1 == held.end)),
-        "bars held that are not those of whole chunks of the cut"
-    );
     let mut prev = 0u32;
-    for &[a, c] in &model.bar_nodes {
+    for ch in &model.cut.chunks {
+        if ch.b1 <= held.start || ch.b0 >= held.end {
+            continue;
+        }
         assert!(
-            a < c && (c as usize) < nn && a >= prev,
-            "bars not in sweep order"
+            held.start <= ch.b0 && ch.b1 <= held.end,
+            "bars held that are not those of whole chunks of the cut"
         );
-        prev = a;
+        // the cut was made from these bars: their first nodes are the chunk's, and as many
+        // of them cross into a later chunk as it has halo slots
+        let bars = &model.bar_nodes[model.local_bars(ch.b0..ch.b1)];
+        let mut crossing = 0;
+        for &[a, c] in bars {
+            assert!(
+                a < c && (c as usize) < nn && a >= prev && (ch.n0..ch.n1).contains(&(a as usize)),
+                "bars not in sweep order, or not those of the cut"
+            );
+            prev = a;
+            crossing += (c as usize >= ch.n1) as usize;
+        }
+        assert_eq!(crossing, ch.halo1 - ch.halo0, "bars not those of the cut");
     }
 }
 

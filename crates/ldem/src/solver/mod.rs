@@ -78,8 +78,6 @@ pub struct Solver<'m> {
     neighbours: exchange::Neighbours,
     /// Bytes this rank sent in the last step: across the cut, and in the all-gather.
     sent: [usize; 2],
-    /// Every halo bar reaches into the next chunk only (needed for several ranks).
-    reach_next_only: bool,
     chunks: Vec<Chunk>,
     /// Per node: bits 0–2 the constrained components ([`Model::constrained`]), [`DEFERRED`].
     node_flags: Vec<u8>,

@@ -15,7 +15,7 @@
 //!   so do the arrays behind a [`Shared`] (`x`, `v`, `node_coef`: nodes; `max_strain`: bars
 //!   held; `halo`, `tile_flags`, `rings`, `deferred_force`, `contact_force`: as the layout laid
 //!   them out). The chunks a process sweeps are chunks of the bars it holds (all of them, or
-//!   its own of a run over several: `crate::slab`), and the sweep takes each with its bars
+//!   its own of a run over several: `crate::held`), and the sweep takes each with its bars
 //!   numbered among those held (`Chunk::local`).
 //! - Chunks run in parallel; chunk `ch` touches `max_strain[b0..b1]`, its halo slots, tiles,
 //!   ring and deferred nodes' forces (its own); `v` and `x` of its nodes `n0..n1`, read and

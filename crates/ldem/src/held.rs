@@ -10,7 +10,7 @@
 
 use crate::deck::Deck;
 use crate::error::ModelError;
-use crate::model::Model;
+use crate::model::{BarArrayOp, Model};
 use crate::ranks::{owned_chunks, Transport};
 use std::ops::Range;
 
@@ -18,22 +18,20 @@ use std::ops::Range;
 /// builds it whole ([`Model::build`]), gives every rank the time step and the constants of
 /// its bars, and keeps its own; the others build it without the bars' constants
 /// ([`Model::build_without_bar_constants`]) and keep the bars of their chunks with the
-/// constants received. A run over more ranks than chunks, which its solver refuses, is built
-/// whole on every rank, as it was before the cut.
+/// constants received. A sweep that cannot be spread over that many ranks is refused on every
+/// rank, before anything is sent ([`crate::cut::SweepCut::check_ranks`]).
 pub fn build_for_rank(deck: &Deck, ranks: &dyn Transport) -> Result<Model, ModelError> {
     let (rank, size) = (ranks.rank(), ranks.size());
+    if size < 2 {
+        return Model::build(deck);
+    }
     let mut model = if rank == 0 {
         Model::build(deck)?
     } else {
         Model::build_without_bar_constants(deck)?
     };
+    model.cut.check_ranks(size)?;
     let chunks = model.cut.chunks.len();
-    if size < 2 || size > chunks {
-        if rank != 0 {
-            model = Model::build(deck)?;
-        }
-        return Ok(model);
-    }
     share_time_step(&mut model, ranks);
     let parts: Vec<Range<usize>> = (0..size)
         .map(|r| model.cut.bars_of(owned_chunks(r, size, chunks)))
@@ -99,9 +97,10 @@ fn keep_all_bars_json(model: &mut Model) {
     }
 }
 
-/// Keeps the arrays of the bars of rank `rank`'s chunks of a run over `size` ranks. A run
-/// that cannot be spread so (more ranks than chunks) keeps every bar, and is refused when its
-/// solver is made (`Solver::check_ranks`); one rank keeps every bar.
+/// Keeps the arrays of the bars of rank `rank`'s chunks of a run over `size` ranks, of a model
+/// built whole (what [`build_for_rank`] gives that rank; the tests run their ranks' models so).
+/// A run that cannot be spread so (more ranks than chunks) keeps every bar, and is refused when
+/// its solver is made (`Solver::check_ranks`); one rank keeps every bar.
 pub fn hold_bars_of_rank(model: &mut Model, rank: usize, size: usize) {
     let chunks = model.cut.chunks.len();
     if size < 2 || size > chunks || rank >= size {
@@ -119,20 +118,15 @@ fn hold_bars(model: &mut Model, bars: Range<usize>) {
     if model.held_bars() == bars {
         return;
     }
-    let local = model.local_bars(bars.clone());
-    fn keep<T: Copy>(v: &mut Vec<T>, local: &Range<usize>) {
-        if !v.is_empty() {
-            *v = v[local.clone()].to_vec();
+    struct Keep(Range<usize>);
+    impl BarArrayOp for Keep {
+        fn apply<T: Copy>(&mut self, v: &mut Vec<T>) {
+            if !v.is_empty() {
+                *v = v[self.0.clone()].to_vec();
+            }
         }
     }
-    keep(&mut model.bar_nodes, &local);
-    keep(&mut model.ea, &local);
-    keep(&mut model.l0, &local);
-    keep(&mut model.inv_l0, &local);
-    keep(&mut model.critical_strain, &local);
-    keep(&mut model.limit_strain, &local);
-    keep(&mut model.young_modulus, &local);
-    keep(&mut model.lattice.bar_type, &local);
-    keep(&mut model.lattice.area_quarters, &local);
+    let local = model.local_bars(bars.clone());
+    model.each_bar_array(&mut Keep(local));
     model.first_held_bar = bars.start;
 }
