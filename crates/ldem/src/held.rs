@@ -19,7 +19,9 @@ use std::ops::Range;
 /// its bars, and keeps its own; the others build it without the bars' constants
 /// ([`Model::build_without_bar_constants`]) and keep the bars of their chunks with the
 /// constants received. A sweep that cannot be spread over that many ranks is refused on every
-/// rank, before anything is sent ([`crate::cut::SweepCut::check_ranks`]).
+/// rank, before anything is sent ([`crate::cut::SweepCut::check_ranks`]). A build that fails
+/// on rank 0 (a time step above the stable one) leaves the others waiting for its time step:
+/// `ldem run` says why and stops them all (`MPI_Abort`).
 pub fn build_for_rank(deck: &Deck, ranks: &dyn Transport) -> Result<Model, ModelError> {
     let (rank, size) = (ranks.rank(), ranks.size());
     if size < 2 {
