@@ -82,7 +82,7 @@ impl HealthMonitor {
             largest_work: 0.0,
             energy_floor: m.fracture_energy * model.lattice.module_length.powi(2),
             has_loads: !model.loads.is_empty(),
-            size: model.lattice.diagonal(),
+            size: model.size,
         }
     }
 

@@ -4,8 +4,9 @@
 //! whole model as one process does and sends each process the constants of its bars and the
 //! time step; the others build the model without them (no random field drawn, no stable-step
 //! estimate), so that only process 0's peak of memory is the whole model's, and every number
-//! is bitwise that of one process. The nodes, the cut of the sweep ([`crate::cut`]) and
-//! everything else of the model stay whole; what rank 0 writes of the others' bars (their
+//! is bitwise that of one process. The nodes (but for the lattice's ideal positions, which
+//! only the build reads), the cut of the sweep ([`crate::cut`]) and everything else of the
+//! model stay whole; what rank 0 writes of the others' bars (their
 //! events' rows, the bar arrays of a snapshot) comes from their owners.
 
 use crate::deck::Deck;
@@ -131,4 +132,6 @@ fn hold_bars(model: &mut Model, bars: Range<usize>) {
     let local = model.local_bars(bars.clone());
     model.each_bar_array(&mut Keep(local));
     model.first_held_bar = bars.start;
+    // the ideal positions are read by the build alone (the specimen's size is kept)
+    model.lattice.positions = Vec::new();
 }

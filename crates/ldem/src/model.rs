@@ -91,7 +91,8 @@ pub struct Model {
     pub deck: Deck,
     /// Derived material constants.
     pub material: MaterialParams,
-    /// The ideal lattice: its positions, bar types and area shares in the sweep's numbering.
+    /// The ideal lattice: its positions (freed on a process of a run over several, as only the
+    /// build reads them: `crate::held`), bar types and area shares in the sweep's numbering.
     /// Its bars were moved into [`Model::bar_nodes`] (its `bars` is empty, so that the largest
     /// array of the model is not held twice), and what only the build reads of its nodes (their
     /// kinds, mass shares and surface normals) is freed: those are empty too.
@@ -151,6 +152,10 @@ pub struct Model {
     pub power_iterations: usize,
     /// What `ldem check` and the run warn about (a sensor far from the point asked for, …).
     pub warnings: Vec<String>,
+    /// The diagonal of the lattice's bounding box, m: the specimen's size, the scale of the
+    /// health checks (read after the build instead of the lattice's positions, which a process
+    /// of a run over several frees: `crate::held`).
+    pub size: f64,
     /// The cut of the sweep into chunks, made from all the bars.
     pub cut: SweepCut,
     /// The first bar held ([`Model::held_bars`]).
@@ -179,7 +184,7 @@ const BUILD_BYTES_PER_NODE: u128 = 250;
 /// (end nodes, type, area share) and the sort of their renumbering while it builds the model
 /// without the bars' constants (`crate::held`), and after it [`HELD_BYTES_PER_BAR`] for each of
 /// the bars it keeps, about one `N`-th of them. With the nodes, twice the measured peak of
-/// process 1 of `mpirun -n 2 ldem bench --modules 120x60x60` (673 against 351 MB:
+/// process 1 of `mpirun -n 2 ldem bench --modules 120x60x60` (673 against 333 MB:
 /// docs/performance.md), as [`BUILD_BYTES_PER_BAR`] is 1.2–1.7 times one process's.
 const PART_BYTES_PER_BAR: u128 = 24;
 /// See [`PART_BYTES_PER_BAR`]: the bars' constants, end nodes, type and state a process keeps,
@@ -580,6 +585,7 @@ impl Model {
         lattice.node_kind = Vec::new();
         lattice.mass_share = Vec::new();
         lattice.surface_normal = Vec::new();
+        let size = lattice.diagonal();
         let mut model = Model {
             deck: deck.clone(),
             material,
@@ -609,6 +615,7 @@ impl Model {
             steps: 0,
             power_iterations: 0,
             warnings,
+            size,
             cut: SweepCut::default(),
             first_held_bar: 0,
             all_bars_json: None,
