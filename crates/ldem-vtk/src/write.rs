@@ -159,12 +159,12 @@ impl Encoding {
                 .for_each(|v| bytes.extend_from_slice(&v.to_le_bytes())),
             Encoding::U8 if whole_below(256.0) => bytes.extend(values.iter().map(|&v| v as u8)),
             Encoding::U8 => return Err("of UInt8 has a value that is not a whole number 0-255"),
-            Encoding::Int { bytes: 4, points } if whole_below(points as f64) => values
-                .iter()
-                .for_each(|&v| bytes.extend_from_slice(&(v as i32).to_le_bytes())),
-            Encoding::Int { points, .. } if whole_below(points as f64) => values
-                .iter()
-                .for_each(|&v| bytes.extend_from_slice(&(v as i64).to_le_bytes())),
+            Encoding::Int {
+                bytes: size,
+                points,
+            } if whole_below(points as f64) => {
+                values.iter().for_each(|&v| put_int(bytes, size, v as i64))
+            }
             Encoding::Int { .. } => return Err("names a point beyond the points"),
         }
         Ok(())

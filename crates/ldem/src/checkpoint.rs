@@ -240,6 +240,26 @@ impl<R: Read> In<R> {
         }
         Some(())
     }
+    /// `n` bytes read and dropped (a read error is kept, as by [`In::fill`]).
+    fn skip(&mut self, mut n: usize) -> Option<()> {
+        let mut scratch = [0u8; 4096];
+        while n > 0 {
+            let k = n.min(scratch.len());
+            self.fill(&mut scratch[..k])?;
+            n -= k;
+        }
+        Some(())
+    }
+    /// What [`Out::f64s`] wrote of exactly `n` numbers, of which those `at..at + out.len()` are
+    /// read into `out` (no copy) and the others skipped.
+    fn f64s_part_into(&mut self, n: usize, at: usize, out: &mut [f64]) -> Option<()> {
+        (self.u64()? as usize == n && at + out.len() <= n).then_some(())?;
+        self.skip(8 * at)?;
+        for x in out.iter_mut() {
+            *x = self.f64()?;
+        }
+        self.skip(8 * (n - at - out.len()))
+    }
     /// What [`Out::vec3s`] wrote of exactly `out.len()` vectors, read into `out` (no copy).
     fn vec3s_into(&mut self, out: &mut [[f64; 3]]) -> Option<()> {
         self.f64s_into(out.as_flattened_mut())
@@ -498,18 +518,18 @@ fn decode_piece(
     (fits && b1 <= model.bars()).then_some(())?;
     r.vec3s_into(&mut s.x[n0..n1])?;
     r.vec3s_into(&mut s.v[n0..n1])?;
-    // the piece's bars that this process holds, among the piece's and in its arrays
+    // the piece's bars that this process holds go into its arrays, in place; the others are
+    // skipped
     let held = model.held_bars();
     let start = b0.max(held.start).min(b1);
     let end = b1.min(held.end).max(start);
-    let (of_piece, local) = (start - b0..end - b0, model.local_bars(start..end));
-    let max_strain = r.f64s(b1 - b0)?;
-    s.max_strain[local.clone()].copy_from_slice(&max_strain[of_piece.clone()]);
-    drop(max_strain);
+    let local = model.local_bars(start..end);
+    let (before, after) = (start - b0, b1 - end);
+    r.f64s_part_into(b1 - b0, before, &mut s.max_strain[local.clone()])?;
     (r.u64()? as usize == b1 - b0).then_some(())?;
-    let mut states = vec![0u8; b1 - b0];
-    r.fill(&mut states)?;
-    s.bar_state[local].copy_from_slice(&states[of_piece]);
+    r.skip(before)?;
+    r.fill(&mut s.bar_state[local])?;
+    r.skip(after)?;
     Some([n1, b1])
 }
 

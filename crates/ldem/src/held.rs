@@ -54,6 +54,8 @@ pub fn build_for_rank(deck: &Deck, ranks: &dyn Transport) -> Result<Model, Model
         for array in constants(&mut model) {
             ranks.scatter(&[], array);
         }
+        // the same division as the build's, so the same bits: not sent
+        model.inv_l0 = crate::model::inverse_lengths(&model.l0);
     }
     crate::model::give_back_freed_memory();
     Ok(model)
@@ -77,13 +79,13 @@ fn share_time_step(model: &mut Model, ranks: &dyn Transport) {
 }
 
 /// The model's arrays of the bars' constants that process 0 sends, in the order it sends them
-/// (Young's modulus only when it is random; else an array that stays empty).
+/// (Young's modulus only when it is random; else an array that stays empty; `1/ℓ0` is not
+/// sent, but computed from `ℓ0`).
 fn constants(model: &mut Model) -> Vec<&mut Vec<f64>> {
     let random_e = model.deck.material.young_modulus_cv > 0.0;
     let mut all = vec![
         &mut model.ea,
         &mut model.l0,
-        &mut model.inv_l0,
         &mut model.critical_strain,
         &mut model.limit_strain,
     ];

@@ -184,7 +184,7 @@ const BUILD_BYTES_PER_NODE: u128 = 250;
 /// (end nodes, type, area share) and the sort of their renumbering while it builds the model
 /// without the bars' constants (`crate::held`), and after it [`HELD_BYTES_PER_BAR`] for each of
 /// the bars it keeps, about one `N`-th of them. With the nodes, twice the measured peak of
-/// process 1 of `mpirun -n 2 ldem bench --modules 120x60x60` (673 against 333 MB:
+/// process 1 of `mpirun -n 2 ldem bench --modules 120x60x60` (673 against 312 MB:
 /// docs/performance.md), as [`BUILD_BYTES_PER_BAR`] is 1.2–1.7 times one process's.
 const PART_BYTES_PER_BAR: u128 = 24;
 /// See [`PART_BYTES_PER_BAR`]: the bars' constants, end nodes, type and state a process keeps,
@@ -445,6 +445,11 @@ fn perturbed_positions(deck: &Deck, lattice: &Lattice) -> Vec<[f64; 3]> {
     x0
 }
 
+/// `1/ℓ0` of each of the lengths `l0` ([`Model::inv_l0`]).
+pub fn inverse_lengths(l0: &[f64]) -> Vec<f64> {
+    l0.iter().map(|l| 1.0 / l).collect()
+}
+
 /// The per-bar constants, in the lattice's bar order (none: `default`).
 #[derive(Default)]
 struct BarConstants {
@@ -594,7 +599,7 @@ impl Model {
             mass,
             bar_nodes,
             ea: bars.ea,
-            inv_l0: bars.l0.iter().map(|l| 1.0 / l).collect(),
+            inv_l0: inverse_lengths(&bars.l0),
             l0: bars.l0,
             critical_strain: bars.eps_p,
             limit_strain: bars.eps_r,

@@ -329,18 +329,13 @@ pub const EVENTS_HEADER: &str = "time_s,t_norm,bar,kind,type,x_m,y_m,z_m,critica
 /// One row of `events.csv`, normalising time by `t_ref`.
 pub fn event_row(e: &BarEvent, t_ref: f64) -> String {
     let p = e.midpoint;
-    let kind = if e.diagonal {
-        BarType::Diagonal
-    } else {
-        BarType::Normal
-    };
     format!(
         "{:.9e},{:.6e},{},{},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}",
         e.time,
         e.time / t_ref,
         e.bar,
         e.kind.name(),
-        kind.name(),
+        e.bar_type.name(),
         p[0],
         p[1],
         p[2],

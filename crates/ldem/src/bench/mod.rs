@@ -188,15 +188,13 @@ pub fn run_bench(
     ranks: Option<Arc<dyn Transport>>,
 ) -> Result<BenchResult, ModelError> {
     let processes = ranks.as_ref().map_or(1, |r| r.size());
-    // over several processes, built as a run's processes build it (`crate::held`)
+    // over several processes, built as a run's processes build it (`crate::held`, which
+    // refuses a sweep that cannot be spread over them)
     let deck = bench_deck(modules);
     let model = match &ranks {
         Some(r) => crate::held::build_for_rank(&deck, r.as_ref())?,
         None => Model::build(&deck)?,
     };
-    if let Some(r) = &ranks {
-        Solver::on_ranks(&model, &[], Some(r.clone())).check_ranks(r.size())?;
-    }
     let pool = thread_pool(threads)?;
     let threads = pool.current_num_threads();
     let transport = ranks.clone();

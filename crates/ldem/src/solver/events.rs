@@ -47,8 +47,8 @@ pub struct BarEvent {
     pub kind: EventKind,
     /// The bar's midpoint at rest (between its perturbed nodes), m.
     pub midpoint: [f64; 3],
-    /// Whether it is a diagonal bar.
-    pub diagonal: bool,
+    /// Its type.
+    pub bar_type: BarType,
     /// Its critical strain `ε_p`.
     pub critical_strain: f64,
     /// The energy of the event, J: the elastic energy at `ε_p`, `½·E·A·ε_p²·ℓ0`, for damage
@@ -78,7 +78,7 @@ impl BarEvent {
             bar: (model.first_held_bar + b) as u32,
             kind,
             midpoint: std::array::from_fn(|i| 0.5 * (pa[i] + pc[i])),
-            diagonal: model.bar_type(b) == BarType::Diagonal,
+            bar_type: model.bar_type(b),
             critical_strain: ep,
             energy,
         }

@@ -29,6 +29,7 @@ use super::layout::Chunk;
 use super::{BarEvent, EventKind, Solver, State, SHARED};
 use crate::error::ModelError;
 use crate::health::NodeScan;
+use crate::material::BarType;
 use crate::ranks::Transport;
 use crate::snapshot_arrays::SnapshotArray;
 use std::ops::Range;
@@ -118,7 +119,8 @@ impl Solver<'_> {
         mine.push(events.len() as f64);
         for e in events {
             let kind = (e.kind == EventKind::Rupture) as u8 as f64;
-            mine.extend([e.time, e.bar as f64, kind, e.diagonal as u8 as f64]);
+            let diagonal = (e.bar_type == BarType::Diagonal) as u8 as f64;
+            mine.extend([e.time, e.bar as f64, kind, diagonal]);
             mine.extend(e.midpoint);
             mine.extend([e.critical_strain, e.energy]);
         }
@@ -163,7 +165,11 @@ impl Solver<'_> {
                 time: e[0],
                 bar: e[1] as u32,
                 kind,
-                diagonal: e[3] != 0.0,
+                bar_type: if e[3] == 0.0 {
+                    BarType::Normal
+                } else {
+                    BarType::Diagonal
+                },
                 midpoint: [e[4], e[5], e[6]],
                 critical_strain: e[7],
                 energy: e[8],
