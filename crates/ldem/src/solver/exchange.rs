@@ -16,9 +16,10 @@
 //!    ([`Solver::exchange`]).
 //!
 //! The bytes a rank sends per step are thus those of the bars across one plane of the cut
-//! plus its shared surface nodes, not of its volume. Free nodes of other ranks are read only
-//! by the contact's scan of a block (`solver::refresh`: the positions of the due blocks go to
-//! every rank first, [`Solver::share_blocks`]); a snapshot's arrays of the state are computed by
+//! plus its shared surface nodes, not of its volume. No rank reads a free node of another
+//! beyond the next rank's nodes its sweep reads: the contact's scan of the due blocks
+//! (`solver::refresh`) is made by each rank on its own nodes, and what the scans found goes to
+//! every rank ([`Solver::gather_block_scans`]); a snapshot's arrays of the state are computed by
 //! each rank for its own nodes and bars and handed to rank 0's writer in rank order
 //! ([`Solver::gather_snapshot_array`]). At a history row, the
 //! health checks' look at every node is a scan of each rank's own nodes that rank 0 merges
@@ -26,6 +27,7 @@
 
 use super::contact::NO_PLATEN;
 use super::layout::Chunk;
+use super::refresh::{merged, BlockScan};
 use super::{BarEvent, EventKind, Solver, State, SHARED};
 use crate::error::ModelError;
 use crate::health::NodeScan;
@@ -212,36 +214,26 @@ impl Solver<'_> {
         s.partition_point(|&x| (x as usize) < d.start)..s.partition_point(|&x| (x as usize) < d.end)
     }
 
-    /// Gives every rank the positions of the nodes of the blocks `due` (each rank sends those
-    /// of its own nodes), before the contact scans them.
-    pub(super) fn share_blocks(&mut self, state: &mut State, due: &[Range<usize>]) {
+    /// Every rank's scans of the due blocks' nodes it integrates (`mine`, in block order) to
+    /// every rank, merged into one scan a block as one process makes it: the ranks' nodes
+    /// follow each other in rank order, so a block split between ranks comes in node order.
+    /// Only what the scans found moves (some 5 numbers a block and 2 a node taken on), never
+    /// a position. On one process, `mine`.
+    pub(super) fn gather_block_scans(&mut self, mine: Vec<BlockScan>) -> Vec<BlockScan> {
         let Some(ranks) = self.ranks.clone() else {
-            return;
+            return mine;
         };
-        let clip = |a: &Range<usize>, b: &Range<usize>| {
-            let start = a.start.max(b.start);
-            start..a.end.min(b.end).max(start)
-        };
-        let mut mine = std::mem::take(&mut self.pack);
+        let mut words = std::mem::take(&mut self.pack);
         let mut all = std::mem::take(&mut self.unpack);
-        mine.clear();
-        let nodes = self.owned_nodes();
-        for b in due {
-            mine.extend(state.x[clip(b, &nodes)].iter().flatten());
+        words.clear();
+        for scan in &mine {
+            scan.to_words(&mut words);
         }
-        ranks.all_gather(&mine, &mut all);
-        let mut k = 0;
-        for r in 0..ranks.size() {
-            let [nodes, ..] = self.extent(self.chunks_of(r));
-            for b in due {
-                for x in &mut state.x[clip(b, &nodes)] {
-                    *x = [all[k], all[k + 1], all[k + 2]];
-                    k += 3;
-                }
-            }
-        }
-        self.pack = mine;
+        ranks.all_gather(&words, &mut all);
+        let scans = merged(BlockScan::all_from_words(&all));
+        self.pack = words;
         self.unpack = all;
+        scans
     }
 
     /// Whether the run is spread over several ranks (this is one of them).
