@@ -45,7 +45,10 @@ pub fn run(args: BenchArgs) -> Result<()> {
     }
     // `mpirun -n N ldem bench` (the `mpi` feature): every rank steps its part; rank 0 prints
     let processes = crate::processes::Processes::start()?;
-    let threads = crate::check_threads(args.threads)?;
+    let threads = crate::cores::check_threads(args.threads)?;
+    if processes.is_root() {
+        crate::cores::warn_of_binding(threads, &processes);
+    }
     let r = ldem::bench::run_bench(modules, args.steps, threads, processes.ranks.clone())?;
     if !processes.is_root() {
         return Ok(());

@@ -86,7 +86,7 @@ fn human_seconds(s: f64) -> String {
 /// Runs `ldem check`.
 pub fn run(args: CheckArgs) -> Result<()> {
     let model = load_model(&args.deck, &args.set, 1, !args.json, None)?;
-    let j = check_json(&model, crate::check_threads(args.threads)?);
+    let j = check_json(&model, crate::cores::check_threads(args.threads)?);
     if args.json {
         println!("{}", serde_json::to_string_pretty(&j)?);
         return Ok(());

@@ -92,7 +92,7 @@ pub const EXIT_REPORT: i32 = 4;
 /// interrupted, [`EXIT_INSTABILITY`] when it went numerically wrong, [`EXIT_REPORT`] when it
 /// reached its end but its report failed.
 pub fn execute(args: RunArgs) -> Result<i32> {
-    crate::check_threads(args.threads)?;
+    crate::cores::check_threads(args.threads)?;
     // under `mpirun` (the `mpi` feature): every process keeps its own bars of the model that
     // process 0 builds whole, rank 0 writes (the others only their pieces of each checkpoint)
     let processes = crate::processes::Processes::start()?;
@@ -113,6 +113,9 @@ fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<
     let root = processes.is_root();
     let interrupt = interrupt_flag();
     let (deck, out) = deck_and_out(&args)?;
+    if root {
+        crate::cores::warn_of_binding(args.threads, processes);
+    }
     // over several processes, process 0 builds the whole model and sends each process the
     // constants of its bars, and each keeps the bars of its own chunks only (rank 0 writes the
     // others' parts of the events and snapshots as they send them)

@@ -7,6 +7,7 @@ mod cmd_check;
 mod cmd_report;
 mod cmd_run;
 mod cmd_study;
+mod cores;
 mod presets;
 mod processes;
 mod study_table;
@@ -45,23 +46,6 @@ enum Command {
     /// Run a deck for several seeds and varied keys, and tabulate the results.
     Study(cmd_study::StudyArgs),
 }
-
-/// Reads a deck file, applies `--set` overrides and builds the model.
-/// Checks `--threads N`: 0 (all cores) or at most [`THREADS_PER_CORE`] per core of this machine,
-/// so that a typo cannot spawn a hundred thousand threads.
-pub fn check_threads(n: usize) -> Result<usize> {
-    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-    let most = THREADS_PER_CORE * cores;
-    if n > most {
-        anyhow::bail!(
-            "--threads {n}: at most {most} on this machine ({THREADS_PER_CORE} per core, {cores} cores); 0 uses every core"
-        );
-    }
-    Ok(n)
-}
-
-/// Most worker threads per core `--threads` accepts.
-pub const THREADS_PER_CORE: usize = 4;
 
 /// The model of the deck file `path` with the overrides `sets`, checked against this
 /// machine's memory for the `sharing` processes of the run on it (1 but under `mpirun`); on a

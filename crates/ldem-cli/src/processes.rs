@@ -93,8 +93,7 @@ impl Processes {
 }
 
 /// The processes an MPI launcher says it started (Open MPI, MPICH's Hydra, PMIx), if any.
-#[cfg(not(feature = "mpi"))]
-fn launched_processes() -> Option<usize> {
+pub fn launched_processes() -> Option<usize> {
     [
         "OMPI_COMM_WORLD_SIZE",
         "PMI_SIZE",

@@ -1,0 +1,158 @@
+//! The cores a process may run on and its worker threads: `--threads`' check, and the warning
+//! `ldem run` and `ldem bench` print when the threads would take turns on fewer cores than
+//! they are (the process's CPU affinity, which `mpirun` sets when it binds processes), or when
+//! a run over several processes asked for every core but may use fewer than its machine has.
+//! Open MPI binds each process to one core when it starts two or fewer, to a socket otherwise,
+//! so `mpirun -n 1 ldem run --threads 2` runs both threads on one core unless started with
+//! `--bind-to none` (docs/user-guide.md, "Several processes").
+
+/// Most worker threads per core `--threads` accepts.
+pub const THREADS_PER_CORE: usize = 4;
+
+/// The cores this process may run on: its CPU affinity where the system has one.
+pub fn allowed_cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |c| c.get())
+}
+
+/// The cores of the machine that are online (the allowed ones where the system does not say).
+pub fn machine_cores() -> usize {
+    #[cfg(unix)]
+    {
+        // SAFETY: sysconf reads a system value; it takes no pointer.
+        let n = unsafe { libc::sysconf(libc::_SC_NPROCESSORS_ONLN) };
+        if n > 0 {
+            return n as usize;
+        }
+    }
+    allowed_cores()
+}
+
+/// Checks `--threads N`: 0 (all the cores the process may run on) or at most
+/// [`THREADS_PER_CORE`] per such core, so that a typo cannot spawn a hundred thousand threads.
+pub fn check_threads(n: usize) -> anyhow::Result<usize> {
+    let cores = allowed_cores();
+    let most = THREADS_PER_CORE * cores;
+    if n > most {
+        anyhow::bail!(
+            "--threads {n}: at most {most} for this process ({THREADS_PER_CORE} per core, {cores} cores it may run on); 0 uses every one"
+        );
+    }
+    Ok(n)
+}
+
+/// The cores of a process and of its machine: what [`binding_warning`] weighs.
+#[derive(Clone, Copy, Debug)]
+pub struct Cores {
+    /// The cores the process may run on.
+    pub allowed: usize,
+    /// The cores of its machine.
+    pub machine: usize,
+    /// The processes of the run on that machine (1 on one process).
+    pub sharing: usize,
+}
+
+impl Cores {
+    /// This process's, `sharing` processes of the run sharing its machine.
+    pub fn of_this_process(sharing: usize) -> Cores {
+        Cores {
+            allowed: allowed_cores(),
+            machine: machine_cores(),
+            sharing,
+        }
+    }
+}
+
+/// The warning for `threads` worker threads (0: one per allowed core) of a process with the
+/// cores `c`, started by an MPI launcher when `launched`; `None` when nothing is amiss. Two
+/// cases: more threads than allowed cores (they take turns, a step as slow as on the allowed
+/// cores alone), and, under a launcher, every core asked for while the run's processes on the
+/// machine may run on fewer cores than it has (the launcher bound them; the rest stay idle).
+pub fn binding_warning(threads: usize, c: Cores, launched: bool) -> Option<String> {
+    let bound = c.allowed < c.machine;
+    let how = "Open MPI binds each process to a core when it starts two or fewer, to a socket \
+               otherwise: start mpirun with --bind-to none, or give each process its cores \
+               with --map-by ppr:P:node:pe=T (P processes a machine of T cores each) and \
+               --threads T";
+    if threads > c.allowed {
+        let why = if bound {
+            format!(
+                " of the machine's {} (its CPU affinity, set by mpirun's binding, taskset or \
+                 a batch scheduler; {how})",
+                c.machine
+            )
+        } else {
+            String::new()
+        };
+        return Some(format!(
+            "--threads {threads}: this process may run on {} core(s){why}, so its threads \
+             take turns and a step takes as long as on {} thread(s)",
+            c.allowed, c.allowed
+        ));
+    }
+    if launched && threads == 0 && bound && c.sharing * c.allowed < c.machine {
+        return Some(format!(
+            "--threads 0 gives this process {} thread(s): it may run on {} of the machine's {} \
+             cores, and the run has {} process(es) on the machine, so {} core(s) stay idle \
+             unless this is the share it was given ({how})",
+            c.allowed,
+            c.allowed,
+            c.machine,
+            c.sharing,
+            c.machine - c.sharing * c.allowed
+        ));
+    }
+    None
+}
+
+/// Prints [`binding_warning`] of this process's `threads` on standard error, if any.
+pub fn warn_of_binding(threads: usize, processes: &crate::processes::Processes) {
+    let cores = Cores::of_this_process(processes.on_this_machine);
+    let launched = crate::processes::launched_processes().is_some();
+    if let Some(w) = binding_warning(threads, cores, launched) {
+        eprintln!("warning: {w}");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const fn cores(allowed: usize, machine: usize, sharing: usize) -> Cores {
+        Cores {
+            allowed,
+            machine,
+            sharing,
+        }
+    }
+
+    #[test]
+    fn threads_that_would_take_turns_on_a_bound_core_are_named_with_the_way_out() {
+        // `mpirun -n 1 ldem run --threads 2` on this 2-core machine: Open MPI binds to core 0
+        let w = binding_warning(2, cores(1, 2, 1), true).expect("two threads on one core");
+        assert!(
+            w.contains("--threads 2: this process may run on 1 core(s)"),
+            "{w}"
+        );
+        assert!(
+            w.contains("of the machine's 2") && w.contains("--bind-to none"),
+            "{w}"
+        );
+        // on a machine whose cores are all allowed the threads still take turns, no binding
+        let w = binding_warning(8, cores(4, 4, 1), false).expect("eight threads on four cores");
+        assert!(!w.contains("--bind-to none"), "{w}");
+    }
+
+    #[test]
+    fn every_core_asked_for_and_cores_left_idle_by_a_binding_are_named() {
+        // `mpirun -n 1 ldem run` (threads 0) bound to 1 of 2 cores: one stays idle
+        let w = binding_warning(0, cores(1, 2, 1), true).expect("a core left idle");
+        assert!(w.contains("1 core(s) stay idle"), "{w}");
+        // two processes bound to a core each use the machine: nothing to say
+        assert_eq!(binding_warning(0, cores(1, 2, 2), true), None);
+        // as many threads as allowed cores, or fewer, asked for by number: the user's choice
+        assert_eq!(binding_warning(1, cores(1, 2, 1), true), None);
+        assert_eq!(binding_warning(1, cores(2, 2, 1), false), None);
+        // one process restricted by taskset or a scheduler's cpuset: its share, not a binding
+        assert_eq!(binding_warning(0, cores(4, 64, 1), false), None);
+    }
+}
