@@ -83,6 +83,21 @@ pub fn load_model(
     .with_context(|| format!("in {}", path.display()))
 }
 
+impl Command {
+    /// The command's name on the command line.
+    fn name(&self) -> &'static str {
+        match self {
+            Command::Run(_) => "run",
+            Command::Check(_) => "check",
+            Command::Preset { .. } => "preset",
+            Command::Report(_) => "report",
+            Command::Ae(_) => "ae",
+            Command::Bench(_) => "bench",
+            Command::Study(_) => "study",
+        }
+    }
+}
+
 fn preset(name: &str) -> Result<()> {
     if name == "list" {
         for p in presets::all() {
@@ -122,11 +137,16 @@ fn main() {
     let cli = Cli::parse();
     let result: Result<i32> = match cli.command {
         Command::Run(a) => cmd_run::execute(a),
+        Command::Bench(a) => cmd_bench::run(a).map(|_| 0),
+        // the others run in one process: each of several would do the whole work alone, into
+        // the same files
+        _ if processes::launched_processes().is_some_and(|n| n > 1) => {
+            Err(processes::one_process_only(cli.command.name()))
+        }
         Command::Check(a) => cmd_check::run(a).map(|_| 0),
         Command::Preset { name } => preset(&name).map(|_| 0),
         Command::Report(a) => cmd_report::run(a).map(|_| 0),
         Command::Ae(c) => cmd_ae::run(c).map(|_| 0),
-        Command::Bench(a) => cmd_bench::run(a).map(|_| 0),
         Command::Study(a) => cmd_study::execute(a),
     };
     match result {

@@ -870,6 +870,54 @@ fn a_build_without_mpi_refuses_to_run_under_mpirun() {
     assert!(!dir.join("run").exists(), "nothing was written");
 }
 
+/// The commands that run in one process (all but `run` and `bench`) refuse to start under an
+/// MPI launcher that started several processes (here its environment, as `mpirun -n 2` sets
+/// it, with or without the `mpi` feature): each would do the whole work, two studies into one
+/// folder. Refused before anything is written, naming the command and the two that spread.
+#[test]
+fn commands_of_one_process_refuse_to_start_under_mpirun() {
+    let dir = tmp("one-process-only");
+    let study =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/studies/discretisation.toml");
+    let deck = write_deck(dir.path(), TINY);
+    let out = dir.join("study");
+    let study_args = [
+        "study".as_ref(),
+        study.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ];
+    let check_args = ["check".as_ref(), deck.as_os_str()];
+    for (args, name) in [(&study_args[..], "study"), (&check_args[..], "check")] {
+        let refused = Command::new(env!("CARGO_BIN_EXE_ldem"))
+            .args(args)
+            .env("OMPI_COMM_WORLD_SIZE", "2")
+            .output()
+            .expect("ldem runs");
+        let command = format!("`ldem {name}` runs in one process");
+        assert_refused(
+            &refused,
+            &[
+                "mpirun started 2 processes",
+                &command,
+                "`ldem run` and `ldem bench`",
+            ],
+        );
+    }
+    assert!(!out.exists(), "nothing was written");
+    // one process started by mpirun (`mpirun -n 1`) is one process: it checks as without it
+    let one = Command::new(env!("CARGO_BIN_EXE_ldem"))
+        .args(check_args)
+        .env("OMPI_COMM_WORLD_SIZE", "1")
+        .output()
+        .expect("ldem runs");
+    assert!(
+        one.status.success(),
+        "{}",
+        String::from_utf8_lossy(&one.stderr)
+    );
+}
+
 /// Every study file of `examples/studies/` is valid: `ldem study --check` parses and
 /// range-checks each run's deck, writes nothing, and lists one run per case and seed (the seeds
 /// times the values of each `[[vary]]`, counted here from the file itself). A study with a bad
