@@ -3,6 +3,8 @@
 
     python3 scripts/presets-on-processes.py                 # every preset, N = 2 (an hour here)
     python3 scripts/presets-on-processes.py -n 3 demo notched-beam --fraction 0.1
+    python3 scripts/presets-on-processes.py snap-back-beam-slender --fraction 0.9 --set \
+        'platen.2.motion={ servo = { gauge = "cmod", rate = 1.5e-3, gain = 1e4, integral_time = 2e-3 } }'
 
 A run over several processes must write the run folder of one process (docs/validation.md §11):
 history, events, sensors, model.json, the snapshots and summary.json but for its wall time,
@@ -75,6 +77,7 @@ def main():
     ap.add_argument("presets", nargs="*", help="preset names (default: every one)")
     ap.add_argument("-n", type=int, default=2, help="processes of the mpirun run")
     ap.add_argument("--fraction", type=float, default=1.0, help="of each preset's duration")
+    ap.add_argument("--set", action="append", default=[], help="KEY=VALUE for both runs")
     args = ap.parse_args()
     names = args.presets or sorted(p.stem for p in (ROOT / "examples").glob("*.toml"))
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
@@ -83,6 +86,7 @@ def main():
         for name in names:
             deck = ROOT / "examples" / f"{name}.toml"
             sets = ["--set", f"solver.duration={duration_of(deck) * args.fraction!r}"]
+            sets += [a for kv in args.set for a in ("--set", kv)]
             if chunks_of(deck) < args.n:
                 sets += ["--set", f"solver.sweep_chunks={args.n}"]
                 name += f" (solver.sweep_chunks={args.n})"

@@ -63,10 +63,13 @@ impl Cores {
 }
 
 /// The warning for `threads` worker threads (0: one per allowed core) of a process with the
-/// cores `c`, started by an MPI launcher when `launched`; `None` when nothing is amiss. Two
+/// cores `c`, started by an MPI launcher when `launched`; `None` when nothing is amiss. Three
 /// cases: more threads than allowed cores (they take turns, a step as slow as on the allowed
-/// cores alone), and, under a launcher, every core asked for while the run's processes on the
-/// machine may run on fewer cores than it has (the launcher bound them; the rest stay idle).
+/// cores alone); under a launcher, more threads in all on the machine, as many a process as
+/// this one's, than it has cores (Open MPI binds to a socket from three processes on, so that
+/// `--threads 0` gives each process every core of its socket); and, under a launcher, every
+/// core asked for while the run's processes on the machine may run on fewer cores than it has
+/// (the launcher bound them; the rest stay idle).
 pub fn binding_warning(threads: usize, c: Cores, launched: bool) -> Option<String> {
     let bound = c.allowed < c.machine;
     let how = "Open MPI binds each process to a core when it starts two or fewer, to a socket \
@@ -87,6 +90,25 @@ pub fn binding_warning(threads: usize, c: Cores, launched: bool) -> Option<Strin
             "--threads {threads}: this process may run on {} core(s){why}, so its threads \
              take turns and a step takes as long as on {} thread(s)",
             c.allowed, c.allowed
+        ));
+    }
+    let each = if threads == 0 { c.allowed } else { threads };
+    if launched && c.sharing * each > c.machine {
+        let share = c.machine / c.sharing;
+        let advice = match (share, threads) {
+            (0, _) => format!(
+                "more processes than cores: start at most {} a machine",
+                c.machine
+            ),
+            (_, 0) => format!("give each process --threads {share}, its share; {how}"),
+            _ => format!("give each process --threads {share}, its share"),
+        };
+        return Some(format!(
+            "{} processes of the run on this machine with {each} thread(s) each: {} threads \
+             on its {} cores take turns ({advice})",
+            c.sharing,
+            c.sharing * each,
+            c.machine
         ));
     }
     if launched && threads == 0 && bound && c.sharing * c.allowed < c.machine {
@@ -154,5 +176,25 @@ mod tests {
         assert_eq!(binding_warning(1, cores(2, 2, 1), false), None);
         // one process restricted by taskset or a scheduler's cpuset: its share, not a binding
         assert_eq!(binding_warning(0, cores(4, 64, 1), false), None);
+    }
+
+    #[test]
+    fn processes_whose_threads_outnumber_the_machines_cores_are_told_their_share() {
+        // 4 processes on a 2-socket machine of 32 cores, bound to a socket each (Open MPI
+        // from 3 processes on), --threads 0: 16 threads each, 64 on 32 cores
+        let w = binding_warning(0, cores(16, 32, 4), true).expect("64 threads on 32 cores");
+        assert!(
+            w.contains("64 threads on its 32 cores") && w.contains("--threads 8, its share"),
+            "{w}"
+        );
+        // the same asked for by number, and its right share: nothing to say
+        assert!(binding_warning(16, cores(16, 32, 4), true).is_some());
+        assert_eq!(binding_warning(8, cores(16, 32, 4), true), None);
+        // `mpirun --oversubscribe -n 3 … --threads 1` on 2 cores: they take turns
+        let w = binding_warning(1, cores(1, 2, 3), true).expect("3 threads on 2 cores");
+        assert!(
+            w.contains("3 threads on its 2 cores") && w.contains("at most 2"),
+            "{w}"
+        );
     }
 }

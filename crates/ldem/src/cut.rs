@@ -90,12 +90,23 @@ impl SweepCut {
     pub fn check_ranks(&self, size: usize) -> Result<(), ModelError> {
         let chunks = self.chunks.len();
         if size > chunks {
+            let (bars, finest) = (self.bars(), self.bars().div_ceil(BAR_CHUNK));
+            let finer = if finest > chunks {
+                format!(
+                    ", or cut it finer with solver.sweep_chunks (up to {finest} chunks for its \
+                     {bars} bars, {BAR_CHUNK} a chunk at the least)"
+                )
+            } else {
+                format!(
+                    "; its {bars} bars cannot be cut finer ({BAR_CHUNK} a chunk at the least, \
+                     solver.sweep_chunks)"
+                )
+            };
             return Err(ModelError::invalid(
                 "mpirun -n",
                 format!(
                     "{size} processes for a model whose sweep is cut into {chunks} chunks: use \
-                     at most {chunks} (a process sweeps whole chunks), or cut it finer with \
-                     solver.sweep_chunks"
+                     at most {chunks} (a process sweeps whole chunks){finer}"
                 ),
             ));
         }

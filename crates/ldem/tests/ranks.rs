@@ -498,15 +498,28 @@ fn errors_on(model: &Model, dir: &Path, ranks: usize) -> Vec<String> {
     })
 }
 
-/// More ranks than the sweep has chunks: every rank refuses, naming the limit, before it
-/// writes a file.
+/// More ranks than the sweep has chunks: every rank refuses, naming the limit and how far
+/// `solver.sweep_chunks` can cut (193 893 bars, at least 4 096 a chunk: 48 chunks at the
+/// most), before it writes a file. The tiny tension prism (1 chunk, 1 000-odd bars) cannot be
+/// cut finer, which its refusal says instead.
 #[test]
 fn more_ranks_than_chunks_are_refused_before_a_file_is_written() {
     let scratch = Scratch::new("too-many");
     let dir = scratch.path().join("run");
-    for e in errors_on(&tiny_disk(), &dir, 9) {
+    let disk = tiny_disk();
+    assert_eq!(disk.bars().div_ceil(4096), 48, "the disk's bars");
+    for e in errors_on(&disk, &dir, 9) {
         assert!(
-            e.contains("mpirun -n") && e.contains("use at most 8"),
+            e.contains("mpirun -n") && e.contains("use at most 8") && e.contains("up to 48 chunks"),
+            "{e}"
+        );
+    }
+    assert!(!dir.exists(), "nothing written");
+    let prism = common::model(include_str!("decks/tiny_tension.toml"));
+    assert!(prism.bars() <= 4096, "a prism of one chunk at the least");
+    for e in errors_on(&prism, &dir, 2) {
+        assert!(
+            e.contains("use at most 1") && e.contains("cannot be cut finer"),
             "{e}"
         );
     }
