@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Every preset on one process and under `mpirun -n N`, its run folders compared byte for byte.
 
-    python3 scripts/presets-on-processes.py                 # every preset, N = 2 (an hour here)
+    python3 scripts/presets-on-processes.py                 # every preset, N = 2 (31 min here)
     python3 scripts/presets-on-processes.py -n 3 demo notched-beam --fraction 0.1
     python3 scripts/presets-on-processes.py snap-back-beam-slender --fraction 0.9 --set \
         'platen.2.motion={ servo = { gauge = "cmod", rate = 1.5e-3, gain = 1e4, integral_time = 2e-3 } }'
@@ -14,7 +14,8 @@ every file the two runs wrote, and prints a line a preset: its bars, steps, the 
 "same" or the files that differ. A preset whose sweep has fewer chunks than N (which ldem
 refuses to spread over N processes) runs both times with `--set solver.sweep_chunks=N`, which
 the line says. Needs `cargo build --release -p ldem-cli --features mpi` and Open MPI.
-The exit status is 1 when a folder differs.
+The exit status is 1 when a folder differs, when the two runs end with different exit statuses,
+or when a preset could not be compared for another reason than a model too small to cut.
 """
 import argparse
 import filecmp
@@ -38,10 +39,12 @@ def duration_of(deck):
     return tomllib.loads(deck.read_text())["solver"]["duration"]
 
 
-def chunks_of(deck):
-    """The chunks of the deck's sweep, from `ldem check --json`."""
-    r = subprocess.run([str(LDEM), "check", str(deck), "--json"], capture_output=True, text=True,
-                       check=True)
+def chunks_of(deck, sets, env):
+    """The chunks of the deck's sweep with the overrides `sets`, from `ldem check --json`."""
+    r = subprocess.run([str(LDEM), "check", str(deck), "--json", *sets], capture_output=True,
+                       text=True, env=env)
+    if r.returncode != 0:
+        sys.exit(f"ldem check {deck}: {r.stderr.strip()}")
     return json.loads(r.stdout)["sweep_chunks"]
 
 
@@ -79,29 +82,37 @@ def main():
     ap.add_argument("--fraction", type=float, default=1.0, help="of each preset's duration")
     ap.add_argument("--set", action="append", default=[], help="KEY=VALUE for both runs")
     args = ap.parse_args()
-    names = args.presets or sorted(p.stem for p in (ROOT / "examples").glob("*.toml"))
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    names = [n.removesuffix(".toml") for n in args.presets]
+    names = names or sorted(p.stem for p in (ROOT / "examples").glob("*.toml"))
+    # one process: none of an MPI launcher's variables (ldem would take it for one of several)
+    alone = {k: v for k, v in os.environ.items() if not k.startswith(("OMPI_", "PMI", "MPI_"))}
+    env = dict(alone, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     failed = False
     with tempfile.TemporaryDirectory() as tmp:
         for name in names:
             deck = ROOT / "examples" / f"{name}.toml"
+            if not deck.is_file():
+                sys.exit(f"no preset {name}: examples/{name}.toml")
             sets = ["--set", f"solver.duration={duration_of(deck) * args.fraction!r}"]
             sets += [a for kv in args.set for a in ("--set", kv)]
-            if chunks_of(deck) < args.n:
+            if chunks_of(deck, sets, alone) < args.n:
                 sets += ["--set", f"solver.sweep_chunks={args.n}"]
                 name += f" (solver.sweep_chunks={args.n})"
             common = ["run", str(deck), "--quiet", "--no-report", *sets]
             one, many = Path(tmp, deck.stem, "one"), Path(tmp, deck.stem, "many")
-            r1, t1 = run([str(LDEM), *common, "--out", str(one), "--threads", "2"], env)
+            r1, t1 = run([str(LDEM), *common, "--out", str(one), "--threads", "2"], alone)
             mpirun = ["mpirun", "--oversubscribe", "-n", str(args.n), str(LDEM)]
             rn, tn = run([*mpirun, *common, "--out", str(many), "--threads", "1"], env)
-            if r1.returncode != 0 or not many.exists():
-                lines = (rn.stderr if r1.returncode == 0 else r1.stderr).splitlines()
+            if not (one / "summary.json").exists() or not (many / "summary.json").exists():
+                lines = (rn.stderr if (one / "summary.json").exists() else r1.stderr).splitlines()
                 why = next((x for x in lines if x.startswith("error")), "no message")
+                failed |= "cannot be cut finer" not in why
                 print(f"{name}: not compared: {why}", flush=True)
                 continue
             s = json.loads((one / "summary.json").read_text())
             differ = differences(one, many)
+            if r1.returncode != rn.returncode:
+                differ.append(f"exit status {r1.returncode} against {rn.returncode}")
             failed |= bool(differ)
             verdict = "same" if not differ else "DIFFER: " + ", ".join(differ)
             print(f"{name}: {s['bars']} bars, {s['steps']} steps ({s['stopped_by']}), "

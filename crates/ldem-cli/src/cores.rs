@@ -1,21 +1,40 @@
 //! The cores a process may run on and its worker threads: `--threads`' check, and the warning
-//! `ldem run` and `ldem bench` print when the threads would take turns on fewer cores than
-//! they are (the process's CPU affinity, which `mpirun` sets when it binds processes), or when
-//! a run over several processes asked for every core but may use fewer than its machine has.
+//! `ldem run` and `ldem bench` print (process 0, of its machine) when the threads would take
+//! turns on fewer cores than they are, or when a run under `mpirun` asked for every core but
+//! leaves some of those it may use idle. A core here is a logical CPU (a hardware thread).
 //! Open MPI binds each process to one core when it starts two or fewer, to a socket otherwise,
 //! so `mpirun -n 1 ldem run --threads 2` runs both threads on one core unless started with
-//! `--bind-to none` (docs/user-guide.md, "Several processes").
+//! `--bind-to none` or `--map-by ppr:1:node:pe=2` (docs/user-guide.md, "Several processes").
 
 /// Most worker threads per core `--threads` accepts.
 pub const THREADS_PER_CORE: usize = 4;
 
-/// The cores this process may run on: its CPU affinity where the system has one.
+/// The cores this process may run on: its CPU affinity (and CPU quota) where the system has one.
 pub fn allowed_cores() -> usize {
     std::thread::available_parallelism().map_or(1, |c| c.get())
 }
 
-/// The cores of the machine that are online (the allowed ones where the system does not say).
-pub fn machine_cores() -> usize {
+/// The cores the run may use on this machine: those the process's parent may run on — `mpirun`
+/// or its daemon, a scheduler's step, or the shell, whose affinity a launcher's binding leaves
+/// whole and a batch job's cpuset limits to the job's share — else the machine's online cores.
+pub fn run_cores() -> usize {
+    #[cfg(target_os = "linux")]
+    {
+        // SAFETY: `set` is a plain bit set the call fills, of the size given; getppid and
+        // CPU_COUNT read values only.
+        let n = unsafe {
+            let mut set: libc::cpu_set_t = std::mem::zeroed();
+            let size = std::mem::size_of::<libc::cpu_set_t>();
+            if libc::sched_getaffinity(libc::getppid(), size, &mut set) == 0 {
+                libc::CPU_COUNT(&set) as usize
+            } else {
+                0
+            }
+        };
+        if n > 0 {
+            return n;
+        }
+    }
     #[cfg(unix)]
     {
         // SAFETY: sysconf reads a system value; it takes no pointer.
@@ -34,18 +53,19 @@ pub fn check_threads(n: usize) -> anyhow::Result<usize> {
     let most = THREADS_PER_CORE * cores;
     if n > most {
         anyhow::bail!(
-            "--threads {n}: at most {most} for this process ({THREADS_PER_CORE} per core, {cores} cores it may run on); 0 uses every one"
+            "--threads {n}: at most {most} for this process ({THREADS_PER_CORE} per core, \
+             {cores} cores it may run on); 0 uses every one"
         );
     }
     Ok(n)
 }
 
-/// The cores of a process and of its machine: what [`binding_warning`] weighs.
+/// The cores of a process and of its run on its machine: what [`binding_warning`] weighs.
 #[derive(Clone, Copy, Debug)]
 pub struct Cores {
     /// The cores the process may run on.
     pub allowed: usize,
-    /// The cores of its machine.
+    /// The cores the run may use on its machine ([`run_cores`]).
     pub machine: usize,
     /// The processes of the run on that machine (1 on one process).
     pub sharing: usize,
@@ -56,35 +76,54 @@ impl Cores {
     pub fn of_this_process(sharing: usize) -> Cores {
         Cores {
             allowed: allowed_cores(),
-            machine: machine_cores(),
+            machine: run_cores(),
             sharing,
         }
     }
+
+    /// The threads of each process that share the machine's cores evenly (0: fewer cores than
+    /// processes).
+    fn share(&self) -> usize {
+        self.machine / self.sharing.max(1)
+    }
+}
+
+/// How to give each of the `c.sharing` processes of a machine its share of the cores under
+/// Open MPI.
+fn launch_advice(c: Cores) -> String {
+    let (p, t) = (c.sharing, c.share().max(1));
+    format!(
+        "Open MPI binds each process to a core when it starts two or fewer, to a socket \
+         otherwise: start mpirun with --map-by ppr:{p}:node:pe={t} and --threads {t}, or with \
+         --bind-to none and --threads {t}"
+    )
 }
 
 /// The warning for `threads` worker threads (0: one per allowed core) of a process with the
 /// cores `c`, started by an MPI launcher when `launched`; `None` when nothing is amiss. Three
-/// cases: more threads than allowed cores (they take turns, a step as slow as on the allowed
-/// cores alone); under a launcher, more threads in all on the machine, as many a process as
-/// this one's, than it has cores (Open MPI binds to a socket from three processes on, so that
-/// `--threads 0` gives each process every core of its socket); and, under a launcher, every
-/// core asked for while the run's processes on the machine may run on fewer cores than it has
-/// (the launcher bound them; the rest stay idle).
+/// cases: more threads than the process may run on (they take turns, a step as slow as on
+/// the allowed cores alone); under a launcher, more threads in all on the machine, as many a
+/// process as this one's, than the run may use there (Open MPI binds to a socket from three
+/// processes on, so that `--threads 0` gives each process every core of its socket); and,
+/// under a launcher, every core asked for while the processes on the machine may run on
+/// fewer than the run may use (the launcher bound them; the rest stay idle).
 pub fn binding_warning(threads: usize, c: Cores, launched: bool) -> Option<String> {
     let bound = c.allowed < c.machine;
-    let how = "Open MPI binds each process to a core when it starts two or fewer, to a socket \
-               otherwise: start mpirun with --bind-to none, or give each process its cores \
-               with --map-by ppr:P:node:pe=T (P processes a machine of T cores each) and \
-               --threads T";
+    let each = if threads == 0 { c.allowed } else { threads };
     if threads > c.allowed {
-        let why = if bound {
-            format!(
-                " of the machine's {} (its CPU affinity, set by mpirun's binding, taskset or \
-                 a batch scheduler; {how})",
+        let why = match (bound, launched) {
+            (false, _) => String::new(),
+            (true, true) => format!(
+                " of the {} the run may use here (its CPU affinity, set by mpirun's binding; \
+                 {})",
+                c.machine,
+                launch_advice(c)
+            ),
+            (true, false) => format!(
+                " of the {} the run may use here (its CPU affinity or quota: taskset, a \
+                 container or a batch scheduler)",
                 c.machine
-            )
-        } else {
-            String::new()
+            ),
         };
         return Some(format!(
             "--threads {threads}: this process may run on {} core(s){why}, so its threads \
@@ -92,20 +131,17 @@ pub fn binding_warning(threads: usize, c: Cores, launched: bool) -> Option<Strin
             c.allowed, c.allowed
         ));
     }
-    let each = if threads == 0 { c.allowed } else { threads };
     if launched && c.sharing * each > c.machine {
-        let share = c.machine / c.sharing;
-        let advice = match (share, threads) {
-            (0, _) => format!(
+        let advice = match c.share() {
+            0 => format!(
                 "more processes than cores: start at most {} a machine",
                 c.machine
             ),
-            (_, 0) => format!("give each process --threads {share}, its share; {how}"),
-            _ => format!("give each process --threads {share}, its share"),
+            share => format!("give each process --threads {share}, its share"),
         };
         return Some(format!(
             "{} processes of the run on this machine with {each} thread(s) each: {} threads \
-             on its {} cores take turns ({advice})",
+             on the {} cores the run may use here take turns ({advice})",
             c.sharing,
             c.sharing * each,
             c.machine
@@ -113,14 +149,15 @@ pub fn binding_warning(threads: usize, c: Cores, launched: bool) -> Option<Strin
     }
     if launched && threads == 0 && bound && c.sharing * c.allowed < c.machine {
         return Some(format!(
-            "--threads 0 gives this process {} thread(s): it may run on {} of the machine's {} \
-             cores, and the run has {} process(es) on the machine, so {} core(s) stay idle \
-             unless this is the share it was given ({how})",
+            "--threads 0 gives this process {} thread(s): it may run on {} of the {} cores the \
+             run may use here, and the run has {} process(es) on the machine, so {} core(s) \
+             stay idle ({})",
             c.allowed,
             c.allowed,
             c.machine,
             c.sharing,
-            c.machine - c.sharing * c.allowed
+            c.machine - c.sharing * c.allowed,
+            launch_advice(c)
         ));
     }
     None
@@ -156,9 +193,12 @@ mod tests {
             "{w}"
         );
         assert!(
-            w.contains("of the machine's 2") && w.contains("--bind-to none"),
+            w.contains("of the 2 the run may use") && w.contains("pe=2 and --threads 2"),
             "{w}"
         );
+        // the same under taskset: the affinity named, not Open MPI
+        let w = binding_warning(2, cores(1, 2, 1), false).expect("two threads on one core");
+        assert!(w.contains("taskset") && !w.contains("Open MPI"), "{w}");
         // on a machine whose cores are all allowed the threads still take turns, no binding
         let w = binding_warning(8, cores(4, 4, 1), false).expect("eight threads on four cores");
         assert!(!w.contains("--bind-to none"), "{w}");
@@ -168,7 +208,10 @@ mod tests {
     fn every_core_asked_for_and_cores_left_idle_by_a_binding_are_named() {
         // `mpirun -n 1 ldem run` (threads 0) bound to 1 of 2 cores: one stays idle
         let w = binding_warning(0, cores(1, 2, 1), true).expect("a core left idle");
-        assert!(w.contains("1 core(s) stay idle"), "{w}");
+        assert!(
+            w.contains("1 core(s) stay idle") && w.contains("ppr:1:node:pe=2"),
+            "{w}"
+        );
         // two processes bound to a core each use the machine: nothing to say
         assert_eq!(binding_warning(0, cores(1, 2, 2), true), None);
         // as many threads as allowed cores, or fewer, asked for by number: the user's choice
@@ -184,16 +227,17 @@ mod tests {
         // from 3 processes on), --threads 0: 16 threads each, 64 on 32 cores
         let w = binding_warning(0, cores(16, 32, 4), true).expect("64 threads on 32 cores");
         assert!(
-            w.contains("64 threads on its 32 cores") && w.contains("--threads 8, its share"),
+            w.contains("64 threads on the 32 cores") && w.contains("--threads 8, its share"),
             "{w}"
         );
         // the same asked for by number, and its right share: nothing to say
         assert!(binding_warning(16, cores(16, 32, 4), true).is_some());
         assert_eq!(binding_warning(8, cores(16, 32, 4), true), None);
-        // `mpirun --oversubscribe -n 3 … --threads 1` on 2 cores: they take turns
-        let w = binding_warning(1, cores(1, 2, 3), true).expect("3 threads on 2 cores");
+        // `mpirun --oversubscribe -n 3 … --threads 1` on 2 cores (no binding when
+        // oversubscribed): they take turns
+        let w = binding_warning(1, cores(2, 2, 3), true).expect("3 threads on 2 cores");
         assert!(
-            w.contains("3 threads on its 2 cores") && w.contains("at most 2"),
+            w.contains("3 threads on the 2 cores") && w.contains("at most 2"),
             "{w}"
         );
     }

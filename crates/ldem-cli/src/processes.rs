@@ -98,8 +98,9 @@ pub fn one_process_only(command: &str) -> anyhow::Error {
     let n = launched_processes().unwrap_or(2);
     anyhow::anyhow!(
         "mpirun started {n} processes, but `ldem {command}` runs in one process: each of the \
-         {n} would do all of it, writing the same output (and the same files) at once. Only `ldem run` and `ldem bench` spread \
-         over processes; run `ldem {command}` without mpirun"
+         {n} would do all of it, writing the same output (and the same files) at once. Only \
+         `ldem run` and `ldem bench` spread over processes; run `ldem {command}` without \
+         mpirun"
     )
 }
 

@@ -94,12 +94,12 @@ impl SweepCut {
             let finer = if finest > chunks {
                 format!(
                     ", or cut it finer with solver.sweep_chunks (up to {finest} chunks for its \
-                     {bars} bars, {BAR_CHUNK} a chunk at the least)"
+                     {bars} bars: at most one per {BAR_CHUNK})"
                 )
             } else {
                 format!(
-                    "; its {bars} bars cannot be cut finer ({BAR_CHUNK} a chunk at the least, \
-                     solver.sweep_chunks)"
+                    "; its {bars} bars cannot be cut finer (solver.sweep_chunks makes at most \
+                     one chunk per {BAR_CHUNK} bars)"
                 )
             };
             return Err(ModelError::invalid(

@@ -499,8 +499,8 @@ fn errors_on(model: &Model, dir: &Path, ranks: usize) -> Vec<String> {
 }
 
 /// More ranks than the sweep has chunks: every rank refuses, naming the limit and how far
-/// `solver.sweep_chunks` can cut (193 893 bars, at least 4 096 a chunk: 48 chunks at the
-/// most), before it writes a file. The tiny tension prism (1 chunk, 1 000-odd bars) cannot be
+/// `solver.sweep_chunks` can cut (193 893 bars, at most one chunk per 4 096: 48 chunks), before
+/// it writes a file. The tiny tension prism (1 chunk, 1 000-odd bars) cannot be
 /// cut finer, which its refusal says instead.
 #[test]
 fn more_ranks_than_chunks_are_refused_before_a_file_is_written() {

@@ -217,8 +217,8 @@ impl Solver<'_> {
     /// Every rank's scans of the due blocks' nodes it integrates (`mine`, in block order) to
     /// every rank, merged into one scan a block as one process makes it: the ranks' nodes
     /// follow each other in rank order, so a block split between ranks comes in node order.
-    /// Only what the scans found moves (some 5 numbers a block and 2 a node taken on), never
-    /// a position. On one process, `mine`.
+    /// Only what the scans found moves (4 numbers a block's part, 2 more a node taken on and 3
+    /// for one found inside), never a position. On one process, `mine`.
     pub(super) fn gather_block_scans(&mut self, mine: Vec<BlockScan>) -> Vec<BlockScan> {
         let Some(ranks) = self.ranks.clone() else {
             return mine;

@@ -112,6 +112,7 @@ pub(super) fn merged(parts: Vec<BlockScan>) -> Vec<BlockScan> {
     }
     scans
 }
+
 impl Solver<'_> {
     /// Scans the blocks of nodes that are due: adds to each platen's candidates the nodes
     /// within its skin, sets when each block is next due from its nearest other node, and,
