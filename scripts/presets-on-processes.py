@@ -1,12 +1,13 @@
 #!/usr/bin/env python3
 """Every preset on one process and under `mpirun -n N`, its run folders compared byte for byte.
 
-    python3 scripts/presets-on-processes.py                 # every preset, N = 2 (31 min here)
+    python3 scripts/presets-on-processes.py                 # every preset, N = 2 (45 min here)
     python3 scripts/presets-on-processes.py -n 3 demo notched-beam --fraction 0.1
     python3 scripts/presets-on-processes.py snap-back-beam-slender --fraction 0.9 --set \
         'platen.2.motion={ servo = { gauge = "cmod", rate = 1.5e-3, gain = 1e4, integral_time = 2e-3 } }'
 
-A run over several processes must write the run folder of one process (docs/validation.md §11):
+The presets are the decks of `examples/` and those `ldem preset list` derives from them. A run
+over several processes must write the run folder of one process (docs/validation.md §11):
 history, events, sensors, model.json, the snapshots and summary.json but for its wall time,
 speed, threads and processes. This runs each preset (or the first `--fraction` of its
 duration) as `ldem run --threads 2` and as `mpirun -n N ldem run --threads 1`, then compares
@@ -31,6 +32,27 @@ ROOT = Path(__file__).resolve().parent.parent
 LDEM = ROOT / "target" / "release" / "ldem"
 # what summary.json may differ in between runs of one model
 RUN_KEYS = ("wall_seconds", "bar_updates_per_second", "threads", "processes")
+
+
+def deck_of(name, tmp):
+    """The deck of a preset: `examples/NAME.toml`, or what `ldem preset NAME` prints (the
+    presets derived from an example: `ldem preset list`), written into `tmp`."""
+    deck = ROOT / "examples" / f"{name}.toml"
+    if deck.is_file():
+        return deck
+    r = subprocess.run([str(LDEM), "preset", name], capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit(f"no preset {name}: {r.stderr.strip()}")
+    deck = Path(tmp, f"{name}.toml")
+    deck.write_text(r.stdout)
+    return deck
+
+
+def every_preset():
+    """The examples and the presets of `ldem preset list`, by name."""
+    r = subprocess.run([str(LDEM), "preset", "list"], capture_output=True, text=True, check=True)
+    listed = {line.split()[0] for line in r.stdout.splitlines() if line.strip()}
+    return sorted(listed | {p.stem for p in (ROOT / "examples").glob("*.toml")})
 
 
 def duration_of(deck):
@@ -82,17 +104,14 @@ def main():
     ap.add_argument("--fraction", type=float, default=1.0, help="of each preset's duration")
     ap.add_argument("--set", action="append", default=[], help="KEY=VALUE for both runs")
     args = ap.parse_args()
-    names = [n.removesuffix(".toml") for n in args.presets]
-    names = names or sorted(p.stem for p in (ROOT / "examples").glob("*.toml"))
+    names = [n.removesuffix(".toml") for n in args.presets] or every_preset()
     # one process: none of an MPI launcher's variables (ldem would take it for one of several)
     alone = {k: v for k, v in os.environ.items() if not k.startswith(("OMPI_", "PMI", "MPI_"))}
     env = dict(alone, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     failed = False
     with tempfile.TemporaryDirectory() as tmp:
         for name in names:
-            deck = ROOT / "examples" / f"{name}.toml"
-            if not deck.is_file():
-                sys.exit(f"no preset {name}: examples/{name}.toml")
+            deck = deck_of(name, tmp)
             sets = ["--set", f"solver.duration={duration_of(deck) * args.fraction!r}"]
             sets += [a for kv in args.set for a in ("--set", kv)]
             if chunks_of(deck, sets, alone) < args.n:
