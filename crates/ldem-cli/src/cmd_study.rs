@@ -357,7 +357,7 @@ fn run_all(
         eprintln!("{skipped} runs already finished: skipped");
     }
     let total = todo.len();
-    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let cores = crate::cores::allowed_cores();
     let threads = (cores / jobs_at_once.min(total.max(1))).max(1);
     let queue = Mutex::new(todo);
     let done = Mutex::new((0usize, Vec::<String>::new()));

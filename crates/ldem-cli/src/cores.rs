@@ -184,33 +184,41 @@ mod tests {
         }
     }
 
+    /// The warning of `threads` on `c` (`launched` as [`binding_warning`]), which must be given
+    /// and hold every one of `says`.
+    fn warning(threads: usize, c: Cores, launched: bool, says: &[&str]) -> String {
+        let w = binding_warning(threads, c, launched).expect("a warning");
+        for s in says {
+            assert!(w.contains(s), "lacks `{s}`: {w}");
+        }
+        w
+    }
+
     #[test]
     fn threads_that_would_take_turns_on_a_bound_core_are_named_with_the_way_out() {
         // `mpirun -n 1 ldem run --threads 2` on this 2-core machine: Open MPI binds to core 0
-        let w = binding_warning(2, cores(1, 2, 1), true).expect("two threads on one core");
-        assert!(
-            w.contains("--threads 2: this process may run on 1 core(s)"),
-            "{w}"
-        );
-        assert!(
-            w.contains("of the 2 the run may use") && w.contains("pe=2 and --threads 2"),
-            "{w}"
-        );
+        let says = [
+            "--threads 2: this process may run on 1 core(s)",
+            "of the 2 the run may use",
+            "pe=2 and --threads 2",
+        ];
+        warning(2, cores(1, 2, 1), true, &says);
         // the same under taskset: the affinity named, not Open MPI
-        let w = binding_warning(2, cores(1, 2, 1), false).expect("two threads on one core");
-        assert!(w.contains("taskset") && !w.contains("Open MPI"), "{w}");
+        let w = warning(2, cores(1, 2, 1), false, &["taskset"]);
+        assert!(!w.contains("Open MPI"), "{w}");
         // on a machine whose cores are all allowed the threads still take turns, no binding
-        let w = binding_warning(8, cores(4, 4, 1), false).expect("eight threads on four cores");
+        let w = warning(8, cores(4, 4, 1), false, &["take turns"]);
         assert!(!w.contains("--bind-to none"), "{w}");
     }
 
     #[test]
     fn every_core_asked_for_and_cores_left_idle_by_a_binding_are_named() {
         // `mpirun -n 1 ldem run` (threads 0) bound to 1 of 2 cores: one stays idle
-        let w = binding_warning(0, cores(1, 2, 1), true).expect("a core left idle");
-        assert!(
-            w.contains("1 core(s) stay idle") && w.contains("ppr:1:node:pe=2"),
-            "{w}"
+        warning(
+            0,
+            cores(1, 2, 1),
+            true,
+            &["1 core(s) stay idle", "ppr:1:node:pe=2"],
         );
         // two processes bound to a core each use the machine: nothing to say
         assert_eq!(binding_warning(0, cores(1, 2, 2), true), None);
@@ -225,20 +233,18 @@ mod tests {
     fn processes_whose_threads_outnumber_the_machines_cores_are_told_their_share() {
         // 4 processes on a 2-socket machine of 32 cores, bound to a socket each (Open MPI
         // from 3 processes on), --threads 0: 16 threads each, 64 on 32 cores
-        let w = binding_warning(0, cores(16, 32, 4), true).expect("64 threads on 32 cores");
-        assert!(
-            w.contains("64 threads on the 32 cores") && w.contains("--threads 8, its share"),
-            "{w}"
-        );
+        let says = ["64 threads on the 32 cores", "--threads 8, its share"];
+        warning(0, cores(16, 32, 4), true, &says);
         // the same asked for by number, and its right share: nothing to say
         assert!(binding_warning(16, cores(16, 32, 4), true).is_some());
         assert_eq!(binding_warning(8, cores(16, 32, 4), true), None);
         // `mpirun --oversubscribe -n 3 … --threads 1` on 2 cores (no binding when
         // oversubscribed): they take turns
-        let w = binding_warning(1, cores(2, 2, 3), true).expect("3 threads on 2 cores");
-        assert!(
-            w.contains("3 threads on the 2 cores") && w.contains("at most 2"),
-            "{w}"
+        warning(
+            1,
+            cores(2, 2, 3),
+            true,
+            &["3 threads on the 2 cores", "at most 2"],
         );
     }
 }

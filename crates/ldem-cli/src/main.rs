@@ -135,19 +135,18 @@ fn main() {
         }
     }));
     let cli = Cli::parse();
-    let result: Result<i32> = match cli.command {
-        Command::Run(a) => cmd_run::execute(a),
-        Command::Bench(a) => cmd_bench::run(a).map(|_| 0),
+    let several = processes::launched_processes().filter(|&n| n > 1);
+    let result: Result<i32> = match (cli.command, several) {
+        (Command::Run(a), _) => cmd_run::execute(a),
+        (Command::Bench(a), _) => cmd_bench::run(a).map(|_| 0),
         // the others run in one process: each of several would do the whole work alone, into
         // the same files
-        _ if processes::launched_processes().is_some_and(|n| n > 1) => {
-            Err(processes::one_process_only(cli.command.name()))
-        }
-        Command::Check(a) => cmd_check::run(a).map(|_| 0),
-        Command::Preset { name } => preset(&name).map(|_| 0),
-        Command::Report(a) => cmd_report::run(a).map(|_| 0),
-        Command::Ae(c) => cmd_ae::run(c).map(|_| 0),
-        Command::Study(a) => cmd_study::execute(a),
+        (c, Some(n)) => Err(processes::one_process_only(c.name(), n)),
+        (Command::Check(a), None) => cmd_check::run(a).map(|_| 0),
+        (Command::Preset { name }, None) => preset(&name).map(|_| 0),
+        (Command::Report(a), None) => cmd_report::run(a).map(|_| 0),
+        (Command::Ae(c), None) => cmd_ae::run(c).map(|_| 0),
+        (Command::Study(a), None) => cmd_study::execute(a),
     };
     match result {
         Ok(code) => std::process::exit(code),

@@ -92,10 +92,9 @@ impl Processes {
     }
 }
 
-/// The refusal of `ldem COMMAND` under an MPI launcher that started several processes, for
-/// the commands that run in one process only (all but `run` and `bench`).
-pub fn one_process_only(command: &str) -> anyhow::Error {
-    let n = launched_processes().unwrap_or(2);
+/// The refusal of `ldem COMMAND` under an MPI launcher that started `n` processes, for the
+/// commands that run in one process only (all but `run` and `bench`).
+pub fn one_process_only(command: &str, n: usize) -> anyhow::Error {
     anyhow::anyhow!(
         "mpirun started {n} processes, but `ldem {command}` runs in one process: each of the \
          {n} would do all of it, writing the same output (and the same files) at once. Only \
