@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The notched beam's study figures in numbers (docs/validation.md §8, issue 14's study 4).
+"""The notched beam's study figures in numbers (docs/notes/notched-beam.md, issue 14's study 4).
 
 Usage: python3 scripts/beam-study.py STUDY_DIR
 

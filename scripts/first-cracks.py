@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Where and when the first cracks of each run of a study start (docs/validation.md, the
+"""Where and when the first cracks of each run of a study start (docs/notes/mesh-orientation.md, the
 Brazilian orientation study): for every run folder STUDY_DIR/<case>/seed-<n>/, the first N
 ruptures of its events.csv (in time order), their median distance from a centre in the x-y
 plane, the fraction of them within BAND of the loaded rim (distance from the centre above

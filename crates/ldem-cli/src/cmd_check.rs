@@ -51,7 +51,7 @@ pub fn seconds_per_step(model: &Model, threads: usize) -> f64 {
 
 /// The derived model with the run's memory and duration estimates.
 pub fn check_json(model: &Model, threads: usize) -> Value {
-    let mut j = ldem::derived::model_json(model);
+    let mut j = ldem::model::derived::model_json(model);
     let sps = seconds_per_step(model, threads);
     j["estimated_wall_seconds"] = (sps * model.steps as f64).into();
     // a process of `mpirun -n N ldem run` sweeps whole chunks

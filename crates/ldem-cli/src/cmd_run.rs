@@ -4,7 +4,7 @@
 use crate::load_model;
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use ldem::run::{run, Progress, RunOptions, Summary};
+use ldem::{run, Progress, RunOptions, Summary};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -323,7 +323,7 @@ fn analyse_and_report(out: &Path, quiet: bool) -> bool {
 }
 
 /// The exit status of a run that ended as `summary` says.
-fn exit_status(summary: &ldem::run::Summary, report_failed: bool) -> i32 {
+fn exit_status(summary: &ldem::Summary, report_failed: bool) -> i32 {
     match summary.stopped_by.as_str() {
         "instability" => EXIT_INSTABILITY,
         _ if !summary.completed => 130,

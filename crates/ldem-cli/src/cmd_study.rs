@@ -1,4 +1,4 @@
-//! `ldem study STUDY.toml [--jobs N] [--out DIR]` (docs/user-guide.md, "Studies"): one deck run
+//! `ldem study STUDY.toml [--jobs N] [--out DIR]` (docs/user-guide.md, "Run a study"): one deck run
 //! for every seed and every combination of the varied keys, each into `DIR/<case>/seed-<n>/`,
 //! `--jobs` runs at a time sharing the cores; finished runs are skipped and interrupted ones
 //! resumed from their checkpoints; then `DIR/study.csv` (one row per run) and `DIR/summary.csv`
@@ -6,7 +6,7 @@
 //! mean, Student's t), and the study's figures and `DIR/report.html` (ldem-report's study module).
 
 use anyhow::{bail, Context, Result};
-use ldem::run::{run, RunOptions};
+use ldem::{run, RunOptions};
 use ldem::{Deck, Model};
 use serde::Deserialize;
 use std::collections::{BTreeMap, VecDeque};

@@ -50,14 +50,14 @@ enum Command {
 /// The model of the deck file `path` with the overrides `sets`, checked against this
 /// machine's memory for the `sharing` processes of the run on it (1 but under `mpirun`); on a
 /// process of a run over several (`ranks`), built as such a process keeps it
-/// ([`ldem::held::build_for_rank`]). When `announce`, a line on standard error first for a
+/// ([`ldem::parallel::held::build_for_rank`]). When `announce`, a line on standard error first for a
 /// lattice that takes more than half a minute to build.
 pub fn load_model(
     path: &Path,
     sets: &[String],
     sharing: usize,
     announce: bool,
-    ranks: Option<&dyn ldem::ranks::Transport>,
+    ranks: Option<&dyn ldem::parallel::ranks::Transport>,
 ) -> Result<Model> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read the deck file {}", path.display()))?;
@@ -77,7 +77,7 @@ pub fn load_model(
         );
     }
     match ranks {
-        Some(r) => ldem::held::build_for_rank(&deck, r),
+        Some(r) => ldem::parallel::held::build_for_rank(&deck, r),
         None => Model::build(&deck),
     }
     .with_context(|| format!("in {}", path.display()))

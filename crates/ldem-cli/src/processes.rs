@@ -3,7 +3,7 @@
 //! MPI (docs/performance.md, "Several processes"). Without the feature, or with one process,
 //! the run is the single-process run.
 
-use ldem::ranks::Transport;
+use ldem::parallel::ranks::Transport;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
@@ -117,7 +117,7 @@ pub fn launched_processes() -> Option<usize> {
 
 #[cfg(feature = "mpi")]
 mod mpi_transport {
-    use ldem::ranks::Transport;
+    use ldem::parallel::ranks::Transport;
     use mpi::datatype::PartitionMut;
     use mpi::topology::SimpleCommunicator;
     use mpi::traits::*;

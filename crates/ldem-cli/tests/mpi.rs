@@ -132,8 +132,8 @@ fn resume_under_mpirun_2_after_an_interrupt_equals_the_run_that_never_stopped() 
     );
     // in pieces: rank 0's in checkpoint.bin, rank 1's beside it (the first checkpoint's slot)
     assert!(
-        ldem::checkpoint::Checkpoint::path(cut.path()).is_file()
-            && ldem::checkpoint::piece_path(cut.path(), 1, 1).is_file(),
+        ldem::run::checkpoint::Checkpoint::path(cut.path()).is_file()
+            && ldem::run::checkpoint::piece_path(cut.path(), 1, 1).is_file(),
         "a checkpoint was left, a piece per process"
     );
     assert!(status(ldem_run(&d, cut.path(), 2, true)).success());

@@ -1,4 +1,4 @@
-//! The figures and page of a study folder (`ldem study`, docs/user-guide.md "Studies"): each
+//! The figures and page of a study folder (`ldem study`, docs/user-guide.md "Run a study"): each
 //! metric of `study.csv` against the varied value, every run as a point and each case's mean
 //! with its 95 % confidence interval (the Student-t interval of `summary.csv`); the
 //! load–displacement curves of each case overlaid with their mean curve; and `report.html`

@@ -4,33 +4,26 @@
 //!
 //! Data flow: [`deck::Deck`] (parsed, range-checked) → [`model::Model`] (immutable) →
 //! [`solver::State`] stepped by [`solver::Solver`] → [`run`] writes the run folder.
+//!
+//! The modules are layers, each importing only those listed before it:
+//! [`error`] → [`deck`] → [`geometry`] → [`material`] → [`loading`] → [`model`] →
+//! [`parallel`] → [`solver`] → [`run`] → [`bench`].
 
 pub mod bench;
-pub mod boundary;
-pub mod checkpoint;
-pub mod cut;
 pub mod deck;
-pub mod derived;
 pub mod error;
-pub mod follow;
-pub mod gauge;
-pub mod health;
-pub mod held;
-pub mod lattice;
+pub mod geometry;
+pub mod loading;
 pub mod material;
 pub mod model;
-pub mod nodeset;
-pub mod observers;
-pub mod output;
-pub mod platen;
-pub mod random;
-pub mod ranks;
+pub mod parallel;
 pub mod run;
-pub mod seat;
-pub mod snapshot_arrays;
 pub mod solver;
-mod stability;
 
 pub use deck::Deck;
 pub use error::{ModelError, RunError};
 pub use model::Model;
+pub use run::options::{Progress, RunOptions};
+pub use run::summary::Summary;
+pub use run::time_loop::run;
+pub use solver::{Solver, State};

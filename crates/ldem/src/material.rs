@@ -4,25 +4,7 @@
 //! (Fig. 1c, theory.md §4).
 
 use crate::error::ModelError;
-
-/// The two kinds of bar of the Nayfeh–Hefzy module.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum BarType {
-    /// Module edges and centre–centre bars, length `L`.
-    Normal,
-    /// Centre-to-corner bars, length `(√3/2)·L`.
-    Diagonal,
-}
-
-impl BarType {
-    /// The name used in output files (`normal`, `diagonal`).
-    pub fn name(self) -> &'static str {
-        match self {
-            BarType::Normal => "normal",
-            BarType::Diagonal => "diagonal",
-        }
-    }
-}
+use crate::geometry::lattice::BarType;
 
 /// Derived constants of one bar type for the perfect lattice.
 #[derive(Clone, Copy, Debug, serde::Serialize)]

@@ -5,10 +5,10 @@
 
 mod common;
 
-use ldem::checkpoint::{Checkpoint, FILE};
-use ldem::observers::Peaks;
-use ldem::run::{run, RunOptions};
+use ldem::run::checkpoint::{Checkpoint, FILE};
+use ldem::run::observers::Peaks;
 use ldem::Model;
+use ldem::{run, RunOptions};
 use ldem_scratch::Scratch;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;

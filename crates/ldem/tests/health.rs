@@ -2,9 +2,10 @@
 //! non-finite or absurd numbers are refused naming the key, a sensor far from its point warns
 //! or is refused, and each kind of numerical failure stops the run at once, naming the node.
 
-use ldem::health::{HealthMonitor, NodeScan};
-use ldem::run::{run, RunOptions};
+use ldem::run::health::HealthMonitor;
+use ldem::solver::node_scan::NodeScan;
 use ldem::solver::{Solver, State};
+use ldem::{run, RunOptions};
 use ldem::{Deck, Model, ModelError};
 
 const TINY: &str = include_str!("decks/tiny_tension.toml");

@@ -2,7 +2,7 @@
 //! picked arrivals with `ldem-ae` (theory.md §7): the chain of a laboratory's source location,
 //! checked against a source whose place the simulation knows.
 
-use ldem::run::{run, RunOptions};
+use ldem::{run, RunOptions};
 use ldem::{Deck, Model};
 use ldem_ae::io::read_waveform_csv;
 use ldem_ae::locate::locate;

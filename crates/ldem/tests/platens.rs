@@ -1,8 +1,8 @@
 //! Platens, rollers and jaws in contact, and gauges (theory.md §6, "Loading through contact"):
 //! against elasticity, Newton's law and the energy balance.
 
-use ldem::run::{run, RunOptions, Summary};
 use ldem::solver::{Solver, State};
+use ldem::{run, RunOptions, Summary};
 use ldem::{Deck, Model};
 use ldem_scratch::Edit;
 
@@ -446,7 +446,7 @@ fn nodes_that_slide_under_a_strip_join_its_contact() {
 #[test]
 fn a_servo_opens_the_notch_at_its_rate() {
     let m = model(SERVO_BEAM, &[]);
-    let ldem::platen::Drive::Servo { gain, rate, .. } = m.platens[2].drive else {
+    let ldem::loading::platen::Drive::Servo { gain, rate, .. } = m.platens[2].drive else {
         panic!("the load roller is servo-driven")
     };
     assert_eq!(gain, 500.0, "the transit bound (8 900 1/s) is above D_f");

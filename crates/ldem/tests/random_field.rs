@@ -3,8 +3,9 @@
 //! requested mean and CV, one cell holds one value, cells two apart are independent, and the
 //! model's per-bar `G_f` and `E` are the field's values (theory.md §5).
 
-use ldem::lattice::Lattice;
-use ldem::random::{Correlation, Stream, WeibullField};
+use ldem::deck::Correlation;
+use ldem::geometry::lattice::Lattice;
+use ldem::geometry::random::{Stream, WeibullField};
 use ldem::{Deck, Model};
 
 const PRESET: &str = include_str!("../../../examples/brazilian-disk.toml");

@@ -5,12 +5,12 @@
 
 mod common;
 
-use ldem::checkpoint::{self, Checkpoint};
-use ldem::output::Snapshots;
-use ldem::ranks::{LocalRanks, Transport};
-use ldem::run::{run, Progress, RunOptions, Summary};
+use ldem::parallel::ranks::{LocalRanks, Transport};
+use ldem::run::checkpoint::{self, Checkpoint};
+use ldem::run::output::Snapshots;
 use ldem::solver::{Solver, State};
 use ldem::Model;
+use ldem::{run, Progress, RunOptions, Summary};
 use ldem_scratch::{assert_same_run_folders, Scratch};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -56,7 +56,7 @@ fn run_with(
     let models: Vec<Model> = (0..ranks)
         .map(|r| {
             let mut m = model.clone();
-            ldem::held::hold_bars_of_rank(&mut m, r, ranks);
+            ldem::parallel::held::hold_bars_of_rank(&mut m, r, ranks);
             m
         })
         .collect();
@@ -132,7 +132,7 @@ fn bar_constants(m: &Model) -> Vec<&Vec<f64>> {
     vec![&m.ea, &m.l0, &m.inv_l0, &m.critical_strain, &m.limit_strain]
 }
 
-/// Each rank keeps the bars of its own chunks only (`ldem::held`), and every test of this file
+/// Each rank keeps the bars of its own chunks only (`ldem::parallel::held`), and every test of this file
 /// runs its ranks so: their bars tile the model's in order, each array of the bars holds the
 /// whole model's values of those bars bitwise (and no room for the others'), and a rank holds
 /// 1/N of the bars within one chunk's imbalance (the chunks have about equal bars).
@@ -145,7 +145,7 @@ fn each_rank_holds_the_bars_of_its_own_chunks_only() {
         let mut next = 0;
         for (r, t) in LocalRanks::group(n).into_iter().enumerate() {
             let mut mr = m.clone();
-            ldem::held::hold_bars_of_rank(&mut mr, r, n);
+            ldem::parallel::held::hold_bars_of_rank(&mut mr, r, n);
             let held = mr.held_bars();
             let solver = Solver::on_ranks(&mr, &[], Some(Arc::new(t)));
             assert_eq!(held, solver.owned_bars(), "rank {r} of {n}");
@@ -167,15 +167,15 @@ fn each_rank_holds_the_bars_of_its_own_chunks_only() {
             assert_eq!(state.max_strain.len(), held.len());
             // what model.json says of all the bars is what the whole model says
             assert_eq!(
-                ldem::derived::model_json(&mr),
-                ldem::derived::model_json(&m)
+                ldem::model::derived::model_json(&mr),
+                ldem::model::derived::model_json(&m)
             );
         }
         assert_eq!(next, m.bars(), "{n} ranks");
     }
 }
 
-/// What `ldem run` under mpirun builds on each rank (`ldem::held::build_for_rank`: process 0
+/// What `ldem run` under mpirun builds on each rank (`ldem::parallel::held::build_for_rank`: process 0
 /// builds the whole model and sends the others their bars' constants and the time step; they
 /// build it without them) is the whole model as that rank keeps it, bitwise: every array of the
 /// nodes and of its bars, the cut, the time step and the steps, with random `E` too.
@@ -191,14 +191,14 @@ fn each_rank_builds_the_model_it_keeps_with_process_0s_constants() {
             let runs: Vec<_> = (LocalRanks::group(n).into_iter())
                 .map(|r| {
                     let deck = &deck;
-                    s.spawn(move || ldem::held::build_for_rank(deck, &r).unwrap())
+                    s.spawn(move || ldem::parallel::held::build_for_rank(deck, &r).unwrap())
                 })
                 .collect();
             runs.into_iter().map(|h| h.join().unwrap()).collect()
         });
         for (r, m) in built.iter().enumerate() {
             let mut kept = whole.clone();
-            ldem::held::hold_bars_of_rank(&mut kept, r, n);
+            ldem::parallel::held::hold_bars_of_rank(&mut kept, r, n);
             assert!(
                 kept.held_bars().len() < whole.bars(),
                 "rank {r} of {n} keeps a part"
@@ -238,7 +238,7 @@ fn ranks_that_build_their_own_models_write_the_run_folder_of_one_process() {
             for r in LocalRanks::group(n) {
                 let (deck, out) = (&deck, dir.path());
                 s.spawn(move || {
-                    let m = ldem::held::build_for_rank(deck, &r).unwrap();
+                    let m = ldem::parallel::held::build_for_rank(deck, &r).unwrap();
                     let opts = RunOptions {
                         threads: 1,
                         ranks: Some(Arc::new(r) as Arc<dyn Transport>),

@@ -1,9 +1,9 @@
-//! The run folder of docs/files.md, end to end through `ldem::run::run` on a tiny deck: every file
+//! The run folder of docs/files.md, end to end through `ldem::run` on a tiny deck: every file
 //! exists and parses, history has the columns of each boundary, summary.json has every key,
 //! VTU snapshots read back with the right numbers of points and cells, events match the
 //! summary's counts, and a run stopped early keeps its files with `completed: false`.
 
-use ldem::run::{run, RunOptions};
+use ldem::{run, RunOptions};
 use ldem::{Deck, Model};
 use ldem_scratch::Edit;
 use std::sync::atomic::AtomicBool;
@@ -157,7 +157,7 @@ fn run_folder_has_every_file_of_the_contract() {
     assert_eq!(sens.lines().count() as u64 - 1, model.steps);
     // events: counts match the summary
     let ev = std::fs::read_to_string(out.join("events.csv")).unwrap();
-    assert_eq!(ev.lines().next().unwrap(), ldem::output::EVENTS_HEADER);
+    assert_eq!(ev.lines().next().unwrap(), ldem::run::output::EVENTS_HEADER);
     let ruptures = ev.lines().filter(|l| l.contains(",rupture,")).count();
     let damages = ev.lines().filter(|l| l.contains(",damage,")).count();
     assert!(

@@ -1,4 +1,4 @@
-//! Issue 11's test 3, its second half (docs/validation.md §8, "A slender beam"): a servo on the
+//! Issue 11's test 3, its second half (docs/notes/servo-and-snap-back.md, "A slender beam"): a servo on the
 //! notch's opening takes a beam through the snap-back that load-point control jumps. The beam
 //! is examples/snap-back-beam-slender.toml (span/depth 16, the crack confined to the notch's
 //! column of ductile bars), run for 45 ms under each control, two runs at once of one thread
@@ -7,7 +7,7 @@
 mod common;
 
 use common::History;
-use ldem::run::{run, RunOptions, Summary};
+use ldem::{run, RunOptions, Summary};
 use ldem::{Deck, Model};
 
 const SLENDER: &str = include_str!("../../../examples/snap-back-beam-slender.toml");

@@ -3,8 +3,8 @@
 
 mod common;
 use common::*;
-use ldem::run::{run, RunOptions};
 use ldem::solver::{Solver, State};
+use ldem::{run, RunOptions};
 use ldem::{Deck, Model, ModelError};
 use ldem_scratch::Edit;
 

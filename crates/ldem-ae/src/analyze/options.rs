@@ -23,7 +23,7 @@ pub const MAX_CORNER_FRACTION: f64 = 0.4;
 /// The default hit definition time, s: one period of the default band's low corner (20 kHz),
 /// the shortest that does not cut one burst at the lowest frequency it passes into several hits.
 /// A laboratory's 200 µs for concrete suits a test that takes minutes; a simulation runs the
-/// same cracking 10³–10⁴ times faster, and at 200 µs its bursts merge (docs/validation.md §6).
+/// same cracking 10³–10⁴ times faster, and at 200 µs its bursts merge (docs/notes/ae-hits-in-a-continuous-emission.md).
 pub const DEFAULT_HDT_S: f64 = 50e-6;
 
 /// The default hit lockout time, s: twice the hit definition time.

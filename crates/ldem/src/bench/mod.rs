@@ -13,7 +13,7 @@ pub mod reference;
 use crate::deck::Deck;
 use crate::error::ModelError;
 use crate::model::Model;
-use crate::ranks::Transport;
+use crate::parallel::ranks::Transport;
 use crate::solver::{Solver, State};
 use reference::ReferenceStep;
 use serde::Serialize;
@@ -47,7 +47,7 @@ pub struct BenchResult {
     pub peak_memory_per_bar: f64,
     /// Resident memory of the process after the timed steps, bytes (Linux `VmRSS`; 0 where
     /// unknown): below the peak, which is the build's, on a process of several, which holds
-    /// only its own bars after it (`crate::held`).
+    /// only its own bars after it (`crate::parallel::held`).
     pub resident_memory_bytes: u64,
     /// Each process's peak and resident memory after the timed steps, bytes, in rank order
     /// (one entry on one process).
@@ -188,11 +188,11 @@ pub fn run_bench(
     ranks: Option<Arc<dyn Transport>>,
 ) -> Result<BenchResult, ModelError> {
     let processes = ranks.as_ref().map_or(1, |r| r.size());
-    // over several processes, built as a run's processes build it (`crate::held`, which
+    // over several processes, built as a run's processes build it (`crate::parallel::held`, which
     // refuses a sweep that cannot be spread over them)
     let deck = bench_deck(modules);
     let model = match &ranks {
-        Some(r) => crate::held::build_for_rank(&deck, r.as_ref())?,
+        Some(r) => crate::parallel::held::build_for_rank(&deck, r.as_ref())?,
         None => Model::build(&deck)?,
     };
     let pool = thread_pool(threads)?;

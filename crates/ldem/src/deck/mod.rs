@@ -121,6 +121,17 @@ pub struct CutDeck {
     pub bounds: [[f64; 3]; 2],
 }
 
+/// How the values of a random field are correlated in space (deck `material.correlation`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Correlation {
+    /// One value per cubic cell of side `L_corr` (the paper's field).
+    #[default]
+    Cells,
+    /// Standard normals at the cell corners, interpolated and renormalised, mapped to Weibull.
+    Smooth,
+}
+
 /// `[material]`.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -143,7 +154,7 @@ pub struct MaterialDeck {
     /// per cubic cell, the paper's field) or `"smooth"` (a continuous field with the same
     /// Weibull marginal).
     #[serde(default)]
-    pub correlation: crate::random::Correlation,
+    pub correlation: Correlation,
     /// Mean critical strain `ε_p`; give this or `d_eq`.
     #[serde(default)]
     pub critical_strain: Option<f64>,

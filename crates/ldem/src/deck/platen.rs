@@ -1,6 +1,6 @@
 //! The deck's `[[platen]]` and `[[gauge]]` tables (docs/deck.md): rigid bodies that load the
 //! specimen through unilateral contact, and the relative displacements a test measures. Input
-//! only, range-checked here; `crate::platen` and `crate::gauge` build them.
+//! only, range-checked here; `crate::loading::platen` and `crate::loading::gauge` build them.
 
 use super::{check_name, check_node_set, check_ramp, check_table, Axis, NodeSetDeck};
 use crate::error::ModelError;

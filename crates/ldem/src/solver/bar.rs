@@ -3,10 +3,10 @@
 //! force (§3), its largest strain, elastic, damage energy and damping dissipation (§6), and
 //! its force into its two nodes.
 
-use super::layout::Chunk;
+use super::chunk::Chunk;
 use super::view::{ChunkSums, Cursor, Shared};
-use super::TILE;
 use crate::material::{bilinear_force, damage_energy, elastic_energy};
+use crate::model::cut::TILE;
 use crate::model::Model;
 
 /// Bar `j` of a chunk: strain, force (elastic, or the bilinear law out of line past the

@@ -6,11 +6,13 @@
 //! from the update itself: `R = m·(1 + D_f·Δt/2)·δ/Δt²` for a correction `δ`. The node then
 //! leaves the platen freely when the bars pull it away. Force and servo platens' own energy
 //! (the work of the prescribed force, their kinetic energy and damping) enters the balance here,
-//! and so does the tilt of a platen on a spherical seat (`crate::seat`).
+//! and so does the tilt of a platen on a spherical seat (`crate::loading::seat`).
 
+use super::state::State;
 use super::view::Integrator;
-use super::{Solver, State};
-use crate::platen::{dot, Drive, Surface};
+use super::Solver;
+use crate::loading::platen::Drive;
+use crate::loading::surface::{dot, Surface};
 
 /// What the contact of one step needs of a platen: its surface moved to `t_{n+1}`.
 #[derive(Clone, Copy, Debug)]
@@ -22,8 +24,6 @@ pub(super) struct ContactView {
 
 /// No platen for a deferred slot.
 pub(super) const NO_PLATEN: u16 = u16::MAX;
-
-pub(super) use crate::platen::PLATENS_PER_NODE;
 
 /// Puts a node that crossed the platen's surface (or came nearer than the gap `cap` its cap
 /// fills) back on it — out through the nearer side of a strip or jaw when it is nearer than

@@ -2,19 +2,11 @@
 //! damage onset at `ε_p` and rupture at `ε_r`, and their collection after each step from the
 //! tiles the sweep flagged.
 
-use super::{Solver, State, TILE};
-use crate::material::BarType;
+use super::state::{bar_state, State};
+use super::Solver;
+use crate::geometry::lattice::BarType;
+use crate::model::cut::TILE;
 use crate::model::Model;
-
-/// Bar states of snapshots and events.
-pub mod bar_state {
-    /// Below `ε_p` so far.
-    pub const INTACT: u8 = 0;
-    /// Reached `ε_p`, softening.
-    pub const DAMAGED: u8 = 1;
-    /// Reached `ε_r`: carries no tension.
-    pub const BROKEN: u8 = 2;
-}
 
 /// What happened to a bar.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -36,7 +28,7 @@ impl EventKind {
 }
 
 /// A bar event, with what `events.csv` says of its bar (so that the process that writes it
-/// need not hold the bar: `crate::held`).
+/// need not hold the bar: `crate::parallel::held`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BarEvent {
     /// Time at which it was detected, s.

@@ -2,7 +2,7 @@
 //! processes"); nothing on one process. No equation of the paper: it keeps every sum of the
 //! step in the order of one process, so that any number of ranks gives bitwise its results.
 //!
-//! Rank `r` sweeps its own chunks ([`crate::ranks::owned_chunks`]) and integrates their nodes,
+//! Rank `r` sweeps its own chunks ([`crate::parallel::ranks::owned_chunks`]) and integrates their nodes,
 //! the deferred ones too. A halo bar reaches into the next chunk only, so a rank's sweep reads
 //! positions of its own nodes and of the first nodes of the next rank, and writes halo slots
 //! for them. Every step:
@@ -26,14 +26,14 @@
 //! ([`Solver::scan_nodes`]).
 
 use super::contact::NO_PLATEN;
-use super::layout::Chunk;
+use super::events::{BarEvent, EventKind};
 use super::refresh::{merged, BlockScan};
-use super::{BarEvent, EventKind, Solver, State, SHARED};
+use super::state::State;
+use super::Solver;
 use crate::error::ModelError;
-use crate::health::NodeScan;
-use crate::material::BarType;
-use crate::ranks::Transport;
-use crate::snapshot_arrays::SnapshotArray;
+use crate::geometry::lattice::BarType;
+use crate::solver::node_scan::NodeScan;
+use crate::solver::snapshot_arrays::SnapshotArray;
 use std::ops::Range;
 
 /// Numbers a bar event takes in the all-gather: time, bar, kind, type, midpoint, `ε_p`, energy.
@@ -43,7 +43,7 @@ impl Solver<'_> {
     /// The chunks of rank `r`.
     fn chunks_of(&self, r: usize) -> Range<usize> {
         match &self.ranks {
-            Some(t) => crate::ranks::owned_chunks(r, t.size(), self.chunks.len()),
+            Some(t) => crate::parallel::ranks::owned_chunks(r, t.size(), self.chunks.len()),
             None => 0..self.chunks.len(),
         }
     }
@@ -346,56 +346,5 @@ impl Solver<'_> {
     /// least, and halo bars that reach into the next chunk only (the exchange of the module).
     pub fn check_ranks(&self, size: usize) -> Result<(), ModelError> {
         self.model.cut.check_ranks(size)
-    }
-}
-
-/// What a rank exchanges with the ranks beside it, built with the layout.
-#[derive(Clone, Debug, Default)]
-pub(super) struct Neighbours {
-    /// The halo slots of this rank's last chunk, whose nodes are the next rank's (sent up).
-    up_slots: Range<usize>,
-    /// Those of the previous rank, whose nodes are this rank's (received from below).
-    below_slots: Range<usize>,
-    /// The nodes of `below_slots`, whose positions and velocities go down, increasing.
-    down_nodes: Vec<u32>,
-    /// The nodes of `up_slots`, whose positions and velocities come from above, increasing.
-    above_nodes: Vec<u32>,
-    /// The deferred slots of the shared nodes of every rank, increasing.
-    shared: Vec<u32>,
-}
-
-impl Neighbours {
-    /// For rank `ranks.rank()` of a layout whose halo bars reach into the next chunk only,
-    /// with at least a chunk per rank; `halo_nodes` is the node of each halo slot.
-    pub(super) fn new(
-        chunks: &[Chunk],
-        halo_nodes: &[u32],
-        deferred: &[u32],
-        node_flags: &[u8],
-        ranks: &dyn Transport,
-    ) -> Neighbours {
-        let (r, size) = (ranks.rank(), ranks.size());
-        let last_slots = |rank: usize| {
-            let c = crate::ranks::owned_chunks(rank, size, chunks.len());
-            let ch = &chunks[c.end - 1];
-            ch.halo0..ch.halo1
-        };
-        let nodes_of = |slots: &Range<usize>| {
-            let mut n = halo_nodes[slots.clone()].to_vec();
-            n.sort_unstable();
-            n.dedup();
-            n
-        };
-        let up_slots = if r + 1 < size { last_slots(r) } else { 0..0 };
-        let below_slots = if r > 0 { last_slots(r - 1) } else { 0..0 };
-        Neighbours {
-            down_nodes: nodes_of(&below_slots),
-            above_nodes: nodes_of(&up_slots),
-            up_slots,
-            below_slots,
-            shared: (0..deferred.len() as u32)
-                .filter(|&d| node_flags[deferred[d as usize] as usize] & SHARED != 0)
-                .collect(),
-        }
     }
 }

@@ -1,65 +1,19 @@
-//! The layout of the step, built once from the model's cut of the sweep ([`crate::cut`]):
+//! The layout of the step, built once from the model's cut of the sweep ([`crate::model::cut`]):
 //! the chunks with their deferred nodes and rings, the halo slots of bars that cross into a
 //! later chunk, the deferred nodes and their halo lists, and the slots of prescribed
 //! components, loads and sensors. It reads no bar but those the model holds. No equation of
 //! the paper; it fixes the order of summation (bitwise the same for any number of threads).
 
+use super::chunk::Chunk;
 use super::contact;
-use super::exchange;
+use super::neighbours;
+use super::state::StepMeasures;
 use super::view::ChunkSums;
-use super::{Solver, StepMeasures, DEFERRED, SHARED};
-use crate::cut::CutChunk;
+use super::{Solver, DEFERRED, SHARED};
+use crate::loading::platen::PLATENS_PER_NODE;
 use crate::model::Model;
-use crate::ranks::Transport;
+use crate::parallel::ranks::Transport;
 use std::sync::Arc;
-
-/// One chunk of the sweep: nodes `n0..n1`, the bars whose first node is among them
-/// (`b0..b1`, numbered among all the model's bars: [`Chunk::local`] numbers them among those
-/// this process holds), their halo slots `halo0..halo1`, their event tiles from `tile0`, their
-/// deferred nodes `deferred0..deferred1` in the deferred list, and their force rings from
-/// `ring0`.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Chunk {
-    pub(super) n0: usize,
-    pub(super) n1: usize,
-    pub(super) b0: usize,
-    pub(super) b1: usize,
-    pub(super) halo0: usize,
-    pub(super) halo1: usize,
-    pub(super) tile0: usize,
-    pub(super) deferred0: usize,
-    pub(super) deferred1: usize,
-    pub(super) ring0: usize,
-}
-
-impl Chunk {
-    /// The chunk of the cut, its deferred nodes and ring not yet placed.
-    fn of(c: &CutChunk) -> Chunk {
-        Chunk {
-            n0: c.n0,
-            n1: c.n1,
-            b0: c.b0,
-            b1: c.b1,
-            halo0: c.halo0,
-            halo1: c.halo1,
-            tile0: c.tile0,
-            deferred0: 0,
-            deferred1: 0,
-            ring0: 0,
-        }
-    }
-
-    /// The same chunk with its bars numbered among the bars a process holds, the first of
-    /// which is bar `first` of the model: the indices of the model's and the state's arrays
-    /// of bars. Only for a chunk of those bars.
-    pub(super) fn local(&self, first: usize) -> Chunk {
-        Chunk {
-            b0: self.b0 - first,
-            b1: self.b1 - first,
-            ..*self
-        }
-    }
-}
 
 /// One prescribed component: its node and the node's deferred index, its boundary, component,
 /// time function (`u32::MAX` for none) and scale.
@@ -97,14 +51,14 @@ impl<'m> Solver<'m> {
     }
 
     /// The same for a run whose platens' contact took on the nodes `added` (one increasing
-    /// list per platen, [`State::platen_added`](super::State::platen_added)): a resumed run,
+    /// list per platen, [`State::platen_added`](super::state::State::platen_added)): a resumed run,
     /// or a refresh of the contact (`solver::refresh`).
     pub fn for_state(model: &'m Model, added: &[Vec<u32>]) -> Self {
         Solver::on_ranks(model, added, None)
     }
 
     /// The same for rank `ranks.rank()` of a run over several ranks (none: one process),
-    /// which sweeps its own chunks ([`crate::ranks::owned_chunks`]) and exchanges the rest
+    /// which sweeps its own chunks ([`crate::parallel::ranks::owned_chunks`]) and exchanges the rest
     /// (`solver::exchange`).
     pub fn on_ranks(
         model: &'m Model,
@@ -133,15 +87,15 @@ impl<'m> Solver<'m> {
             slot_cap,
         } = platen_slots(&candidates, &slot_of, nd);
         let own = ranks.as_ref().map_or(0..chunks.len(), |r| {
-            crate::ranks::owned_chunks(r.rank(), r.size(), chunks.len())
+            crate::parallel::ranks::owned_chunks(r.rank(), r.size(), chunks.len())
         });
         // (the chunks this process sweeps are of the bars it holds: asserts)
         model.local_bars(cut.bars_of(own.clone()));
         let neighbours = match &ranks {
             Some(r) if r.size() > 1 && r.size() <= chunks.len() => {
-                exchange::Neighbours::new(&chunks, halo_nodes, &deferred, &node_flags, r.as_ref())
+                neighbours::Neighbours::new(&chunks, halo_nodes, &deferred, &node_flags, r.as_ref())
             }
-            _ => exchange::Neighbours::default(),
+            _ => neighbours::Neighbours::default(),
         };
         Solver {
             model,
@@ -197,7 +151,7 @@ impl<'m> Solver<'m> {
             platen_slots,
             slot_platen,
             slot_cap,
-            contact_force: vec![[[0.0; 3]; contact::PLATENS_PER_NODE]; nd],
+            contact_force: vec![[[0.0; 3]; PLATENS_PER_NODE]; nd],
             platen_v_before: vec![0.0; model.platens.len()],
             platen_spin_before: vec![[0.0; 2]; model.platens.len()],
             measures: StepMeasures::sized_for(model),
@@ -280,7 +234,7 @@ fn mark_deferred(
 }
 
 /// Sets each chunk's range of deferred nodes and its ring of `ring` node forces (the cut's,
-/// [`crate::cut::SweepCut::ring`]), and returns `ring`.
+/// [`crate::model::cut::SweepCut::ring`]), and returns `ring`.
 fn place_rings(ring: usize, chunks: &mut [Chunk], deferred: &[u32]) -> usize {
     for (i, ch) in chunks.iter_mut().enumerate() {
         ch.deferred0 = deferred.partition_point(|&d| (d as usize) < ch.n0);
@@ -314,15 +268,15 @@ fn halo_lists(halo_nodes: &[u32], slot_of: &[u32], nd: usize) -> (Vec<u32>, Vec<
 /// platen's candidates as (deferred slot, index among that node's platens).
 struct PlatenSlots {
     platen_slots: Vec<Vec<(u32, u8)>>,
-    slot_platen: Vec<[u16; contact::PLATENS_PER_NODE]>,
-    slot_cap: Vec<[f64; contact::PLATENS_PER_NODE]>,
+    slot_platen: Vec<[u16; PLATENS_PER_NODE]>,
+    slot_cap: Vec<[f64; PLATENS_PER_NODE]>,
 }
 
 /// A node near several platens (a corner) touches each, up to
-/// [`contact::PLATENS_PER_NODE`] (the model warns of a node near more).
+/// [`PLATENS_PER_NODE`] (the model warns of a node near more).
 fn platen_slots(candidates: &[Vec<(u32, f64)>], slot_of: &[u32], nd: usize) -> PlatenSlots {
-    let mut slot_platen = vec![[contact::NO_PLATEN; contact::PLATENS_PER_NODE]; nd];
-    let mut slot_cap = vec![[0.0; contact::PLATENS_PER_NODE]; nd];
+    let mut slot_platen = vec![[contact::NO_PLATEN; PLATENS_PER_NODE]; nd];
+    let mut slot_cap = vec![[0.0; PLATENS_PER_NODE]; nd];
     let platen_slots = candidates
         .iter()
         .enumerate()

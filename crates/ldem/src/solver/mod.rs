@@ -4,7 +4,7 @@
 //!
 //! The step is one sweep over the bars in the model's order (sorted by their lower node, nodes
 //! numbered plane by plane: [`Model::build`]) that computes each bar's force, adds it to its two
-//! nodes in a small ring of accumulators, and integrates the nodes every [`BATCH`] bars once
+//! nodes in a small ring of accumulators, and integrates the nodes every [`BATCH`](crate::model::cut::BATCH) bars once
 //! their last bar is done, while their positions, forces and velocities are still in cache.
 //! The sweep is cut into fixed chunks of consecutive nodes and their bars (the cut depends on the
 //! model only, never on the number of threads), which run in parallel. A bar whose upper node
@@ -25,37 +25,40 @@
 //! never changes the motion. docs/performance.md has the measurements.
 
 mod bar;
+mod chunk;
 mod contact;
-mod events;
+pub mod events;
 mod exchange;
 mod integrate;
 mod layout;
+mod neighbours;
+pub mod node_scan;
 mod passes;
 mod refresh;
 mod settle;
+pub mod snapshot_arrays;
 #[cfg(target_arch = "x86_64")]
 mod sse2;
-mod state;
+pub mod state;
 mod sweep;
 #[cfg(test)]
 mod tests;
 mod view;
 
-pub use events::{bar_state, BarEvent, EventKind};
-pub use refresh::scan_interval;
-pub use state::{Energies, State, StepMeasures};
+pub use events::{BarEvent, EventKind};
+pub use state::{bar_state, Energies, State, StepMeasures};
 
 use crate::model::Model;
-use crate::ranks::Transport;
-use layout::{Chunk, PrescribedSlot};
+use crate::parallel::ranks::Transport;
+use chunk::Chunk;
+use layout::PrescribedSlot;
 use rayon::prelude::*;
 use std::ops::Range;
 use std::sync::Arc;
 use sweep::sweep_chunk;
 use view::ChunkSums;
 
-use crate::cut::BATCH;
-pub use crate::cut::{BAND_FACTOR, BAR_CHUNK, TILE};
+pub use crate::model::cut::{BAND_FACTOR, BAR_CHUNK, TILE};
 /// Flag of [`Solver`]'s node flags: integrated after the sweep.
 const DEFERRED: u8 = 0x80;
 /// Flag of [`Solver`]'s node flags (with [`DEFERRED`]): read by every rank of a run over
@@ -75,7 +78,7 @@ pub struct Solver<'m> {
     pack: Vec<f64>,
     unpack: Vec<f64>,
     /// What this rank exchanges with the ranks beside it.
-    neighbours: exchange::Neighbours,
+    neighbours: neighbours::Neighbours,
     /// Bytes this rank sent in the last step: across the cut, and in the all-gather.
     sent: [usize; 2],
     chunks: Vec<Chunk>,
@@ -116,13 +119,13 @@ pub struct Solver<'m> {
     /// Deferred slots of each platen's candidate nodes, increasing.
     /// (with the index of that platen among the slot's platens).
     platen_slots: Vec<Vec<(u32, u8)>>,
-    /// Per deferred slot: the platens its node may touch, [`contact::PLATENS_PER_NODE`] at
+    /// Per deferred slot: the platens its node may touch, [`crate::loading::platen::PLATENS_PER_NODE`] at
     /// most (a corner between platens; [`contact::NO_PLATEN`] for none), applied in this order.
-    slot_platen: Vec<[u16; contact::PLATENS_PER_NODE]>,
+    slot_platen: Vec<[u16; crate::loading::platen::PLATENS_PER_NODE]>,
     /// Per deferred slot: the gap the cap of each of its platens fills, m (zero: bare).
-    slot_cap: Vec<[f64; contact::PLATENS_PER_NODE]>,
+    slot_cap: Vec<[f64; crate::loading::platen::PLATENS_PER_NODE]>,
     /// Per deferred slot: the force of each of its platens on the node in the last step, N.
-    contact_force: Vec<[[f64; 3]; contact::PLATENS_PER_NODE]>,
+    contact_force: Vec<[[f64; 3]; crate::loading::platen::PLATENS_PER_NODE]>,
     /// Per platen: its velocity before the step, m/s, for `settle`.
     platen_v_before: Vec<f64>,
     /// Per platen: its seat's spin before the step, rad/s, for `settle`.

@@ -2,9 +2,11 @@
 //! (halo forces summed in bar order, then Eq. 3), the prescribed components with their
 //! reactions and work, and the sensor accelerations from the forces (theory.md §3, §6).
 
-use super::contact::{contact, NO_PLATEN, PLATENS_PER_NODE};
+use super::contact::{contact, NO_PLATEN};
 use super::integrate::integrate_masked;
-use super::{Solver, State};
+use super::state::State;
+use super::Solver;
+use crate::loading::platen::PLATENS_PER_NODE;
 use rayon::prelude::*;
 
 impl Solver<'_> {

@@ -1,43 +1,24 @@
 //! The refresh of the platens' contact (theory.md §6, "Loading through contact"): which nodes
 //! each platen looks at. A platen's candidates at rest are the nodes it faces within its reach
-//! and those within a skin `s` = [`SKIN_MODULES`]`·L` of its edges (`crate::platen`). A node
+//! and those within a skin `s` = [`SKIN_MODULES`]`·L` of its edges (`crate::loading::platen`). A node
 //! and a platen close at most `2·v_max·Δt` a step, `v_max` the run's speed limit
 //! (`Model::speed_limit`: the health check stops a run whose platen or node outruns it, and
 //! a node found inside a platen by a scan), so a node at a
 //! clearance `c` ([`Surface::clearance`]) cannot come within `L` of the platen for
-//! `(c − L)/(2·v_max·Δt)` steps. The nodes are scanned in blocks of [`SCAN_BLOCK`]: a block's
+//! `(c − L)/(2·v_max·Δt)` steps. The nodes are scanned in blocks of [`SCAN_BLOCK`](crate::model::scan::SCAN_BLOCK): a block's
 //! scan takes on every node within the skin of a platen (bare, without a cap) and sets when the
 //! block is next due from its nearest other node, so blocks far from every platen are scanned
-//! seldom and those beside one every [`scan_interval`] steps; when a scan takes on a node, the
+//! seldom and those beside one every [`crate::model::scan::scan_interval`] steps; when a scan takes on a node, the
 //! step's layout is built anew (about the cost of one step). No node reaches a platen unseen:
 //! the Verlet skin of particle codes. The blocks' due steps and the added nodes are part of the
 //! state (and of a checkpoint), so a resumed run takes on the same nodes at the same steps.
 
-use super::{Solver, State};
-use crate::model::Model;
-use crate::platen::{Surface, SKIN_MODULES};
+use super::state::State;
+use super::Solver;
+use crate::loading::platen::SKIN_MODULES;
+use crate::loading::surface::Surface;
+use crate::model::scan::{closing_per_step, steps_to_close, SCAN_BLOCK};
 use rayon::prelude::*;
-
-/// Nodes per block of a scan: each block keeps the step at which it must next be scanned.
-pub const SCAN_BLOCK: usize = 1024;
-
-/// How far a node and a platen, each at most at the run's speed limit, close in one step:
-/// `2·v_max·Δt`, m.
-fn closing_per_step(model: &Model) -> f64 {
-    2.0 * model.speed_limit() * model.time_step
-}
-
-/// Steps a node at clearance `c` from every platen takes at the least to come within `l` (the
-/// module length) of one, closing `closing` m a step. At least one.
-fn steps_to_close(c: f64, l: f64, closing: f64) -> u64 {
-    ((c - l) / closing).floor().clamp(1.0, 1e15) as u64
-}
-
-/// The steps between two scans of a block whose nearest node lies just outside the skin.
-pub fn scan_interval(model: &Model) -> u64 {
-    let l = model.lattice.module_length;
-    steps_to_close(SKIN_MODULES * l, l, closing_per_step(model))
-}
 
 /// What the scan of one block, or of the part of it a rank integrates, found: the block, the
 /// clearance of its nearest node outside every platen's skin (m; the skin at the least,
@@ -207,6 +188,7 @@ impl Solver<'_> {
 mod tests {
     use super::*;
     use crate::deck::Deck;
+    use crate::model::Model;
 
     /// A block split between ranks scans as one: the press of tests/platens.rs with every node
     /// lifted `SKIN_MODULES + 2` modules into its platen (so that the scan takes nodes on and

@@ -4,7 +4,7 @@
 //! moment of the last step, `M_{n−1}`; the nodes that cross the surface are put back on it.
 //! That force and moment lag the platen's motion by a step, and the lag pumps energy into the
 //! platen's oscillation on the specimen at about `Ω²` per step (`Ω = ωΔt`, `ω² = k/M`), more
-//! than mass damping takes out at the paper's `D_f` (docs/validation.md §8). So after the
+//! than mass damping takes out at the paper's `D_f` (docs/notes/force-platen-lag.md). So after the
 //! contact, on every rank alike from the exchanged shared nodes, the platen and the nodes it
 //! holds move on together by the `Δq` that makes Newton's law of each of its degrees of freedom
 //! `a` (its travel along its normal, its tilt about each axis of its seat) hold with the contact
@@ -27,9 +27,11 @@
 //! its final motion.
 
 use super::contact::{contact_stiffness, NO_PLATEN};
-use super::{Solver, State};
-use crate::platen::{dot, Drive, Platen};
-use crate::seat::Seat;
+use super::state::State;
+use super::Solver;
+use crate::loading::platen::{Drive, Platen};
+use crate::loading::seat::Seat;
+use crate::loading::surface::dot;
 
 /// At most three degrees of freedom: a travel and two tilts.
 const DOFS: usize = 3;

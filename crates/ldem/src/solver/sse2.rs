@@ -2,9 +2,9 @@
 //! force and bilinear law (theory.md §4) of [`super::bar`] and the central differences of a
 //! free node (Eq. 3) of [`super::integrate`], the same operations lane by lane.
 
-use super::layout::Chunk;
+use super::chunk::Chunk;
 use super::view::{Cursor, Integrator, Shared};
-use super::TILE;
+use crate::model::cut::TILE;
 use crate::model::Model;
 use std::arch::x86_64::*;
 

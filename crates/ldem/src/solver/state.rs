@@ -2,9 +2,18 @@
 //! the bar history of the bilinear law, theory.md §3–4) and what a step measures: reactions,
 //! applied loads, sensor accelerations and the energy balance (§6).
 
-use super::bar_state;
 use crate::material::bilinear_force;
 use crate::model::Model;
+
+/// Bar states of snapshots and events.
+pub mod bar_state {
+    /// Below `ε_p` so far.
+    pub const INTACT: u8 = 0;
+    /// Reached `ε_p`, softening.
+    pub const DAMAGED: u8 = 1;
+    /// Reached `ε_r`: carries no tension.
+    pub const BROKEN: u8 = 2;
+}
 
 /// The changing state of a run.
 #[derive(Clone, Debug)]
@@ -40,7 +49,7 @@ pub struct State {
     /// The nodes each platen's contact took on during the run, increasing (they came within
     /// its skin: `solver::refresh`), beside the candidates it had at rest.
     pub platen_added: Vec<Vec<u32>>,
-    /// For each block of `solver::refresh::SCAN_BLOCK` nodes, the step at which the contact
+    /// For each block of `crate::model::scan::SCAN_BLOCK` nodes, the step at which the contact
     /// next scans it for nodes near a platen.
     pub contact_due: Vec<u64>,
 }
@@ -63,7 +72,7 @@ impl State {
             platen_spin: vec![[0.0; 2]; model.platens.len()],
             servo_error_integral: vec![0.0; model.platens.len()],
             platen_added: vec![Vec::new(); model.platens.len()],
-            contact_due: vec![0; model.nodes().div_ceil(super::refresh::SCAN_BLOCK)],
+            contact_due: vec![0; model.nodes().div_ceil(crate::model::scan::SCAN_BLOCK)],
         }
     }
 

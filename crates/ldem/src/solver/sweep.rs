@@ -3,12 +3,12 @@
 //! chunk's bars in batches. The views it works through are `solver::view`'s.
 
 use super::bar::bar_one;
+use super::chunk::Chunk;
 use super::integrate::integrate_to;
-use super::layout::Chunk;
 #[cfg(target_arch = "x86_64")]
 use super::sse2;
 use super::view::{ChunkSums, Cursor, Integrator, Shared};
-use super::BATCH;
+use crate::model::cut::BATCH;
 use crate::model::Model;
 
 /// Sweeps one chunk: computes the force of its bars, sums them into their nodes and integrates

@@ -1,7 +1,7 @@
 //! The views the parallel work items of the step share — raw pointers into the state and
 //! the scratch of the sweep, the cursor of a chunk, its partial sums and the integration
 //! constants (Eq. 3, theory.md §3) — and, stated once here, what makes their use sound. No
-//! other equation. The chunk of [`super::layout::Chunk`] (nodes `n0..n1` and the bars whose
+//! other equation. The chunk of [`super::chunk::Chunk`] (nodes `n0..n1` and the bars whose
 //! first node is among them, with their halo slots, tiles, deferred nodes and ring) is the unit
 //! that a thread works on, and a run of chunks the unit that a process of a run over several
 //! processes owns (`solver::exchange`).
@@ -15,7 +15,7 @@
 //!   so do the arrays behind a [`Shared`] (`x`, `v`, `node_coef`: nodes; `max_strain`: bars
 //!   held; `halo`, `tile_flags`, `rings`, `deferred_force`, `contact_force`: as the layout laid
 //!   them out). The chunks a process sweeps are chunks of the bars it holds (all of them, or
-//!   its own of a run over several: `crate::held`), and the sweep takes each with its bars
+//!   its own of a run over several: `crate::parallel::held`), and the sweep takes each with its bars
 //!   numbered among those held (`Chunk::local`).
 //! - Chunks run in parallel; chunk `ch` touches `max_strain[b0..b1]`, its halo slots, tiles,
 //!   ring and deferred nodes' forces (its own); `v` and `x` of its nodes `n0..n1`, read and
@@ -29,8 +29,9 @@
 //! - The deferred pass runs the chunks' deferred ranges in parallel: they are disjoint and
 //!   their nodes distinct, so each work item writes its own nodes' `x`, `v` and its own slots.
 
-use super::contact::PLATENS_PER_NODE;
-use super::{Solver, State};
+use super::state::State;
+use super::Solver;
+use crate::loading::platen::PLATENS_PER_NODE;
 
 /// Partial sums of one chunk: damping dissipation, kinetic, elastic and damage energy.
 #[derive(Clone, Copy, Debug, Default)]

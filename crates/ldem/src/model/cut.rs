@@ -4,7 +4,7 @@
 //! distance of a bar) and the length of the ring of node forces a chunk needs. No equation
 //! of the paper; it fixes the order of summation of the step (`crate::solver`), and it is
 //! what lets a process of a run over several hold only the bars of its own chunks
-//! (`crate::held`): everything the layout of the step needs from the other chunks is here,
+//! (`crate::parallel::held`): everything the layout of the step needs from the other chunks is here,
 //! and whether the sweep can be spread over a number of processes.
 
 use crate::error::ModelError;

@@ -2,75 +2,32 @@
 //! (`E·A` of Eqs. 1–2 with face/edge shares, perturbed `ℓ0` of Eq. 17, random `ε_p` of Eq. 13
 //! from the `G_f` field, `ε_r = K_r·ε_p` of Eqs. 14–15, region factors), lumped masses (Eq. 3),
 //! the sensors, and the time step (its stability bound, theory.md §3, is estimated in
-//! `crate::stability`). The build runs in stages, each a function of its own: the lattice, the
+//! `crate::model::stability`). The build runs in stages, each a function of its own: the lattice, the
 //! material's constants, the perturbed positions, the bars' constants, the boundaries and loads
-//! (`crate::boundary`), sensors, gauges and platens, the time step, and last the renumbering.
+//! (`crate::loading::boundary`), sensors, gauges and platens, the time step, and last the renumbering.
 
-use crate::boundary::{AppliedLoad, Boundary, Constraints, PrescribedNode};
-use crate::cut::SweepCut;
-use crate::deck::{interpolate, Deck, DirectionDeck, TimeStepDeck};
+pub mod cut;
+pub mod derived;
+pub mod scan;
+mod stability;
+
+use crate::deck::{Deck, DirectionDeck, TimeStepDeck};
 use crate::error::ModelError;
-use crate::gauge::Gauge;
-use crate::lattice::{in_box, Lattice, GEOMETRY_TOLERANCE};
-use crate::material::{BarType, MaterialParams};
-use crate::nodeset;
-use crate::platen::Platen;
-use crate::random::{perturb, rng, Stream, WeibullField};
-use std::sync::Arc;
+use crate::geometry::lattice::BarType;
+use crate::geometry::lattice::{in_box, Lattice, GEOMETRY_TOLERANCE};
+use crate::geometry::nodeset;
+use crate::geometry::random::{perturb, rng, Stream, WeibullField};
+use crate::loading::boundary::{AppliedLoad, Boundary, Constraints, PrescribedNode};
+use crate::loading::gauge::Gauge;
+use crate::loading::platen::Platen;
+use crate::loading::time_function::TimeFunction;
+use crate::material::MaterialParams;
+use crate::model::cut::SweepCut;
 
 /// An operation on each of the model's arrays of the bars ([`Model::each_bar_array`]).
 pub trait BarArrayOp {
     /// Applies the operation to one array of the bars.
     fn apply<T: Copy>(&mut self, v: &mut Vec<T>);
-}
-
-/// A function of time that scales a prescribed displacement.
-#[derive(Clone, Debug)]
-pub enum TimeFunction {
-    /// `h(t) = rate·t`.
-    Linear(f64),
-    /// A velocity `rate` reached from rest over `ramp` s at a constant acceleration:
-    /// `h = rate·t²/(2·ramp)` before `ramp`, `rate·(t − ramp/2)` after.
-    Ramp {
-        /// 1/s times the unit of `h`
-        rate: f64,
-        /// s
-        ramp: f64,
-    },
-    /// Piecewise-linear table, constant outside.
-    Table(Arc<Vec<[f64; 2]>>),
-}
-
-impl TimeFunction {
-    /// A constant velocity, reached from rest over `ramp` when given.
-    pub fn velocity(rate: f64, ramp: Option<f64>) -> TimeFunction {
-        match ramp {
-            Some(ramp) => TimeFunction::Ramp { rate, ramp },
-            None => TimeFunction::Linear(rate),
-        }
-    }
-
-    /// `h(t)`.
-    pub fn at(&self, t: f64) -> f64 {
-        match self {
-            TimeFunction::Linear(r) => r * t,
-            TimeFunction::Ramp { rate, ramp } if t < *ramp => rate * t * t / (2.0 * ramp),
-            TimeFunction::Ramp { rate, ramp } => rate * (t - 0.5 * ramp),
-            TimeFunction::Table(tab) => interpolate(tab, t),
-        }
-    }
-
-    /// The largest `|dh/dt|` over time (the steepest segment of a table), 1/s times the unit of `h`.
-    pub fn max_rate(&self) -> f64 {
-        match self {
-            TimeFunction::Linear(r) | TimeFunction::Ramp { rate: r, .. } => r.abs(),
-            TimeFunction::Table(tab) => tab
-                .windows(2)
-                .map(|w| ((w[1][1] - w[0][1]) / (w[1][0] - w[0][0])).abs())
-                .filter(|r| r.is_finite())
-                .fold(0.0, f64::max),
-        }
-    }
 }
 
 /// A virtual AE sensor.
@@ -92,7 +49,7 @@ pub struct Model {
     /// Derived material constants.
     pub material: MaterialParams,
     /// The ideal lattice: its positions (freed on a process of a run over several, as only the
-    /// build reads them: `crate::held`), bar types and area shares in the sweep's numbering.
+    /// build reads them: `crate::parallel::held`), bar types and area shares in the sweep's numbering.
     /// Its bars were moved into [`Model::bar_nodes`] (its `bars` is empty, so that the largest
     /// array of the model is not held twice), and what only the build reads of its nodes (their
     /// kinds, mass shares and surface normals) is freed: those are empty too.
@@ -105,7 +62,7 @@ pub struct Model {
     /// (the solver's sweep order, see [`Model::build`]'s numbering). This and every other
     /// array of the bars (here, in the lattice and in the state) holds the bars
     /// [`Model::held_bars`], all of them but on a process of a run over several
-    /// (`crate::held`), and is indexed from the first of them ([`Model::local_bars`]).
+    /// (`crate::parallel::held`), and is indexed from the first of them ([`Model::local_bars`]).
     pub bar_nodes: Vec<[u32; 2]>,
     /// `E·A` of each bar, N.
     pub ea: Vec<f64>,
@@ -154,7 +111,7 @@ pub struct Model {
     pub warnings: Vec<String>,
     /// The diagonal of the lattice's bounding box, m: the specimen's size, the scale of the
     /// health checks (read after the build instead of the lattice's positions, which a process
-    /// of a run over several frees: `crate::held`).
+    /// of a run over several frees: `crate::parallel::held`).
     pub size: f64,
     /// The cut of the sweep into chunks, made from all the bars.
     pub cut: SweepCut,
@@ -162,10 +119,17 @@ pub struct Model {
     pub first_held_bar: usize,
     /// What `model.json` says of all the bars (counts by type, the random fields as
     /// realised), kept when process 0 gives up the others' bars; `None` while it holds them
-    /// all (`crate::derived` computes it from them), and on the other processes of a run over
+    /// all (`crate::model::derived` computes it from them), and on the other processes of a run over
     /// several, which write no `model.json` and never see all the bars' constants.
     pub all_bars_json: Option<serde_json::Value>,
 }
+
+/// Fraction of the P-wave speed a free node may reach (the run-health check, `crate::run::health`, says why).
+pub const SPEED_FRACTION_OF_CP: f64 = 0.05;
+/// Multiple of the fastest prescribed motion a free node may reach.
+pub const SPEED_FACTOR_OF_MOTION: f64 = 10.0;
+/// Kinetic energy allowed as a multiple of the largest external work so far.
+pub const KINETIC_FACTOR_OF_WORK: f64 = 1.5;
 
 /// Prescribed speeds above this fraction of `sqrt(E/ρ)` draw a warning: a quasi-static test
 /// loads at well under a thousandth of the P-wave speed (the presets at 1e-3 to 1e-2 m/s).
@@ -182,7 +146,7 @@ const BUILD_BYTES_PER_NODE: u128 = 250;
 /// Bytes per bar of the whole block of modules that a process other than 0 of a run over
 /// several needs at most beside its nodes' ([`BUILD_BYTES_PER_NODE`]): the lattice's bars
 /// (end nodes, type, area share) and the sort of their renumbering while it builds the model
-/// without the bars' constants (`crate::held`), and after it [`HELD_BYTES_PER_BAR`] for each of
+/// without the bars' constants (`crate::parallel::held`), and after it [`HELD_BYTES_PER_BAR`] for each of
 /// the bars it keeps, about one `N`-th of them. With the nodes, twice the measured peak of
 /// process 1 of `mpirun -n 2 ldem bench --modules 120x60x60` (673 against 312 MB:
 /// docs/performance.md), as [`BUILD_BYTES_PER_BAR`] is 1.2–1.7 times one process's.
@@ -224,7 +188,7 @@ pub fn check_size(deck: &Deck) -> Result<(), ModelError> {
 /// The same for `sharing` processes on this machine of a run over `processes` (`mpirun -n N`
 /// puts several on one): one of them counted as process 0, which builds the whole model, and
 /// the others as processes that build it without the bars' constants and keep the bars of
-/// their own part ([`PART_BYTES_PER_BAR`], `crate::held`); all of them read the machine's
+/// their own part ([`PART_BYTES_PER_BAR`], `crate::parallel::held`); all of them read the machine's
 /// free memory before any allocates.
 pub fn check_size_shared(deck: &Deck, [sharing, processes]: [usize; 2]) -> Result<(), ModelError> {
     let [nx, ny, nz] = deck.lattice.modules.map(|n| n as u128);
@@ -251,7 +215,7 @@ pub fn check_size_shared(deck: &Deck, [sharing, processes]: [usize; 2]) -> Resul
 }
 
 /// Hands the memory freed back to the operating system (after the build's transient arrays,
-/// and after a process of a run over several frees the others' bars: `crate::held`): glibc
+/// and after a process of a run over several frees the others' bars: `crate::parallel::held`): glibc
 /// keeps freed blocks of its heap for later allocations, so that the resident memory would
 /// stay at the build's peak, and `malloc_trim` returns their pages. Elsewhere the allocator's
 /// own policy stands.
@@ -541,7 +505,7 @@ impl Model {
     /// The model of `deck` without its bars' constants (`E·A`, `ℓ0`, `1/ℓ0`, `ε_p`, `ε_r`, `E`:
     /// empty) and its time step (zero): the lattice, its numbering and cut, the nodes and
     /// everything built from them. What a process of a run over several builds, which gets the
-    /// constants of its own bars and the time step from process 0 (`crate::held`): it draws no
+    /// constants of its own bars and the time step from process 0 (`crate::parallel::held`): it draws no
     /// random field and makes no stable-step estimate, so that its peak of memory is the
     /// lattice's.
     pub fn build_without_bar_constants(deck: &Deck) -> Result<Model, ModelError> {
@@ -570,8 +534,8 @@ impl Model {
             prescribed,
             time_functions,
             boundaries,
-        } = crate::boundary::constraints(deck, &lattice, &x0)?;
-        let loads = crate::boundary::loads(deck, &lattice)?;
+        } = crate::loading::boundary::constraints(deck, &lattice, &x0)?;
+        let loads = crate::loading::boundary::loads(deck, &lattice)?;
         let (sensors, mut warnings) = sensors(deck, &lattice)?;
         let gauges = deck
             .gauge
@@ -583,7 +547,7 @@ impl Model {
         let platens = (0..deck.platen.len())
             .map(|i| Platen::build(i, deck, &lattice, &x0, &mass, &gauge_names))
             .collect::<Result<Vec<_>, _>>()?;
-        warnings.extend(crate::platen::crowding_warning(&platens, &x0));
+        warnings.extend(crate::loading::platen::crowding_warning(&platens, &x0));
         let bar_nodes = std::mem::take(&mut lattice.bars);
         // what only the build reads of the nodes, spent: freed before the stable-step estimate,
         // the peak of the build's memory
@@ -683,13 +647,12 @@ impl Model {
 
     /// The largest speed a free node (or a platen) may reach before the run calls it a
     /// runaway, m/s: 5 % of the P-wave speed, or 10 times the fastest prescribed motion of a
-    /// node or a platen (`crate::health`).
+    /// node or a platen (`crate::run::health`).
     pub fn speed_limit(&self) -> f64 {
-        use crate::health::{SPEED_FACTOR_OF_MOTION, SPEED_FRACTION_OF_CP};
         let m = &self.deck.material;
         let c_p = (m.young_modulus / m.density).sqrt();
         let platens = self.platens.iter().filter_map(|p| match &p.drive {
-            crate::platen::Drive::Prescribed(Some(f)) => Some(f.max_rate()),
+            crate::loading::platen::Drive::Prescribed(Some(f)) => Some(f.max_rate()),
             _ => None,
         });
         let motion = platens.fold(self.fastest_prescribed_speed(), f64::max);
@@ -866,7 +829,7 @@ impl Model {
 
     /// Applies `op` to each of the model's arrays of the bars (end nodes, type, area share,
     /// `E·A`, `ℓ0`, `1/ℓ0`, `ε_p`, `ε_r`, `E`; one left empty too): the one list of them, for
-    /// what changes them all alike (the renumbering, `crate::held`).
+    /// what changes them all alike (the renumbering, `crate::parallel::held`).
     pub fn each_bar_array(&mut self, op: &mut impl BarArrayOp) {
         op.apply(&mut self.bar_nodes);
         op.apply(&mut self.lattice.bar_type);
@@ -890,8 +853,6 @@ impl Model {
 
 #[cfg(test)]
 mod tests {
-    use super::TimeFunction;
-
     /// Processes of one run on one machine each need memory: a lattice that fits the machine's
     /// free memory for one process is refused for as many processes as make at least twice
     /// that memory (each needs more than the program's base, `RUN_BASE_BYTES`; twice is
@@ -902,8 +863,9 @@ mod tests {
         let Some(free) = super::available_memory() else {
             return; // no /proc/meminfo: nothing to compare with
         };
-        let deck = crate::Deck::parse(include_str!("../tests/decks/tiny_tension.toml"), &[])
-            .expect("deck");
+        let deck =
+            crate::deck::Deck::parse(include_str!("../../tests/decks/tiny_tension.toml"), &[])
+                .expect("deck");
         assert!(super::check_size_shared(&deck, [1, 1]).is_ok());
         let sharing = (2 * free / super::RUN_BASE_BYTES as u128 + 1) as usize;
         let e = super::check_size_shared(&deck, [sharing, sharing])
@@ -915,22 +877,5 @@ mod tests {
                 && e.contains("--threads"),
             "{e}"
         );
-    }
-
-    /// A ramped velocity: the displacement and the velocity are continuous where the ramp ends,
-    /// the velocity grows linearly from rest (central differences of a quadratic are exact, so
-    /// 1e-6 is rounding), and after the ramp the motion lags a constant velocity by `V·T/2`.
-    #[test]
-    fn a_ramp_reaches_its_velocity_from_rest() {
-        let (v, t_r) = (2e-3, 4e-3);
-        let f = TimeFunction::velocity(v, Some(t_r));
-        let rate = |t: f64| (f.at(t + 1e-7) - f.at(t - 1e-7)) / 2e-7;
-        assert_eq!(f.at(0.0), 0.0);
-        assert!((rate(0.25 * t_r) / (0.25 * v) - 1.0).abs() < 1e-6);
-        // across the kink the central difference is V·(1 − h/(4T)), h = 1e-7 s
-        assert!((rate(t_r) / v - 1.0).abs() < 1e-5);
-        assert!((f.at(t_r) - 0.5 * v * t_r).abs() < 1e-12 * v * t_r);
-        assert!((f.at(3.0 * t_r) - v * 2.5 * t_r).abs() < 1e-12 * v * t_r);
-        assert_eq!(f.max_rate(), v);
     }
 }

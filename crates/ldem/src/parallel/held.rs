@@ -1,18 +1,18 @@
 //! What a process of a run over several builds and keeps of the model: the arrays of the bars
-//! of its own chunks of the sweep ([`crate::ranks::owned_chunks`]), the other bars' given up
+//! of its own chunks of the sweep ([`crate::parallel::ranks::owned_chunks`]), the other bars' given up
 //! (docs/performance.md, "Several processes"). No equation of the paper. Process 0 builds the
 //! whole model as one process does and sends each process the constants of its bars and the
 //! time step; the others build the model without them (no random field drawn, no stable-step
 //! estimate), so that only process 0's peak of memory is the whole model's, and every number
 //! is bitwise that of one process. The nodes (but for the lattice's ideal positions, which
-//! only the build reads), the cut of the sweep ([`crate::cut`]) and everything else of the
+//! only the build reads), the cut of the sweep ([`crate::model::cut`]) and everything else of the
 //! model stay whole; what rank 0 writes of the others' bars (their
 //! events' rows, the bar arrays of a snapshot) comes from their owners.
 
 use crate::deck::Deck;
 use crate::error::ModelError;
 use crate::model::{BarArrayOp, Model};
-use crate::ranks::{owned_chunks, Transport};
+use crate::parallel::ranks::{owned_chunks, Transport};
 use std::ops::Range;
 
 /// The model of `deck` as rank `ranks.rank()` of a run over `ranks.size()` keeps it: rank 0
@@ -20,7 +20,7 @@ use std::ops::Range;
 /// its bars, and keeps its own; the others build it without the bars' constants
 /// ([`Model::build_without_bar_constants`]) and keep the bars of their chunks with the
 /// constants received. A sweep that cannot be spread over that many ranks is refused on every
-/// rank, before anything is sent ([`crate::cut::SweepCut::check_ranks`]). A build that fails
+/// rank, before anything is sent ([`crate::model::cut::SweepCut::check_ranks`]). A build that fails
 /// on rank 0 (a time step above the stable one) leaves the others waiting for its time step:
 /// `ldem run` says why and stops them all (`MPI_Abort`).
 pub fn build_for_rank(deck: &Deck, ranks: &dyn Transport) -> Result<Model, ModelError> {
@@ -98,7 +98,7 @@ fn constants(model: &mut Model) -> Vec<&mut Vec<f64>> {
 /// Keeps what `model.json` says of all the bars, before the model gives some up.
 fn keep_all_bars_json(model: &mut Model) {
     if model.all_bars_json.is_none() {
-        model.all_bars_json = Some(crate::derived::all_bars_json(model));
+        model.all_bars_json = Some(crate::model::derived::all_bars_json(model));
     }
 }
 

@@ -6,8 +6,8 @@
 use crate::deck::platen::unit;
 use crate::deck::GaugeDeck;
 use crate::error::ModelError;
-use crate::lattice::Lattice;
-use crate::nodeset;
+use crate::geometry::lattice::Lattice;
+use crate::geometry::nodeset;
 
 /// What a gauge reads.
 #[derive(Clone, Debug)]

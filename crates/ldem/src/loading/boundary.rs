@@ -7,9 +7,9 @@
 
 use crate::deck::{interpolate, Axis, Deck, MotionDeck, NodeSetDeck};
 use crate::error::ModelError;
-use crate::lattice::Lattice;
-use crate::model::TimeFunction;
-use crate::nodeset;
+use crate::geometry::lattice::Lattice;
+use crate::geometry::nodeset;
+use crate::loading::time_function::TimeFunction;
 use std::sync::Arc;
 
 /// One prescribed component of a boundary: the component, its time function (None = fixed)

@@ -4,10 +4,28 @@
 //! and the mesh orientation (a rotation of the lattice relative to the specimen).
 
 use crate::deck::{Axis, LatticeDeck, ShapeDeck};
-use crate::material::BarType;
 
 /// Relative tolerance of geometric selections, as a fraction of the module length (§5).
 pub const GEOMETRY_TOLERANCE: f64 = 1e-6;
+
+/// The two kinds of bar of the Nayfeh–Hefzy module.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BarType {
+    /// Module edges and centre–centre bars, length `L`.
+    Normal,
+    /// Centre-to-corner bars, length `(√3/2)·L`.
+    Diagonal,
+}
+
+impl BarType {
+    /// The name used in output files (`normal`, `diagonal`).
+    pub fn name(self) -> &'static str {
+        match self {
+            BarType::Normal => "normal",
+            BarType::Diagonal => "diagonal",
+        }
+    }
+}
 
 /// Keeps the items of `v` whose flag in `keep` is set, in their order.
 fn retain_flagged<T>(v: &mut Vec<T>, keep: &[bool]) {

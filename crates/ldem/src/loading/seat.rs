@@ -7,7 +7,7 @@
 //! and the central-difference prediction of the tilt, `I·θ̈_k = M_k − D_f·I·θ̇_k` for each axis
 //! `k` under the moment of the previous step (`solver::settle` makes it that of the step).
 
-use crate::platen::{dot, Surface};
+use crate::loading::surface::{dot, Surface};
 
 /// A platen's spherical seat.
 #[derive(Clone, Copy, Debug)]

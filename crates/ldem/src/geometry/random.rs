@@ -15,11 +15,11 @@
 //! stored, so a tiny correlation length costs no memory, and the field does not depend on the
 //! order of evaluation or on the number of threads.
 
-use crate::lattice::Lattice;
+use crate::deck::Correlation;
+use crate::geometry::lattice::Lattice;
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64;
-use serde::{Deserialize, Serialize};
 
 /// The independent random streams of a model, one per purpose.
 #[derive(Clone, Copy, Debug)]
@@ -59,17 +59,6 @@ pub fn weibull_parameters(mean: f64, cv: f64) -> (f64, f64) {
     }
     let k = (0.5 * (lo + hi)).exp();
     (k, mean / gamma(1.0 + 1.0 / k))
-}
-
-/// How the values of a random field are correlated in space (deck `material.correlation`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Correlation {
-    /// One value per cubic cell of side `L_corr` (the paper's field).
-    #[default]
-    Cells,
-    /// Standard normals at the cell corners, interpolated and renormalised, mapped to Weibull.
-    Smooth,
 }
 
 /// The SplitMix64 finaliser: a bijection of `u64` whose output bits each depend on every input

@@ -19,9 +19,9 @@
 
 use crate::error::RunError;
 use crate::model::Model;
-use crate::output::io_error;
-use crate::ranks::Transport;
-use crate::run::{ChannelPeak, EnergySummary};
+use crate::parallel::ranks::Transport;
+use crate::run::output::io_error;
+use crate::run::summary::{ChannelPeak, EnergySummary};
 use crate::solver::{Solver, State};
 use std::borrow::Borrow;
 use std::fs::File;
@@ -93,7 +93,7 @@ pub struct EnergyTally {
 }
 
 /// A checkpoint: taken at the start of a step, before it is made; the solver's state and each
-/// observer's ([`crate::observers`]).
+/// observer's ([`crate::run::observers`]).
 #[derive(Clone, Debug)]
 pub struct Checkpoint<S: Borrow<State> = State> {
     /// The lattice and platens (a [`State`] when read, a borrowed one when written).
@@ -506,7 +506,7 @@ fn encode_piece(
 
 /// Reads into `s` a piece that starts at node and bar `from`; returns where the next begins.
 /// Of its bars, those `model` holds go into `s` (all of them, but on a process of a run over
-/// several: `crate::held`).
+/// several: `crate::parallel::held`).
 fn decode_piece(
     r: &mut In<impl Read>,
     model: &Model,

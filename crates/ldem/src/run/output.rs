@@ -3,9 +3,11 @@
 //! goes, so a run cut short keeps what it had.
 
 use crate::error::RunError;
-use crate::material::BarType;
+use crate::geometry::lattice::BarType;
 use crate::model::Model;
-use crate::snapshot_arrays::{material_arrays, snapshot_arrays, SnapshotArray, STATE_ARRAYS};
+use crate::solver::snapshot_arrays::{
+    material_arrays, snapshot_arrays, SnapshotArray, STATE_ARRAYS,
+};
 use crate::solver::{bar_state, BarEvent, Solver, State, StepMeasures};
 use ldem_vtk::{Field, FieldData, Lines, Producer, Push, PvdWriter, Values};
 use std::cell::{Cell, RefCell};
@@ -420,7 +422,7 @@ impl Snapshots {
     /// a run over several processes (rank 0; the others call [`Snapshots::send_parts`] at the
     /// same step) every array of the bars and of the state, and the connectivity, is written
     /// as the ranks' parts arrive (`snapshot_arrays`): rank 0 holds neither the others' state
-    /// nor their bars (`crate::held`), and the bytes are the same.
+    /// nor their bars (`crate::parallel::held`), and the bytes are the same.
     pub fn write(
         &mut self,
         model: &Model,

@@ -1,10 +1,10 @@
 //! Node sets of the deck (`box`, `face`, `nearest`, `surface`), selected on the ideal lattice positions so
 //! that the mesh perturbation does not move nodes out of a set; boundaries included within
-//! [`GEOMETRY_TOLERANCE`](crate::lattice::GEOMETRY_TOLERANCE)·L (theory.md §5).
+//! [`GEOMETRY_TOLERANCE`](crate::geometry::lattice::GEOMETRY_TOLERANCE)·L (theory.md §5).
 
 use crate::deck::{parse_face, NodeSetDeck};
 use crate::error::ModelError;
-use crate::lattice::{in_box, Lattice, GEOMETRY_TOLERANCE};
+use crate::geometry::lattice::{in_box, Lattice, GEOMETRY_TOLERANCE};
 
 /// The nodes of a set, in increasing order; an empty set is an error naming `key`.
 pub fn select(lattice: &Lattice, set: &NodeSetDeck, key: &str) -> Result<Vec<u32>, ModelError> {

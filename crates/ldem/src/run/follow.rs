@@ -1,17 +1,18 @@
 //! The run loop of a rank other than 0 in a run over several processes (docs/performance.md,
 //! "Several processes"): it has the model as rank 0 has it, with the bars of its own part only
-//! (`crate::held`: their constants and the time step come from rank 0), and its state (or
+//! (`crate::parallel::held`: their constants and the time step come from rank 0), and its state (or
 //! reads it from the run folder's checkpoint), steps its part of the model as rank 0 tells it
 //! ([`Control`]), sends rank 0 the health scan of its nodes at each history row and its parts
 //! of a snapshot's arrays when asked, and writes nothing but its piece of each
-//! checkpoint (`crate::checkpoint`).
+//! checkpoint (`crate::run::checkpoint`).
 
-use crate::checkpoint::Checkpoint;
 use crate::error::RunError;
 use crate::model::Model;
-use crate::observers::Peaks;
-use crate::ranks::Control;
-use crate::run::{RunOptions, Summary};
+use crate::run::checkpoint::Checkpoint;
+use crate::run::control::Control;
+use crate::run::observers::Peaks;
+use crate::run::options::{solver_of, RunOptions};
+use crate::run::summary::Summary;
 use crate::solver::State;
 use std::path::Path;
 
@@ -27,7 +28,7 @@ pub fn follow(model: &Model, out: &Path, options: &RunOptions) -> Result<Summary
     } else {
         None
     };
-    let mut solver = crate::run::solver_of(model, resumed.as_ref(), options)?;
+    let mut solver = solver_of(model, resumed.as_ref(), options)?;
     let mut state = resumed.map_or_else(|| State::new(model), |c| c.state);
     let mut events = Vec::with_capacity(1024);
     loop {
@@ -35,17 +36,17 @@ pub fn follow(model: &Model, out: &Path, options: &RunOptions) -> Result<Summary
         // in rank 0's order: the checkpoint, then the snapshot, both of the state before the step
         if c.checkpoint > 0 {
             let written = Checkpoint::write_piece(model, out, &state, &solver, c.checkpoint);
-            crate::checkpoint::pieces_written(&mut solver, out, c.checkpoint, written)?;
+            crate::run::checkpoint::pieces_written(&mut solver, out, c.checkpoint, written)?;
         }
         if c.snapshot {
-            crate::output::Snapshots::send_parts(&mut solver, &state);
+            crate::run::output::Snapshots::send_parts(&mut solver, &state);
         }
         if let Some(stop) = c.stop {
             return Ok(Summary {
                 stopped_by: stop.as_str().into(),
                 completed: matches!(
                     stop,
-                    crate::observers::Stop::Duration | crate::observers::Stop::Failure
+                    crate::run::summary::Stop::Duration | crate::run::summary::Stop::Failure
                 ),
                 processes: ranks.size(),
                 ..Default::default()

@@ -5,11 +5,12 @@
 //! Young's modulus when it is random, and its end nodes (the cells' connectivity). A process
 //! computes them for its own nodes and bars; in a run over several processes rank 0 writes
 //! each array as the ranks' parts arrive, in rank order, so that it needs neither the others'
-//! state nor their bars (`output::Snapshots::write`, `crate::held`).
+//! state nor their bars (`output::Snapshots::write`, `crate::parallel::held`).
 
-use crate::material::{envelope_force, BarType};
+use super::state::State;
+use crate::geometry::lattice::BarType;
+use crate::material::envelope_force;
 use crate::model::Model;
-use crate::solver::State;
 use std::ops::Range;
 
 /// One array of a snapshot.

@@ -1,151 +1,21 @@
 //! The run loop: steps the model, feeds the observers at their cadence (history, events,
-//! sensors, snapshots, peaks per channel, failure; `crate::observers`), takes checkpoints,
+//! sensors, snapshots, peaks per channel, failure; `crate::run::observers`), takes checkpoints,
 //! stops at the end, at failure, on interrupt or instability, and writes `summary.json`. The
 //! folder layout is docs/files.md's.
 
-use crate::checkpoint::Checkpoint;
-use crate::derived::model_json;
 use crate::error::RunError;
-use crate::health::Instability;
+use crate::model::derived::model_json;
 use crate::model::Model;
-use crate::observers::{Failure, Observers, Peaks, Stop};
-use crate::output::{io_error, renormalise_events};
-use crate::ranks::{Control, Transport};
+use crate::run::checkpoint::Checkpoint;
+use crate::run::control::Control;
+use crate::run::observers::{Failure, Observers, Peaks};
+use crate::run::options::{solver_of, Progress, RunOptions};
+use crate::run::output::{io_error, renormalise_events};
+use crate::run::summary::{Stop, Summary};
 use crate::solver::{BarEvent, Solver, State};
-use serde::Serialize;
-use std::collections::BTreeMap;
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::Ordering;
 use std::time::Instant;
-
-/// How a run is carried out.
-#[derive(Clone, Debug, Default)]
-pub struct RunOptions {
-    /// Worker threads (0 = all cores).
-    pub threads: usize,
-    /// Set to true to stop the run cleanly (Ctrl-C).
-    pub interrupt: Option<Arc<AtomicBool>>,
-    /// Go on from the run folder's checkpoint instead of starting afresh (checkpoints are taken
-    /// every `output.checkpoint_every` seconds of wall time and when interrupted).
-    pub resume: bool,
-    /// The ranks of a run over several processes (`mpirun`), none for one process: rank 0
-    /// writes the run folder, the others step their part of the model ([`crate::follow`]).
-    pub ranks: Option<Arc<dyn Transport>>,
-}
-
-/// What the progress callback is told, about twice a second.
-#[derive(Clone, Debug)]
-pub struct Progress {
-    /// Steps done.
-    pub step: u64,
-    /// Steps of the run.
-    pub steps: u64,
-    /// Simulated time, s.
-    pub time: f64,
-    /// Steps per second of wall time so far.
-    pub steps_per_second: f64,
-    /// Largest force of the loaded channel so far, N.
-    pub peak_force: f64,
-    /// Bars broken so far.
-    pub bars_broken: usize,
-    /// Bars damaged (not broken) so far.
-    pub bars_damaged: usize,
-}
-
-/// The peak of one channel (a boundary or a load).
-#[derive(Clone, Debug, Serialize, Default)]
-pub struct ChannelPeak {
-    /// Largest force along the motion (or largest magnitude), N.
-    pub peak_force_n: f64,
-    /// When, s.
-    pub peak_time_s: f64,
-    /// Magnitude of the channel's mean displacement then, m.
-    pub displacement_at_peak_m: f64,
-}
-
-/// Energy terms at the end and the worst closure of the balance.
-#[derive(Clone, Debug, Serialize, Default)]
-pub struct EnergySummary {
-    /// J
-    pub external_work_j: f64,
-    /// J
-    pub kinetic_j: f64,
-    /// J
-    pub elastic_j: f64,
-    /// J
-    pub damping_j: f64,
-    /// J
-    pub damage_j: f64,
-    /// `max_t |W − (K + U + D_damping + D_damage)| / max_t W`.
-    pub balance_error: f64,
-}
-
-/// `summary.json`.
-#[derive(Clone, Debug, Serialize, Default)]
-pub struct Summary {
-    /// Deck title.
-    pub title: String,
-    /// Steps done.
-    pub steps: u64,
-    /// s
-    pub time_step_s: f64,
-    /// s
-    pub simulated_time_s: f64,
-    /// s
-    pub wall_seconds: f64,
-    /// Worker threads (of each process).
-    pub threads: usize,
-    /// Processes the run was spread over (MPI ranks).
-    pub processes: usize,
-    /// Nodes.
-    pub nodes: usize,
-    /// Bars.
-    pub bars: usize,
-    /// Bars × steps / wall seconds.
-    pub bar_updates_per_second: f64,
-    /// Bars damaged, not broken, at the end.
-    pub bars_damaged: usize,
-    /// Bars broken at the end.
-    pub bars_broken: usize,
-    /// Damage-onset events.
-    pub damage_events: usize,
-    /// Rupture events.
-    pub rupture_events: usize,
-    /// Energy terms.
-    pub energy: EnergySummary,
-    /// Peaks per boundary and load.
-    pub channels: BTreeMap<String, ChannelPeak>,
-    /// `duration`, `failure`, `interrupt` or `instability`.
-    pub stopped_by: String,
-    /// What went wrong, when the run stopped by `instability`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub instability: Option<Instability>,
-    /// Warnings about the model (a sensor far from where it was asked for, …).
-    pub warnings: Vec<String>,
-    /// Time of failure (the load fell below `failure_load_fraction` of its peak), s.
-    pub failure_time_s: Option<f64>,
-    /// What `t_norm` in `events.csv` divides by: `duration`, `failure` or `interrupt`
-    /// (the time reached, also after an instability).
-    pub t_norm_reference: String,
-    /// Its value, s.
-    pub t_norm_reference_s: f64,
-    /// Whether the run reached its end (its duration or failure).
-    pub completed: bool,
-    /// Per platen, the nodes its contact took on during the run (they came within its skin:
-    /// fragments, or a specimen that deformed towards its edges), beside its candidates at rest.
-    pub contact_nodes_added: BTreeMap<String, usize>,
-}
-
-impl Summary {
-    /// Writes `summary.json` atomically: to a temporary file, then renamed over it, so that a
-    /// crash or a full disk leaves the previous summary whole, never a half-written one.
-    fn write(&self, dir: &Path) -> Result<(), RunError> {
-        let path = dir.join("summary.json");
-        let text = serde_json::to_string_pretty(self).unwrap_or_default();
-        ldem_vtk::replace::replace(&path, text.as_bytes()).map_err(|e| io_error(&path, e))
-    }
-}
 
 /// Runs the model and writes the run folder `out`. `progress` is called about twice a second.
 pub fn run(
@@ -160,26 +30,11 @@ pub fn run(
         .map_err(|e| io_error(out, std::io::Error::other(e.to_string())))?;
     let threads = pool.current_num_threads();
     match &options.ranks {
-        Some(r) if r.rank() != 0 => pool.install(|| crate::follow::follow(model, out, options)),
+        Some(r) if r.rank() != 0 => {
+            pool.install(|| crate::run::follow::follow(model, out, options))
+        }
         _ => pool.install(|| run_in_pool(model, out, options, threads, progress)),
     }
-}
-
-/// The solver of a new run, or of the checkpoint it resumes, on `options.ranks`; refused, before
-/// any file is written, when its sweep cannot be spread over that many processes.
-pub(crate) fn solver_of<'m>(
-    model: &'m Model,
-    resumed: Option<&Checkpoint>,
-    options: &RunOptions,
-) -> Result<Solver<'m>, RunError> {
-    let ranks = options.ranks.clone();
-    let size = ranks.as_ref().map_or(1, |r| r.size());
-    let solver = match resumed {
-        Some(c) => c.solver(model, ranks),
-        None => Solver::on_ranks(model, &[], ranks),
-    };
-    solver.check_ranks(size)?;
-    Ok(solver)
 }
 
 /// Makes the run folder ready: for a new run, creates it and removes what an earlier run wrote
@@ -195,8 +50,8 @@ fn open_folder(
         std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
         // A folder reused for a new run loses what an earlier run wrote beside the new
         // results: its snapshots, report and checkpoint, by their names, and nothing else.
-        crate::output::remove_own_files(out)?;
-        crate::checkpoint::remove(out);
+        crate::run::output::remove_own_files(out)?;
+        crate::run::checkpoint::remove(out);
     }
     let deck = &model.deck;
     let write = |name: &str, text: String| {
@@ -401,7 +256,7 @@ impl<'m, 'o> TimeLoop<'m, 'o> {
     /// piece first, then `checkpoint.bin`.
     fn checkpoint(&mut self, generation: u64) -> Result<(), RunError> {
         let flushed = self.obs.flush();
-        crate::checkpoint::pieces_written(&mut self.solver, self.out, generation, flushed)?;
+        crate::run::checkpoint::pieces_written(&mut self.solver, self.out, generation, flushed)?;
         self.checkpoints = generation;
         let c = (self.obs).checkpoint(&self.state, &self.solver, generation, self.wall());
         c.write(self.model, self.out, &self.solver)?;
@@ -489,7 +344,7 @@ fn close_folder(
     written.and(last)?;
     // an interrupted run keeps its checkpoint, to be resumed; a finished one needs none
     if stop != Stop::Interrupt {
-        crate::checkpoint::remove(out);
+        crate::run::checkpoint::remove(out);
     }
     Ok(())
 }

@@ -5,12 +5,11 @@
 //! Under `mpirun` the transport is MPI (the `mpi` feature of `ldem-cli`); [`LocalRanks`] stands
 //! in for it with threads of one process, so that the decomposition is tested without MPI.
 //! Every rank has the same model but for the bars: it keeps those of its own chunks
-//! (`crate::held`: rank 0 builds the model whole and sends the others their bars' constants,
+//! (`crate::parallel::held`: rank 0 builds the model whole and sends the others their bars' constants,
 //! and only rank 0 knows what `model.json` says of all of them); rank `r` of `N` owns
 //! the chunks `r·C/N .. (r+1)·C/N` of the sweep (`solver::Solver`), which is the same cut for
 //! any `N`, so that every sum is taken in the same order as on one process.
 
-use crate::observers::Stop;
 use std::sync::{Arc, Barrier, Mutex};
 
 /// The collective operations of a run over several ranks. Every rank calls each operation in
@@ -58,78 +57,6 @@ pub trait Transport: Send + Sync {
 impl std::fmt::Debug for dyn Transport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "rank {} of {}", self.rank(), self.size())
-    }
-}
-
-/// What rank 0 tells the other ranks before each step, and once when the run stops: whether
-/// the step measures its energies (after it they send rank 0 the health scan of their nodes,
-/// for its history row), whether they send it their parts of a snapshot's arrays before the
-/// step, whether they write their piece of a checkpoint before it, and why the run
-/// stopped.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Control {
-    /// The step measures its energies.
-    pub measure: bool,
-    /// Every rank sends rank 0 its parts of a snapshot's arrays before the step (at a stop:
-    /// of the last snapshot).
-    pub snapshot: bool,
-    /// Every rank writes its piece of checkpoint number `checkpoint` before the step (0: none;
-    /// `crate::checkpoint`).
-    pub checkpoint: u64,
-    /// The run stopped (no step follows; the state is gathered once more).
-    pub stop: Option<Stop>,
-}
-
-const STOPS: [Stop; 4] = [
-    Stop::Duration,
-    Stop::Failure,
-    Stop::Interrupt,
-    Stop::Instability,
-];
-
-impl Control {
-    /// Before a step.
-    pub fn step(measure: bool, snapshot: bool, checkpoint: u64) -> Control {
-        Control {
-            measure,
-            snapshot,
-            checkpoint,
-            stop: None,
-        }
-    }
-
-    /// When the run stopped for `reason`, with or without a last snapshot.
-    pub fn stop(reason: Stop, snapshot: bool) -> Control {
-        Control {
-            measure: false,
-            snapshot,
-            checkpoint: 0,
-            stop: Some(reason),
-        }
-    }
-
-    /// Rank 0 sends it to the other ranks (nothing on one process).
-    pub fn send(self, ranks: &Option<Arc<dyn Transport>>) {
-        if let Some(r) = ranks {
-            let stop = self
-                .stop
-                .and_then(|s| STOPS.iter().position(|&t| t == s))
-                .map_or(0, |i| i as u64 + 1);
-            let flags = self.measure as u64 | (self.snapshot as u64) << 1;
-            r.broadcast(&mut [flags, stop, self.checkpoint]);
-        }
-    }
-
-    /// What rank 0 sent.
-    pub fn receive(ranks: &dyn Transport) -> Control {
-        let mut w = [0u64; 3];
-        ranks.broadcast(&mut w);
-        Control {
-            measure: w[0] & 1 != 0,
-            snapshot: w[0] & 2 != 0,
-            checkpoint: w[2],
-            stop: (w[1] > 0).then(|| STOPS[(w[1] as usize - 1).min(3)]),
-        }
     }
 }
 

@@ -2,7 +2,7 @@
 //! time step and its stability bound, and the material constants of Eqs. 1–2, 7–8, 12–16 for
 //! both bar types (the spirit of the paper's Table 2).
 
-use crate::material::BarType;
+use crate::geometry::lattice::BarType;
 use crate::model::Model;
 use serde_json::{json, Value};
 
@@ -55,12 +55,12 @@ pub fn model_json(model: &Model) -> Value {
             "name": b.name, "nodes": b.nodes.len(), "motion_direction": b.motion_direction,
         })).collect::<Vec<_>>(),
         "loads": model.loads.iter().map(|l| json!({"name": l.name, "nodes": l.nodes.len()})).collect::<Vec<_>>(),
-        "contact_scan_every_steps": (!model.platens.is_empty()).then(|| crate::solver::scan_interval(model)),
+        "contact_scan_every_steps": (!model.platens.is_empty()).then(|| crate::model::scan::scan_interval(model)),
         "platens": model.platens.iter().zip(&deck.platen).map(|(p, d)| json!({
             "name": p.name, "drive": p.drive_name(), "normal": p.normal,
             "candidate_nodes": p.candidates.len(), "capped_nodes": p.capped(), "initial_gap_m": p.initial_gap, "seating_m": p.seating, "reach_m": p.reach,
-            "mass_kg": match p.drive { crate::platen::Drive::Force { mass, .. } => Some(mass), _ => None },
-            "servo_gain_per_s": match p.drive { crate::platen::Drive::Servo { gain, .. } => Some(gain), _ => None },
+            "mass_kg": match p.drive { crate::loading::platen::Drive::Force { mass, .. } => Some(mass), _ => None },
+            "servo_gain_per_s": match p.drive { crate::loading::platen::Drive::Servo { gain, .. } => Some(gain), _ => None },
             "servo_integral_time_s": match &d.motion { crate::deck::PlatenMotionDeck::Servo { servo } => servo.integral_time, _ => None },
             "rotation": if p.seat.is_some() { "free" } else { "fixed" },
             "seat_axes": p.seat.map(|s| s.axes),

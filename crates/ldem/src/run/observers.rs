@@ -4,44 +4,20 @@
 //! the channels (with the platens' load cells), the history (`history.csv` and the energy
 //! balance, theory.md §6) and the failure criterion — and [`Observers`], those of rank 0's run
 //! loop together with the health monitor. A checkpoint is the solver's state plus theirs
-//! ([`crate::checkpoint`]).
+//! ([`crate::run::checkpoint`]).
 
-use crate::checkpoint::{Checkpoint, EnergyTally, EventCounts};
 use crate::error::RunError;
-use crate::health::{HealthMonitor, Instability, NodeScan};
 use crate::model::Model;
-use crate::output::{
+use crate::run::checkpoint::{Checkpoint, EnergyTally, EventCounts};
+use crate::run::health::{HealthMonitor, Instability};
+use crate::run::output::{
     event_row, history_header, history_row, mean_displacement, resistance, CsvFile, LoadCells,
     Snapshots, EVENTS_HEADER,
 };
-use crate::run::{ChannelPeak, EnergySummary};
+use crate::run::summary::{ChannelPeak, EnergySummary};
+use crate::solver::node_scan::NodeScan;
 use crate::solver::{BarEvent, EventKind, Solver, State, StepMeasures};
 use std::path::Path;
-
-/// Why a run stopped.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Stop {
-    /// It reached its duration.
-    Duration,
-    /// Its load fell below `failure_load_fraction` of the peak.
-    Failure,
-    /// Ctrl-C, SIGTERM or SIGHUP.
-    Interrupt,
-    /// The run-health check stopped it.
-    Instability,
-}
-
-impl Stop {
-    /// The word of `summary.json`'s `stopped_by`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Stop::Duration => "duration",
-            Stop::Failure => "failure",
-            Stop::Interrupt => "interrupt",
-            Stop::Instability => "instability",
-        }
-    }
-}
 
 /// Opens a CSV file of the run folder: afresh, or after the `rows` of a checkpoint.
 fn open_csv(

@@ -5,10 +5,10 @@
 //! stiffness-proportional damping. Run by [`Model::build`] in the lattice's own numbering,
 //! before the renumbering, so that the step does not depend on it.
 
+use crate::geometry::random::{rng, symmetric_uniform, Stream};
 use crate::model::{
     Model, POWER_MAX_ITERATIONS, POWER_MIN_ITERATIONS, POWER_TOLERANCE, POWER_WINDOW,
 };
-use crate::random::{rng, symmetric_uniform, Stream};
 
 impl Model {
     /// `y = M⁻¹ᐟ² K M⁻¹ᐟ² x` with the elastic stiffness of the intact lattice at `x0`.
