@@ -21,6 +21,8 @@
 //! Units are SI unless a name says otherwise (`_db`, `_eu`, `_nvs`). Functions never panic on bad
 //! input: they return an [`AeError`] naming the file, column or parameter.
 
+#![forbid(unsafe_code)]
+
 pub mod analyze;
 pub mod bvalue;
 pub mod catalogue;

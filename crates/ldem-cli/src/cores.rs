@@ -18,32 +18,9 @@ pub fn allowed_cores() -> usize {
 /// or its daemon, a scheduler's step, or the shell, whose affinity a launcher's binding leaves
 /// whole and a batch job's cpuset limits to the job's share — else the machine's online cores.
 pub fn run_cores() -> usize {
-    #[cfg(target_os = "linux")]
-    {
-        // SAFETY: `set` is a plain bit set the call fills, of the size given; getppid and
-        // CPU_COUNT read values only.
-        let n = unsafe {
-            let mut set: libc::cpu_set_t = std::mem::zeroed();
-            let size = std::mem::size_of::<libc::cpu_set_t>();
-            if libc::sched_getaffinity(libc::getppid(), size, &mut set) == 0 {
-                libc::CPU_COUNT(&set) as usize
-            } else {
-                0
-            }
-        };
-        if n > 0 {
-            return n;
-        }
-    }
-    #[cfg(unix)]
-    {
-        // SAFETY: sysconf reads a system value; it takes no pointer.
-        let n = unsafe { libc::sysconf(libc::_SC_NPROCESSORS_ONLN) };
-        if n > 0 {
-            return n as usize;
-        }
-    }
-    allowed_cores()
+    crate::sys::parent_cores()
+        .or_else(crate::sys::online_cores)
+        .unwrap_or_else(allowed_cores)
 }
 
 /// Checks `--threads N`: 0 (all the cores the process may run on) or at most

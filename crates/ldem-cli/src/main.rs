@@ -1,6 +1,8 @@
 //! The `ldem` binary: parses the command line, dispatches to the commands, and turns library
 //! errors into one clear message and a non-zero exit (no panic or stack trace reaches a user).
 
+#![deny(unsafe_code)]
+
 mod cmd_ae;
 mod cmd_bench;
 mod cmd_check;
@@ -11,6 +13,8 @@ mod cores;
 mod presets;
 mod processes;
 mod study_table;
+#[allow(unsafe_code)]
+mod sys;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};

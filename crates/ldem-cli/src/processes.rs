@@ -117,6 +117,7 @@ pub fn launched_processes() -> Option<usize> {
 
 #[cfg(feature = "mpi")]
 mod mpi_transport {
+    use crate::sys::World;
     use ldem::parallel::ranks::Transport;
     use mpi::datatype::PartitionMut;
     use mpi::topology::SimpleCommunicator;
@@ -130,15 +131,6 @@ mod mpi_transport {
         rank: usize,
         size: usize,
     }
-
-    /// The communicator's handle.
-    struct World(SimpleCommunicator);
-
-    // SAFETY: MPI was initialized with the thread level Serialized (checked in
-    // `Processes::start`), under which any thread may call MPI as long as no two do at once;
-    // the handle is only reached through `MpiRanks::world`'s mutex, which makes the calls one
-    // at a time.
-    unsafe impl Send for World {}
 
     impl MpiRanks {
         pub fn new(world: SimpleCommunicator) -> MpiRanks {

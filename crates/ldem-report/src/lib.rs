@@ -16,6 +16,8 @@
 //! run (a million bars, a hundred thousand events, hundreds of thousands of sensor samples)
 //! draws in seconds.
 
+#![forbid(unsafe_code)]
+
 mod fig;
 mod figures;
 mod html;

@@ -5,6 +5,8 @@
 //! [`assert_same_run_folders`], for the runs over several processes, and [`Edit`], for edits of a
 //! test's deck text that fail when the text has changed.
 
+#![forbid(unsafe_code)]
+
 mod compare;
 mod edit;
 pub use compare::assert_same_run_folders;

@@ -23,6 +23,8 @@
 //! Every file is replaced whole or not at all ([`replace`]): a run killed while it writes a
 //! snapshot leaves the previous state of the folder, not a truncated file.
 
+#![forbid(unsafe_code)]
+
 use std::fmt;
 use std::io;
 use std::path::PathBuf;

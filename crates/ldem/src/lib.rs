@@ -7,7 +7,11 @@
 //!
 //! The modules are layers, each importing only those listed before it:
 //! [`error`] → [`deck`] → [`geometry`] → [`material`] → [`loading`] → [`model`] →
-//! [`parallel`] → [`solver`] → [`run`] → [`bench`].
+//! [`parallel`] → [`solver`] → [`run`] → [`bench`]; `sys` (the calls into the operating
+//! system) stands below them all. Unsafe code is denied but in `sys`, the solver's views
+//! (`solver/view.rs`) and its SIMD kernels (`solver/simd/`).
+
+#![deny(unsafe_code)]
 
 pub mod bench;
 pub mod deck;
@@ -19,6 +23,8 @@ pub mod model;
 pub mod parallel;
 pub mod run;
 pub mod solver;
+#[allow(unsafe_code)]
+mod sys;
 
 pub use deck::Deck;
 pub use error::{ModelError, RunError};

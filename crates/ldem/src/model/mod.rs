@@ -214,19 +214,6 @@ pub fn check_size_shared(deck: &Deck, [sharing, processes]: [usize; 2]) -> Resul
     }
 }
 
-/// Hands the memory freed back to the operating system (after the build's transient arrays,
-/// and after a process of a run over several frees the others' bars: `crate::parallel::held`): glibc
-/// keeps freed blocks of its heap for later allocations, so that the resident memory would
-/// stay at the build's peak, and `malloc_trim` returns their pages. Elsewhere the allocator's
-/// own policy stands.
-pub fn give_back_freed_memory() {
-    #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    // SAFETY: malloc_trim only releases free memory of the allocator; it touches no live block.
-    unsafe {
-        libc::malloc_trim(0);
-    }
-}
-
 /// The refusal of a lattice that needs more than the `free` bytes of this machine, `need` in
 /// all for its `sharing` processes, `part` for each but process 0.
 fn too_large_for(what: &str, free: u128, [sharing, part, need]: [u128; 3]) -> ModelError {
@@ -596,7 +583,7 @@ impl Model {
         // in the lattice's own numbering; the sweep's numbering is applied to the finished model.
         model.renumber();
         model.cut = SweepCut::of(&model.bar_nodes, model.nodes(), deck.solver.sweep_chunks);
-        give_back_freed_memory();
+        crate::sys::give_back_freed_memory();
         Ok(model)
     }
 

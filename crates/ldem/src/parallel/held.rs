@@ -57,7 +57,7 @@ pub fn build_for_rank(deck: &Deck, ranks: &dyn Transport) -> Result<Model, Model
         // the same division as the build's, so the same bits: not sent
         model.inv_l0 = crate::model::inverse_lengths(&model.l0);
     }
-    crate::model::give_back_freed_memory();
+    crate::sys::give_back_freed_memory();
     Ok(model)
 }
 
@@ -114,7 +114,7 @@ pub fn hold_bars_of_rank(model: &mut Model, rank: usize, size: usize) {
     let bars = model.cut.bars_of(owned_chunks(rank, size, chunks));
     keep_all_bars_json(model);
     hold_bars(model, bars);
-    crate::model::give_back_freed_memory();
+    crate::sys::give_back_freed_memory();
 }
 
 /// Keeps the arrays of the bars `bars` (of whole chunks, among those held; an array left

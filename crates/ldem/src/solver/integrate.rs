@@ -1,35 +1,9 @@
 //! Central differences with mass-proportional damping (Eq. 3, theory.md §3) for the nodes
 //! the sweep has passed, with their damping dissipation and kinetic energy (§6).
 
-#[cfg(target_arch = "x86_64")]
-use super::sse2;
+use super::simd;
 use super::view::{Cursor, Integrator, Shared};
 use super::DEFERRED;
-use crate::model::Model;
-
-/// Central differences for a node with no constrained component: returns `Σ v_mid²` and
-/// `Σ v_old·v_new` over its components.
-#[cfg_attr(target_arch = "x86_64", allow(dead_code))]
-#[inline(always)]
-fn integrate_free(
-    k: Integrator,
-    x: &mut [f64; 3],
-    v: &mut [f64; 3],
-    f: [f64; 3],
-    inv_m: f64,
-) -> (f64, f64) {
-    let vo = *v;
-    let vn: [f64; 3] = std::array::from_fn(|c| k.a1 * vo[c] + k.a2 * f[c] * inv_m);
-    let vm: [f64; 3] = std::array::from_fn(|c| 0.5 * (vo[c] + vn[c]));
-    *v = vn;
-    x[0] += k.dt * vn[0];
-    x[1] += k.dt * vn[1];
-    x[2] += k.dt * vn[2];
-    (
-        vm[0] * vm[0] + vm[1] * vm[1] + vm[2] * vm[2],
-        vo[0] * vn[0] + vo[1] * vn[1] + vo[2] * vn[2],
-    )
-}
 
 /// Central differences for the components of a node whose bit in `constrained` is clear (the
 /// others are left alone): returns `Σ v_mid²`, `Σ v_old·v_new` and each component's `v_mid`
@@ -62,48 +36,38 @@ pub(super) fn integrate_masked(
 
 /// Integrates the nodes `cur.next..upto` of the chunk (the sweep is past them): central
 /// differences, or for a deferred node its force so far into `deferred_force`; clears their
-/// ring slots.
-///
-/// # Safety
-/// The contract of [`super::view`], every bar with first node below `upto` done.
+/// ring slots. The contract of [`super::view`], every bar with first node below `upto` done.
 #[inline(never)]
-pub(super) unsafe fn integrate_to<const MEASURE: bool>(
-    m: &Model,
-    flags: &[u8],
+pub(super) fn integrate_to<const MEASURE: bool>(
     k: Integrator,
     sh: Shared,
     cur: &mut Cursor,
     upto: usize,
 ) {
     let (mut damping, mut kinetic) = (0.0, 0.0);
-    let (ring, mask, mut deferred) = (cur.ring, cur.mask, cur.deferred);
-    let fp = flags.as_ptr();
+    let mut deferred = cur.deferred;
     for n in cur.next..upto {
-        let slot = &mut *ring.add(n & mask);
-        let f = *slot;
-        *slot = [0.0; 3];
-        let fl = *fp.add(n);
+        let f = sh.ring_take(cur.ring_slot(n));
+        let fl = sh.node_flags(n);
         if fl & DEFERRED != 0 {
-            *sh.deferred_force.add(deferred) = f;
+            sh.set_deferred_force(deferred, f);
             deferred += 1;
             continue;
         }
-        let (x, v) = (&mut *sh.x.add(n), &mut *sh.v.add(n));
-        let [inv_m, damping_mass] = *sh.node_coef.add(n);
+        let (mut x, mut v) = (sh.x(n), sh.v(n));
+        let [inv_m, damping_mass] = sh.node_coef(n);
         let (vv, vk) = if fl == 0 {
             // free node: the three components without branches
-            #[cfg(target_arch = "x86_64")]
-            let sums = sse2::integrate_free(k, x, v, f, inv_m);
-            #[cfg(not(target_arch = "x86_64"))]
-            let sums = integrate_free(k, x, v, f, inv_m);
-            sums
+            simd::integrate_free(k, &mut x, &mut v, f, inv_m)
         } else {
-            let (sum_vm2, sum_vov, _) = integrate_masked(k, fl, x, v, f, inv_m);
+            let (sum_vm2, sum_vov, _) = integrate_masked(k, fl, &mut x, &mut v, f, inv_m);
             (sum_vm2, sum_vov)
         };
+        sh.set_x(n, x);
+        sh.set_v(n, v);
         damping += damping_mass * vv * k.dt;
         if MEASURE {
-            kinetic += 0.5 * *m.mass.get_unchecked(n) * vk;
+            kinetic += 0.5 * sh.mass(n) * vk;
         }
     }
     cur.next = upto;

@@ -71,6 +71,10 @@ impl<'m> Solver<'m> {
         let mut chunks: Vec<Chunk> = cut.chunks.iter().map(Chunk::of).collect();
         let candidates = platen_candidates(model, added);
         let (node_flags, deferred) = mark_deferred(model, halo_nodes, &candidates);
+        assert!(
+            deferred.iter().all(|&n| (n as usize) < model.nodes()),
+            "a deferred node that is not one of the model's"
+        );
         let ring = place_rings(cut.ring, &mut chunks, &deferred);
         let nn = model.nodes();
         let mut slot_of = vec![u32::MAX; nn];

@@ -36,13 +36,14 @@ pub mod node_scan;
 mod passes;
 mod refresh;
 mod settle;
+#[allow(unsafe_code)]
+mod simd;
 pub mod snapshot_arrays;
-#[cfg(target_arch = "x86_64")]
-mod sse2;
 pub mod state;
 mod sweep;
 #[cfg(test)]
 mod tests;
+#[allow(unsafe_code)]
 mod view;
 
 pub use events::{BarEvent, EventKind};
@@ -241,18 +242,16 @@ impl<'m> Solver<'m> {
         let m = self.model;
         let k = self.integrator();
         let shared = self.shared(state);
-        let flags = &self.node_flags;
         let own = self.own.clone();
         let first = m.held_bars().start;
         self.chunk_sums[own.clone()]
             .par_iter_mut()
             .zip(self.chunks[own].par_iter())
             .for_each(|(sums, ch)| {
-                // SAFETY: `Solver::new` checked the order of the bars and the lengths of the
-                // model's arrays, `step` those of the state; the chunks partition the nodes and
-                // the bars, and this process holds the bars of its own (the contract of `view`).
+                // the chunks partition the nodes and the bars, and this process holds the bars
+                // of its own (the contract of `view`, which `shared` checked)
                 let ch = ch.local(first);
-                *sums = unsafe { sweep_chunk::<MEASURE>(m, flags, k, &ch, shared) };
+                *sums = sweep_chunk::<MEASURE>(m, k, &ch, shared);
             });
     }
 }

@@ -34,25 +34,20 @@ impl Solver<'_> {
                 let (mut work, mut diss, mut kin) = (0.0, 0.0, 0.0);
                 for d in ch.deferred0..ch.deferred1 {
                     let n = deferred[d] as usize;
-                    // SAFETY: the deferred nodes are distinct and the chunks' deferred ranges
-                    // disjoint, so each work item reads and writes its own nodes' position and
-                    // velocity, and its own slots' forces.
-                    let (x, v, fd, contacts) = unsafe {
-                        (
-                            &mut *sh.x.add(n),
-                            &mut *sh.v.add(n),
-                            &mut *sh.deferred_force.add(d),
-                            &mut *sh.contact_force.add(d),
-                        )
-                    };
-                    let mut f = *fd;
+                    // the deferred nodes are distinct and the chunks' deferred ranges disjoint,
+                    // so each work item reads and writes its own nodes' position and velocity,
+                    // and its own slots' forces (the contract of `view`)
+                    let (mut xn, mut vn) = (sh.x(n), sh.v(n));
+                    let (x, v) = (&mut xn, &mut vn);
+                    let mut contacts = [[0.0; 3]; PLATENS_PER_NODE];
+                    let mut f = sh.deferred_force(d);
                     for &h in &slots[offsets[d] as usize..offsets[d + 1] as usize] {
                         let fh = halo[h as usize];
                         f[0] -= fh[0];
                         f[1] -= fh[1];
                         f[2] -= fh[2];
                     }
-                    *fd = f;
+                    sh.set_deferred_force(d, f);
                     let p = ext[d];
                     let fe = [f[0] + p[0], f[1] + p[1], f[2] + p[2]];
                     let mass = m.mass[n];
@@ -62,7 +57,6 @@ impl Solver<'_> {
                     let (mut vv, mut vk, mut v_mid) = integrate_masked(k, mask, x, v, fe, inv_m);
                     let mut r = [0.0; 3];
                     let mut touched = false;
-                    *contacts = [[0.0; 3]; PLATENS_PER_NODE];
                     for (kk, &platen) in slot_platen[d].iter().enumerate() {
                         if platen == NO_PLATEN {
                             continue;
@@ -85,6 +79,9 @@ impl Solver<'_> {
                             }
                         }
                     }
+                    sh.set_x(n, xn);
+                    sh.set_v(n, vn);
+                    sh.set_contact_force(d, contacts);
                     for c in 0..3 {
                         if mask & (1 << c) == 0 {
                             work += (p[c] + r[c]) * v_mid[c] * k.dt;

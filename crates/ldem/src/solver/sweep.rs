@@ -5,8 +5,7 @@
 use super::bar::bar_one;
 use super::chunk::Chunk;
 use super::integrate::integrate_to;
-#[cfg(target_arch = "x86_64")]
-use super::sse2;
+use super::simd;
 use super::view::{ChunkSums, Cursor, Integrator, Shared};
 use crate::model::cut::BATCH;
 use crate::model::Model;
@@ -21,12 +20,10 @@ use crate::model::Model;
 /// a time otherwise ([`bar_one`]); both do the same IEEE operations in the same order, so
 /// every force is bitwise the same on either path.
 ///
-/// # Safety
 /// The contract of [`super::view`].
 #[inline(always)]
-pub(super) unsafe fn sweep_chunk<const MEASURE: bool>(
+pub(super) fn sweep_chunk<const MEASURE: bool>(
     m: &Model,
-    flags: &[u8],
     k: Integrator,
     ch: &Chunk,
     sh: Shared,
@@ -38,29 +35,24 @@ pub(super) unsafe fn sweep_chunk<const MEASURE: bool>(
         next: ch.n0,
         slot: ch.halo0,
         deferred: ch.deferred0,
-        ring: sh.rings.add(ch.ring0),
+        ring0: ch.ring0,
         mask: sh.ring_mask,
         sums: ChunkSums::default(),
     };
     let mut j = ch.b0;
     while j < ch.b1 {
         let end = (j + BATCH).min(ch.b1);
-        #[cfg(target_arch = "x86_64")]
         if !MEASURE && m.stiffness_damping == 0.0 {
-            j = sse2::bar_pairs(m, ch, sh, &mut cur, j, end);
+            j = simd::bar_pairs(ch, sh, &mut cur, j, end);
         }
         while j < end {
             bar_one::<MEASURE>(m, ch, sh, &mut cur, j);
             j += 1;
         }
-        cur.flush();
-        let a_next = if end < ch.b1 {
-            m.bar_nodes.get_unchecked(end)[0] as usize
-        } else {
-            ch.n1
-        };
-        integrate_to::<MEASURE>(m, flags, k, sh, &mut cur, a_next);
+        cur.flush(&sh);
+        let a_next = if end < ch.b1 { sh.bar(end).0 } else { ch.n1 };
+        integrate_to::<MEASURE>(k, sh, &mut cur, a_next);
     }
-    integrate_to::<MEASURE>(m, flags, k, sh, &mut cur, ch.n1);
+    integrate_to::<MEASURE>(k, sh, &mut cur, ch.n1);
     cur.sums
 }

@@ -6,10 +6,16 @@
 //! that a thread works on, and a run of chunks the unit that a process of a run over several
 //! processes owns (`solver::exchange`).
 //!
+//! This file and `simd/` are the solver's only unsafe code: [`Shared`]'s accessors are safe
+//! functions, sound for the indices the step takes from its layout, which
+//! [`Solver::shared`] checks against every array before the sweep (and each accessor again
+//! with `debug_assert!` in a debug build); the SIMD kernels of `simd/` read the same arrays
+//! through the same pointers.
+//!
 //! # The contract of the views
-//! The callers ([`super::sweep::sweep_chunk`], `bar`, `sse2`, `integrate` and the deferred
-//! pass of `passes`) rely on what `Solver::on_ranks` checks and builds, and `Solver::step`
-//! checks of the state:
+//! The callers ([`super::sweep::sweep_chunk`], `bar`, `simd`, `integrate` and the deferred
+//! pass of `passes`) rely on what `Solver::on_ranks` checks and builds, and `Solver::shared`
+//! checks of the state and the layout:
 //! - `model.bar_nodes` is sorted by first node with `a < c < nodes` for every bar, the model's
 //!   per-bar and per-node arrays have the lengths of the bars it holds and of its nodes, and
 //!   so do the arrays behind a [`Shared`] (`x`, `v`, `node_coef`: nodes; `max_strain`: bars
@@ -32,6 +38,7 @@
 use super::state::State;
 use super::Solver;
 use crate::loading::platen::PLATENS_PER_NODE;
+use crate::model::cut::TILE;
 
 /// Partial sums of one chunk: damping dissipation, kinetic, elastic and damage energy.
 #[derive(Clone, Copy, Debug, Default)]
@@ -42,20 +49,32 @@ pub(super) struct ChunkSums {
     pub(super) damage: f64,
 }
 
-/// Raw views of the arrays the chunks of the sweep share. Which chunk touches which element is
-/// the module's contract.
+/// Raw views of the arrays the chunks of the sweep share: the state's, the step's scratch and
+/// the model's arrays of the bars and nodes. Which chunk touches which element is the module's
+/// contract; the pointers are read directly only by the SIMD kernels of `simd/`.
 #[derive(Clone, Copy)]
 pub(super) struct Shared {
     pub(super) x: *mut [f64; 3],
     pub(super) v: *mut [f64; 3],
+    pub(super) max_strain: *mut f64,
     pub(super) rings: *mut [f64; 3],
     pub(super) halo: *mut [f64; 3],
-    pub(super) max_strain: *mut f64,
     pub(super) tile_flags: *mut u8,
-    pub(super) node_coef: *const [f64; 2],
-    pub(super) deferred_force: *mut [f64; 3],
-    pub(super) contact_force: *mut [[f64; 3]; PLATENS_PER_NODE],
+    node_coef: *const [f64; 2],
+    node_flags: *const u8,
+    deferred_force: *mut [f64; 3],
+    contact_force: *mut [[f64; 3]; PLATENS_PER_NODE],
+    pub(super) bar_nodes: *const [u32; 2],
+    pub(super) inv_l0: *const f64,
+    l0: *const f64,
+    pub(super) ea: *const f64,
+    pub(super) critical_strain: *const f64,
+    pub(super) limit_strain: *const f64,
+    mass: *const f64,
     pub(super) ring_mask: usize,
+    /// Lengths of the arrays, for the accessors' `debug_assert!`: nodes, bars, ring slots,
+    /// halo slots, tiles, deferred nodes.
+    len: [usize; 6],
 }
 
 // SAFETY: the chunks that run in parallel touch disjoint elements through these pointers, or
@@ -64,19 +83,272 @@ unsafe impl Send for Shared {}
 unsafe impl Sync for Shared {}
 
 impl Solver<'_> {
+    /// The view of the step's arrays, after checking that every index the sweep and the
+    /// deferred pass take from the layout lies within them: the state is of this model, and
+    /// each chunk this process sweeps has its bars, nodes, halo slots, tiles, deferred nodes and
+    /// ring within their arrays (the bars' nodes and the deferred list were checked when the
+    /// layout was built, `Solver::on_ranks`). Panics otherwise: a layout or state that breaks
+    /// the contract is a bug, never a user's input.
     pub(super) fn shared(&mut self, state: &mut State) -> Shared {
+        let m = self.model;
+        let (nodes, bars) = (m.nodes(), m.bar_nodes.len());
+        assert!(
+            state.x.len() == nodes
+                && state.v.len() == nodes
+                && state.max_strain.len() == bars
+                && self.node_coef.len() == nodes
+                && self.node_flags.len() == nodes
+                && self.contact_force.len() == self.deferred_force.len(),
+            "state or scratch of another model"
+        );
+        let first = m.held_bars().start;
+        let ring = self.ring_mask + 1;
+        for ch in &self.chunks[self.own.clone()] {
+            let ch = ch.local(first);
+            assert!(
+                ch.b0 <= ch.b1
+                    && ch.b1 <= bars
+                    && ch.n1 <= nodes
+                    && ch.halo1 <= self.halo.len()
+                    && ch.tile0 + (ch.b1 - ch.b0).div_ceil(TILE) <= self.tile_flags.len()
+                    && ch.deferred1 <= self.deferred_force.len()
+                    && ch.ring0 + ring <= self.rings.len(),
+                "a chunk of the layout outside the step's arrays"
+            );
+        }
         Shared {
             x: state.x.as_mut_ptr(),
             v: state.v.as_mut_ptr(),
+            max_strain: state.max_strain.as_mut_ptr(),
             rings: self.rings.as_mut_ptr(),
             halo: self.halo.as_mut_ptr(),
-            max_strain: state.max_strain.as_mut_ptr(),
             tile_flags: self.tile_flags.as_mut_ptr(),
             node_coef: self.node_coef.as_ptr(),
+            node_flags: self.node_flags.as_ptr(),
             deferred_force: self.deferred_force.as_mut_ptr(),
             contact_force: self.contact_force.as_mut_ptr(),
+            bar_nodes: m.bar_nodes.as_ptr(),
+            inv_l0: m.inv_l0.as_ptr(),
+            l0: m.l0.as_ptr(),
+            ea: m.ea.as_ptr(),
+            critical_strain: m.critical_strain.as_ptr(),
+            limit_strain: m.limit_strain.as_ptr(),
+            mass: m.mass.as_ptr(),
             ring_mask: self.ring_mask,
+            len: [
+                nodes,
+                bars,
+                self.rings.len(),
+                self.halo.len(),
+                self.tile_flags.len(),
+                self.deferred_force.len(),
+            ],
         }
+    }
+}
+
+/// The accessors of [`Shared`], one per array: each `debug_assert!`s its index against the
+/// array's length ([`Solver::shared`] checked the layout's indices once); which chunk may
+/// read or write which element is the module's contract.
+impl Shared {
+    #[inline(always)]
+    fn at(&self, array: usize, i: usize) {
+        debug_assert!(
+            i < self.len[array],
+            "index {i} of array {array} out of bounds"
+        );
+    }
+
+    /// The nodes of bar `j` (lower first).
+    #[inline(always)]
+    pub(super) fn bar(&self, j: usize) -> (usize, usize) {
+        self.at(1, j);
+        // SAFETY: j < bars (the contract); the model's arrays are not written during the step.
+        let [a, c] = unsafe { *self.bar_nodes.add(j) };
+        (a as usize, c as usize)
+    }
+
+    /// `ℓ0` of bar `j`, m.
+    #[inline(always)]
+    pub(super) fn l0(&self, j: usize) -> f64 {
+        self.at(1, j);
+        // SAFETY: as `bar`.
+        unsafe { *self.l0.add(j) }
+    }
+
+    /// `ε_r` of bar `j`.
+    #[inline(always)]
+    pub(super) fn limit_strain(&self, j: usize) -> f64 {
+        self.at(1, j);
+        // SAFETY: as `bar`.
+        unsafe { *self.limit_strain.add(j) }
+    }
+
+    /// `E·A` of bar `j`, N.
+    #[inline(always)]
+    pub(super) fn ea(&self, j: usize) -> f64 {
+        self.at(1, j);
+        // SAFETY: as `bar`.
+        unsafe { *self.ea.add(j) }
+    }
+
+    /// `1/ℓ0` of bar `j`, 1/m.
+    #[inline(always)]
+    pub(super) fn inv_l0(&self, j: usize) -> f64 {
+        self.at(1, j);
+        // SAFETY: as `bar`.
+        unsafe { *self.inv_l0.add(j) }
+    }
+
+    /// `ε_p` of bar `j`.
+    #[inline(always)]
+    pub(super) fn critical_strain(&self, j: usize) -> f64 {
+        self.at(1, j);
+        // SAFETY: as `bar`.
+        unsafe { *self.critical_strain.add(j) }
+    }
+
+    /// The position of node `n`, m.
+    #[inline(always)]
+    pub(super) fn x(&self, n: usize) -> [f64; 3] {
+        self.at(0, n);
+        // SAFETY: n < nodes; read by its chunk, or by another while nobody writes it.
+        unsafe { *self.x.add(n) }
+    }
+
+    /// Sets the position of node `n`, m.
+    #[inline(always)]
+    pub(super) fn set_x(&self, n: usize, x: [f64; 3]) {
+        self.at(0, n);
+        // SAFETY: n < nodes; written by its own chunk or deferred work item only.
+        unsafe { *self.x.add(n) = x }
+    }
+
+    /// The velocity of node `n`, m/s.
+    #[inline(always)]
+    pub(super) fn v(&self, n: usize) -> [f64; 3] {
+        self.at(0, n);
+        // SAFETY: as `x`.
+        unsafe { *self.v.add(n) }
+    }
+
+    /// Sets the velocity of node `n`, m/s.
+    #[inline(always)]
+    pub(super) fn set_v(&self, n: usize, v: [f64; 3]) {
+        self.at(0, n);
+        // SAFETY: as `set_x`.
+        unsafe { *self.v.add(n) = v }
+    }
+
+    /// `1/m` and the damping mass `D_f·m` of node `n`.
+    #[inline(always)]
+    pub(super) fn node_coef(&self, n: usize) -> [f64; 2] {
+        self.at(0, n);
+        // SAFETY: n < nodes; not written during the step.
+        unsafe { *self.node_coef.add(n) }
+    }
+
+    /// The flags of node `n` (its constrained components, `DEFERRED`, `SHARED`).
+    #[inline(always)]
+    pub(super) fn node_flags(&self, n: usize) -> u8 {
+        self.at(0, n);
+        // SAFETY: as `node_coef`.
+        unsafe { *self.node_flags.add(n) }
+    }
+
+    /// The lumped mass of node `n`, kg.
+    #[inline(always)]
+    pub(super) fn mass(&self, n: usize) -> f64 {
+        self.at(0, n);
+        // SAFETY: as `node_coef`.
+        unsafe { *self.mass.add(n) }
+    }
+
+    /// The largest strain bar `j` has reached.
+    #[inline(always)]
+    pub(super) fn max_strain(&self, j: usize) -> f64 {
+        self.at(1, j);
+        // SAFETY: j < bars; each bar is its chunk's.
+        unsafe { *self.max_strain.add(j) }
+    }
+
+    /// Sets the largest strain of bar `j`.
+    #[inline(always)]
+    pub(super) fn set_max_strain(&self, j: usize, e: f64) {
+        self.at(1, j);
+        // SAFETY: as `max_strain`.
+        unsafe { *self.max_strain.add(j) = e }
+    }
+
+    /// Flags tile `t` as holding a bar whose state changed.
+    #[inline(always)]
+    pub(super) fn flag_tile(&self, t: usize) {
+        self.at(4, t);
+        // SAFETY: t < tiles; each tile is its chunk's.
+        unsafe { *self.tile_flags.add(t) = 1 }
+    }
+
+    /// Writes the force of a halo bar into halo slot `s`, N.
+    #[inline(always)]
+    pub(super) fn set_halo(&self, s: usize, g: [f64; 3]) {
+        self.at(3, s);
+        // SAFETY: s < halo slots; each slot is its chunk's.
+        unsafe { *self.halo.add(s) = g }
+    }
+
+    /// Adds `g` to ring slot `i` (a chunk's ring starts at its `ring0`), N.
+    #[inline(always)]
+    pub(super) fn ring_add(&self, i: usize, g: [f64; 3]) {
+        self.at(2, i);
+        // SAFETY: i < ring slots; each ring is its chunk's.
+        let t = unsafe { &mut *self.rings.add(i) };
+        t[0] += g[0];
+        t[1] += g[1];
+        t[2] += g[2];
+    }
+
+    /// Subtracts `g` from ring slot `i`, N.
+    #[inline(always)]
+    pub(super) fn ring_sub(&self, i: usize, g: [f64; 3]) {
+        self.at(2, i);
+        // SAFETY: as `ring_add`.
+        let t = unsafe { &mut *self.rings.add(i) };
+        t[0] -= g[0];
+        t[1] -= g[1];
+        t[2] -= g[2];
+    }
+
+    /// The force summed in ring slot `i`, which is cleared, N.
+    #[inline(always)]
+    pub(super) fn ring_take(&self, i: usize) -> [f64; 3] {
+        self.at(2, i);
+        // SAFETY: as `ring_add`.
+        let t = unsafe { &mut *self.rings.add(i) };
+        std::mem::replace(t, [0.0; 3])
+    }
+
+    /// The force of deferred node `d` so far, N.
+    #[inline(always)]
+    pub(super) fn deferred_force(&self, d: usize) -> [f64; 3] {
+        self.at(5, d);
+        // SAFETY: d < deferred nodes; each is its chunk's.
+        unsafe { *self.deferred_force.add(d) }
+    }
+
+    /// Sets the force of deferred node `d`, N.
+    #[inline(always)]
+    pub(super) fn set_deferred_force(&self, d: usize, f: [f64; 3]) {
+        self.at(5, d);
+        // SAFETY: as `deferred_force`.
+        unsafe { *self.deferred_force.add(d) = f }
+    }
+
+    /// Sets the contact forces of deferred node `d` with its platens, N.
+    #[inline(always)]
+    pub(super) fn set_contact_force(&self, d: usize, f: [[f64; 3]; PLATENS_PER_NODE]) {
+        self.at(5, d);
+        // SAFETY: as `deferred_force` (one contact row per deferred node, checked).
+        unsafe { *self.contact_force.add(d) = f }
     }
 }
 
@@ -90,20 +362,23 @@ pub(super) struct Cursor {
     pub(super) next: usize,
     pub(super) slot: usize,
     pub(super) deferred: usize,
-    /// The chunk's ring of node forces.
-    pub(super) ring: *mut [f64; 3],
+    /// The first slot of the chunk's ring of node forces.
+    pub(super) ring0: usize,
     pub(super) mask: usize,
     pub(super) sums: ChunkSums,
 }
 
 impl Cursor {
+    /// The ring slot of node `n`.
+    #[inline(always)]
+    pub(super) fn ring_slot(&self, n: usize) -> usize {
+        self.ring0 + (n & self.mask)
+    }
+
     /// Adds the running sum of the current first node's bars into its ring slot.
     #[inline(always)]
-    pub(super) unsafe fn flush(&mut self) {
-        let t = &mut *self.ring.add(self.node & self.mask);
-        t[0] += self.fa[0];
-        t[1] += self.fa[1];
-        t[2] += self.fa[2];
+    pub(super) fn flush(&mut self, sh: &Shared) {
+        sh.ring_add(self.ring_slot(self.node), self.fa);
         self.fa = [0.0; 3];
     }
 }
