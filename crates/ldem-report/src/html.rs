@@ -200,59 +200,64 @@ fn headline(runs: &[Run]) -> String {
          <th>energy balance error</th><th>warnings</th></tr>\n",
     );
     for r in runs {
-        let v = |k: &str| r.summary.as_ref().and_then(|j| j.get(k));
-        let ended = match (v("completed").and_then(|c| c.as_bool()), v("stopped_by")) {
-            (Some(true), Some(by)) => format!("completed ({})", escape(by.as_str().unwrap_or(""))),
-            (Some(false), Some(by)) => format!(
-                "<b>not completed</b> ({})",
-                escape(by.as_str().unwrap_or(""))
-            ),
-            _ => "unknown (no summary.json)".into(),
-        };
-        // the peak as summary.json has it (checked at every step), of the channel the
-        // figures draw
-        let peak = r.load.as_ref().and_then(|l| {
-            let ch = v("channels")?.get(&l.channel)?;
-            Some((
-                l,
-                ch.get("peak_force_n")?.as_f64()?,
-                ch.get("displacement_at_peak_m")?.as_f64()?,
-            ))
-        });
-        let (load, disp) = match peak {
-            Some((l, f, d)) => (
-                format!("{} ('{}')", fmt_si(f, "N"), escape(&l.channel)),
-                fmt_si(d, "m"),
-            ),
-            None => ("–".into(), "–".into()),
-        };
-        let num = |x: Option<&Value>, f: &dyn Fn(f64) -> String| {
-            x.and_then(|x| x.as_f64()).map_or("–".to_string(), f)
-        };
-        let failure = num(v("failure_time_s"), &|t| fmt_si(t, "s"));
-        let broken = num(v("bars_broken"), &|n| format!("{n}"));
-        let balance = num(
-            r.summary
-                .as_ref()
-                .and_then(|j| j.pointer("/energy/balance_error")),
-            &|e| format!("{:.2} %", 100.0 * e),
-        );
-        let warnings = v("warnings")
-            .and_then(|w| w.as_array())
-            .map_or(0, |w| w.len());
-        s.push_str(&format!(
-            "<tr><td>{}</td><td>{ended}</td><td>{load}</td><td>{disp}</td><td>{failure}</td>\
-             <td class=\"num\">{broken}</td><td class=\"num\">{balance}</td><td>{}</td></tr>\n",
-            escape(&r.label),
-            if warnings == 0 {
-                "none".to_string()
-            } else {
-                format!("<b>{warnings}</b> (in the summary below)")
-            }
-        ));
+        s.push_str(&headline_row(r));
     }
     s.push_str("</table>\n");
     s
+}
+
+/// One run's row of the headline table.
+fn headline_row(r: &Run) -> String {
+    let v = |k: &str| r.summary.as_ref().and_then(|j| j.get(k));
+    let ended = match (v("completed").and_then(|c| c.as_bool()), v("stopped_by")) {
+        (Some(true), Some(by)) => format!("completed ({})", escape(by.as_str().unwrap_or(""))),
+        (Some(false), Some(by)) => format!(
+            "<b>not completed</b> ({})",
+            escape(by.as_str().unwrap_or(""))
+        ),
+        _ => "unknown (no summary.json)".into(),
+    };
+    // the peak as summary.json has it (checked at every step), of the channel the
+    // figures draw
+    let peak = r.load.as_ref().and_then(|l| {
+        let ch = v("channels")?.get(&l.channel)?;
+        Some((
+            l,
+            ch.get("peak_force_n")?.as_f64()?,
+            ch.get("displacement_at_peak_m")?.as_f64()?,
+        ))
+    });
+    let (load, disp) = match peak {
+        Some((l, f, d)) => (
+            format!("{} ('{}')", fmt_si(f, "N"), escape(&l.channel)),
+            fmt_si(d, "m"),
+        ),
+        None => ("–".into(), "–".into()),
+    };
+    let num = |x: Option<&Value>, f: &dyn Fn(f64) -> String| {
+        x.and_then(|x| x.as_f64()).map_or("–".to_string(), f)
+    };
+    let failure = num(v("failure_time_s"), &|t| fmt_si(t, "s"));
+    let broken = num(v("bars_broken"), &|n| format!("{n}"));
+    let balance = num(
+        r.summary
+            .as_ref()
+            .and_then(|j| j.pointer("/energy/balance_error")),
+        &|e| format!("{:.2} %", 100.0 * e),
+    );
+    let warnings = v("warnings")
+        .and_then(|w| w.as_array())
+        .map_or(0, |w| w.len());
+    format!(
+        "<tr><td>{}</td><td>{ended}</td><td>{load}</td><td>{disp}</td><td>{failure}</td>\
+         <td class=\"num\">{broken}</td><td class=\"num\">{balance}</td><td>{}</td></tr>\n",
+        escape(&r.label),
+        if warnings == 0 {
+            "none".to_string()
+        } else {
+            format!("<b>{warnings}</b> (in the summary below)")
+        }
+    )
 }
 
 /// The "Figures" section: a list of links, then each figure with its number and caption.
