@@ -233,23 +233,10 @@ pub fn remove_figures(plots: &Path) {
 /// The PNG bytes of a rendered figure, or why it failed.
 type Rendered = Result<Vec<u8>, String>;
 
-type Builder = fn(&mut figures::Ctx) -> Result<Vec<figures::Built>, String>;
+type Builder = fn(&mut figures::Ctx) -> figures::Built;
 
-fn build(
-    runs: Vec<load::Run>,
-    out_dir: &Path,
-    title: &str,
-    mut problems: Vec<String>,
-    opts: &ReportOptions,
-    t0: Instant,
-) -> Result<ReportOutcome, ReportError> {
-    let plots = out_dir.join("plots");
-    std::fs::create_dir_all(&plots).map_err(|error| ReportError::Io {
-        path: plots.clone(),
-        error,
-    })?;
-    remove_figures(&plots);
-    let has_ae = runs.iter().any(|r| r.ae.is_some());
+/// The builders of the figures, in the order of the page: the AE analysis's when a run has one.
+fn builders(has_ae: bool) -> Vec<Builder> {
     let mut builders: Vec<Builder> = vec![
         figures::load_displacement,
         figures::energy_balance,
@@ -269,6 +256,24 @@ fn build(
             figures::ae_ra_af,
         ]);
     }
+    builders
+}
+
+fn build(
+    runs: Vec<load::Run>,
+    out_dir: &Path,
+    title: &str,
+    mut problems: Vec<String>,
+    opts: &ReportOptions,
+    t0: Instant,
+) -> Result<ReportOutcome, ReportError> {
+    let plots = out_dir.join("plots");
+    std::fs::create_dir_all(&plots).map_err(|error| ReportError::Io {
+        path: plots.clone(),
+        error,
+    })?;
+    remove_figures(&plots);
+    let has_ae = runs.iter().any(|r| r.ae.is_some());
     let mut ctx = figures::Ctx {
         runs: &runs,
         opts,
@@ -276,7 +281,7 @@ fn build(
         problems: Vec::new(),
     };
     let mut built = Vec::new();
-    for b in builders {
+    for b in builders(has_ae) {
         match b(&mut ctx) {
             Ok(v) => built.extend(v),
             Err(msg) => problems.push(msg),
@@ -305,7 +310,7 @@ fn build(
 /// Renders the figures into `plots`, in parallel: each one's info and PNG bytes, and a problem
 /// for each that could not be drawn.
 fn render_all(
-    built: Vec<figures::Built>,
+    built: Vec<fig::Figure>,
     plots: &Path,
     opts: &ReportOptions,
 ) -> (Vec<(FigureInfo, Vec<u8>)>, Vec<String>) {
@@ -329,8 +334,7 @@ fn render_all(
                 if k >= built.len() {
                     break;
                 }
-                let b = &built[k];
-                let r = plot::render(&b.fig, plots, &b.stem, dims, opts.svg);
+                let r = built[k].render(plots, dims, opts.svg);
                 *results[k].lock().unwrap() = Some(r);
             });
         }

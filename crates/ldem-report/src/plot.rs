@@ -1,9 +1,7 @@
 //! Drawing helpers shared by the figures: the embedded font, colours, unit scaling, tick labels,
-//! thinning of dense data to what the pixels can show, and rendering to PNG and SVG.
+//! ranges, and thinning of dense data to what the pixels can show.
 
-use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::path::Path;
 use std::sync::Once;
 
 /// Font family name under which the embedded DejaVu Sans is registered.
@@ -23,63 +21,6 @@ pub fn ensure_font() {
             let _ = plotters::style::register_font(FONT, style, FONT_BYTES);
         }
     });
-}
-
-pub type FigResult = Result<(), Box<dyn std::error::Error>>;
-
-/// A figure that can be drawn on any plotters backend.
-pub trait Figure {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> FigResult
-    where
-        DB::ErrorType: 'static;
-}
-
-/// Draws `fig` into `dir/stem.png` (and `dir/stem.svg` when `svg`); returns the PNG bytes.
-pub fn render<F: Figure>(
-    fig: &F,
-    dir: &Path,
-    stem: &str,
-    (w, h): (u32, u32),
-    svg: bool,
-) -> Result<Vec<u8>, String> {
-    ensure_font();
-    let mut buf = vec![255u8; (w * h * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        fig.draw(&root)
-            .map_err(|e| format!("{}.png: {}", stem, e))?;
-        root.present().map_err(|e| e.to_string())?;
-    }
-    let png = encode_png(&buf, w, h)?;
-    ldem_vtk::replace::replace(&dir.join(format!("{}.png", stem)), &png)
-        .map_err(|e| format!("{}.png: {}", stem, e))?;
-    if svg {
-        let mut text = String::new();
-        {
-            let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
-            root.fill(&WHITE).map_err(|e| e.to_string())?;
-            fig.draw(&root)
-                .map_err(|e| format!("{}.svg: {}", stem, e))?;
-            root.present().map_err(|e| format!("{}.svg: {}", stem, e))?;
-        }
-        ldem_vtk::replace::replace(&dir.join(format!("{}.svg", stem)), text.as_bytes())
-            .map_err(|e| format!("{}.svg: {}", stem, e))?;
-    }
-    Ok(png)
-}
-
-fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, String> {
-    let mut out = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut out, w, h);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        enc.set_compression(png::Compression::Fast);
-        let mut wr = enc.write_header().map_err(|e| e.to_string())?;
-        wr.write_image_data(rgb).map_err(|e| e.to_string())?;
-    }
-    Ok(out)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -289,17 +230,55 @@ pub fn fmt_si(v: f64, base: &str) -> String {
     format!("{} {}", fmt_num(v * u.factor), u.label)
 }
 
-/// `(min, max)` of the finite values, or None.
-pub fn bounds<'a>(v: impl IntoIterator<Item = &'a f64>) -> Option<(f64, f64)> {
-    let mut lo = f64::INFINITY;
-    let mut hi = f64::NEG_INFINITY;
-    for &x in v {
+/// The smallest and the largest of the finite values given (empty: `lo` > `hi`).
+#[derive(Debug, Clone, Copy)]
+pub struct Extent {
+    pub lo: f64,
+    pub hi: f64,
+}
+
+impl Extent {
+    pub const EMPTY: Extent = Extent {
+        lo: f64::INFINITY,
+        hi: f64::NEG_INFINITY,
+    };
+
+    /// The extent of the finite values of `v`.
+    pub fn of<'a>(v: impl IntoIterator<Item = &'a f64>) -> Extent {
+        let mut e = Extent::EMPTY;
+        for &x in v {
+            e.add(x);
+        }
+        e
+    }
+
+    /// Takes in `x` when it is finite.
+    pub fn add(&mut self, x: f64) {
         if x.is_finite() {
-            lo = lo.min(x);
-            hi = hi.max(x);
+            self.lo = self.lo.min(x);
+            self.hi = self.hi.max(x);
         }
     }
-    (lo <= hi).then_some((lo, hi))
+
+    pub fn is_empty(&self) -> bool {
+        self.lo > self.hi
+    }
+
+    /// A range from zero (or from the minimum when it is negative) to above the maximum.
+    pub fn range_from_zero(&self) -> std::ops::Range<f64> {
+        from_zero(self.lo, self.hi)
+    }
+}
+
+/// `(min, max)` of the finite values, or None.
+pub fn bounds<'a>(v: impl IntoIterator<Item = &'a f64>) -> Option<(f64, f64)> {
+    let e = Extent::of(v);
+    (!e.is_empty()).then_some((e.lo, e.hi))
+}
+
+/// The largest magnitude of the finite values (0 without one).
+pub fn max_abs<'a>(v: impl IntoIterator<Item = &'a f64>) -> f64 {
+    bounds(v).map_or(0.0, |b| b.1.abs().max(b.0.abs()))
 }
 
 /// A range with a margin around `(lo, hi)`; never empty.

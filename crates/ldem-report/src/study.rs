@@ -5,7 +5,6 @@
 //! with the summary table, the figures and a link to every run's own report.
 
 use crate::fig::*;
-use crate::figures::Built;
 use crate::load::{load_run, LoadCurve};
 use crate::plot::*;
 use crate::stats::stats;
@@ -147,7 +146,7 @@ fn mean_and_half_interval(v: &[f64]) -> (f64, f64) {
 /// The metrics figure: one panel per metric, every completed run a grey point, each case's
 /// mean with its 95 % interval; a metric that is zero in every run (the displacement of a fixed
 /// channel) is left out.
-fn metrics_figure(t: &Table, cases: &[Case], x_label: &str, channel: &str) -> Option<Built> {
+fn metrics_figure(t: &Table, cases: &[Case], x_label: &str, channel: &str) -> Option<Figure> {
     let mut panels = Vec::new();
     for name in t.names.iter().filter(|n| drawn(n, channel)) {
         let col = t.col(name)?;
@@ -190,12 +189,13 @@ fn metrics_figure(t: &Table, cases: &[Case], x_label: &str, channel: &str) -> Op
          95 % confidence interval of the mean (Student's t, n − 1 degrees of freedom; none for a \
          case of one run), as in summary.csv."
     );
-    let cols = if panels.len() > 4 { 3 } else { 2 }.min(panels.len());
-    Some(Built::new(
-        "study_metrics",
-        caption,
-        Fig::grid("Metrics of the study", panels, cols),
-    ))
+    let cols = grid_cols(panels.len());
+    Some(Figure::new("study_metrics", "Metrics of the study", caption, panels).cols(cols))
+}
+
+/// Panels per row of a study's figure of `n` panels.
+fn grid_cols(n: usize) -> usize {
+    if n > 4 { 3 } else { 2 }.min(n)
 }
 
 /// One metric's panel: the runs of each case `(x, values)` as grey points, the case means with
@@ -234,13 +234,11 @@ fn metric_panel(name: &str, per_case: &[(f64, Vec<f64>)], x_label: &str, legend:
         format!("{name} ({})", u.label)
     };
     let label = |l: &str| if legend { l.to_string() } else { String::new() };
-    let mut p = Panel::new(
-        x_label,
-        y_label,
-        xs.0 - pad..xs.1 + pad,
-        padded(lo * u.factor, hi * u.factor, &bars),
+    let p = Panel::new(
+        Axis::new(x_label, xs.0 - pad..xs.1 + pad),
+        Axis::new(y_label, padded(lo * u.factor, hi * u.factor, &bars)),
     );
-    p.layers = vec![
+    p.with(vec![
         Layer::points(label("runs"), pts, RGBColor(150, 150, 150), 3),
         Layer::line(
             label("case mean"),
@@ -252,8 +250,7 @@ fn metric_panel(name: &str, per_case: &[(f64, Vec<f64>)], x_label: &str, legend:
             pts: bars,
             color: color(0),
         },
-    ];
-    p
+    ])
 }
 
 /// The SI base unit of a metric, from its name's suffix.
@@ -311,14 +308,12 @@ pub fn force_at_first_reach(disp: &[f64], force: &[f64], grid: &[f64]) -> Vec<f6
 }
 
 /// The load–displacement figure: one panel per case, its runs' curves and their mean curve.
-fn curves_figure(cases: &[Case], opts: &ReportOptions) -> Option<(Built, Vec<String>)> {
+fn curves_figure(cases: &[Case], opts: &ReportOptions) -> Option<(Figure, Vec<String>)> {
     let mut panels = Vec::new();
     let mut problems = Vec::new();
     let mut against = None;
     for c in cases {
-        let curves: Vec<(u64, LoadCurve)> = c
-            .runs
-            .iter()
+        let curves: Vec<(u64, LoadCurve)> = (c.runs.iter())
             .filter(|r| r.2)
             .filter_map(|(seed, dir, _)| {
                 let run = load_run(dir, opts.channel.as_deref(), opts.against.as_deref());
@@ -332,63 +327,7 @@ fn curves_figure(cases: &[Case], opts: &ReportOptions) -> Option<(Built, Vec<Str
             continue;
         }
         against = against.or_else(|| Some(curves[0].1.against.clone()));
-        let fmax = curves
-            .iter()
-            .flat_map(|c| c.1.force.iter())
-            .fold(0.0f64, |m, f| m.max(f.abs()));
-        let dmax = curves
-            .iter()
-            .flat_map(|c| c.1.disp.iter())
-            .fold(0.0f64, |m, d| m.max(d.abs()));
-        let (fu, du) = (si_unit(fmax, "N"), si_unit(dmax, "m"));
-        let mut layers: Vec<Layer> = curves
-            .iter()
-            .enumerate()
-            .map(|(k, (seed, l))| {
-                let pts = l
-                    .disp
-                    .iter()
-                    .zip(&l.force)
-                    .map(|(d, f)| (d * du.factor, f * fu.factor));
-                Layer::line(format!("seed {seed}"), pts.collect(), color(k + 1)).width(1)
-            })
-            .collect();
-        let common = curves
-            .iter()
-            .map(|c| c.1.disp.iter().cloned().fold(f64::NEG_INFINITY, f64::max))
-            .fold(f64::INFINITY, f64::min);
-        if common > 0.0 && curves.len() > 1 {
-            let grid: Vec<f64> = (0..=MEAN_POINTS)
-                .map(|i| common * i as f64 / MEAN_POINTS as f64)
-                .collect();
-            let each: Vec<Vec<f64>> = curves
-                .iter()
-                .map(|c| force_at_first_reach(&c.1.disp, &c.1.force, &grid))
-                .collect();
-            let mean: Vec<(f64, f64)> = grid
-                .iter()
-                .enumerate()
-                .map(|(i, d)| {
-                    let m = each.iter().map(|e| e[i]).sum::<f64>() / each.len() as f64;
-                    (d * du.factor, m * fu.factor)
-                })
-                .filter(|p| p.1.is_finite())
-                .collect();
-            layers.push(Layer::line("mean", mean, RGBColor(0, 0, 0)).width(3));
-        }
-        let moved = match &curves[0].1.against {
-            Some(g) => format!("gauge '{g}'"),
-            None => format!("displacement of '{}'", curves[0].1.channel),
-        };
-        let mut p = Panel::new(
-            format!("{moved} ({})", du.label),
-            format!("load ({})", fu.label),
-            from_zero(0.0, dmax * du.factor),
-            from_zero(0.0, fmax * fu.factor),
-        );
-        p.title = Some(c.name.clone());
-        p.layers = layers;
-        panels.push(p);
+        panels.push(case_panel(&c.name, &curves));
     }
     if panels.is_empty() {
         return None;
@@ -403,12 +342,63 @@ fn curves_figure(cases: &[Case], opts: &ReportOptions) -> Option<(Built, Vec<Str
          runs' loads where each run's displacement first reaches the same value, over the range \
          that every run reaches."
     );
-    let cols = if panels.len() > 4 { 3 } else { 2 }.min(panels.len());
-    let fig = Fig::grid("Load against displacement, per case", panels, cols);
-    Some((
-        Built::new("study_load_displacement", caption, fig),
-        problems,
-    ))
+    let cols = grid_cols(panels.len());
+    let title = "Load against displacement, per case";
+    let fig = Figure::new("study_load_displacement", title, caption, panels).cols(cols);
+    Some((fig, problems))
+}
+
+/// The panel of the case `name`: the load curves of its runs (by seed) and their mean.
+fn case_panel(name: &str, curves: &[(u64, LoadCurve)]) -> Panel {
+    let fmax = (curves.iter())
+        .flat_map(|c| c.1.force.iter())
+        .fold(0.0f64, |m, f| m.max(f.abs()));
+    let dmax = (curves.iter())
+        .flat_map(|c| c.1.disp.iter())
+        .fold(0.0f64, |m, d| m.max(d.abs()));
+    let (fu, du) = (si_unit(fmax, "N"), si_unit(dmax, "m"));
+    let mut layers: Vec<Layer> = (curves.iter().enumerate())
+        .map(|(k, (seed, l))| {
+            let pts = (l.disp.iter().zip(&l.force)).map(|(d, f)| (d * du.factor, f * fu.factor));
+            Layer::line(format!("seed {seed}"), pts.collect(), color(k + 1)).width(1)
+        })
+        .collect();
+    layers.extend(mean_curve(curves, &du, &fu));
+    let moved = match &curves[0].1.against {
+        Some(g) => format!("gauge '{g}'"),
+        None => format!("displacement of '{}'", curves[0].1.channel),
+    };
+    Panel::new(
+        Axis::of(&moved, &du, from_zero(0.0, dmax * du.factor)),
+        Axis::of("load", &fu, from_zero(0.0, fmax * fu.factor)),
+    )
+    .titled(name)
+    .with(layers)
+}
+
+/// The mean of the `curves` over the displacements that every one reaches, in the units `du`
+/// and `fu`; none for a single curve.
+fn mean_curve(curves: &[(u64, LoadCurve)], du: &Unit, fu: &Unit) -> Option<Layer> {
+    let common = (curves.iter())
+        .map(|c| c.1.disp.iter().cloned().fold(f64::NEG_INFINITY, f64::max))
+        .fold(f64::INFINITY, f64::min);
+    if !(common > 0.0 && curves.len() > 1) {
+        return None;
+    }
+    let grid: Vec<f64> = (0..=MEAN_POINTS)
+        .map(|i| common * i as f64 / MEAN_POINTS as f64)
+        .collect();
+    let each: Vec<Vec<f64>> = (curves.iter())
+        .map(|c| force_at_first_reach(&c.1.disp, &c.1.force, &grid))
+        .collect();
+    let mean: Vec<(f64, f64)> = (grid.iter().enumerate())
+        .map(|(i, d)| {
+            let m = each.iter().map(|e| e[i]).sum::<f64>() / each.len() as f64;
+            (d * du.factor, m * fu.factor)
+        })
+        .filter(|p| p.1.is_finite())
+        .collect();
+    Some(Layer::line("mean", mean, RGBColor(0, 0, 0)).width(3))
 }
 
 /// The varied keys of `study.csv`: the columns between `case` and `seed`.

@@ -2,121 +2,107 @@
 //! balance (Fig. 3b).
 
 use super::*;
+use crate::load::LoadCurve;
 
 /// The load against displacement (or against a gauge) of each run.
-pub fn load_displacement(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
-    let curves: Vec<(usize, &crate::load::LoadCurve)> = ctx
-        .runs
-        .iter()
-        .enumerate()
+pub fn load_displacement(ctx: &mut Ctx) -> Built {
+    let curves: Vec<(usize, &LoadCurve)> = (ctx.runs.iter().enumerate())
         .filter_map(|(i, r)| r.load.as_ref().map(|l| (i, l)))
         .collect();
     if curves.is_empty() {
         return Err(why_no_history(ctx.runs, "load–displacement figure"));
     }
-    let fmax = curves
-        .iter()
-        .filter_map(|(_, c)| bounds(&c.force))
-        .fold(0.0f64, |m, b| m.max(b.1.abs()).max(b.0.abs()));
-    let dmax = curves
-        .iter()
-        .filter_map(|(_, c)| bounds(&c.disp))
-        .fold(0.0f64, |m, b| m.max(b.1.abs()).max(b.0.abs()));
-    let fu = si_unit(fmax, "N");
-    let du = si_unit(dmax, "m");
+    let fmax = (curves.iter()).fold(0.0f64, |m, c| m.max(max_abs(&c.1.force)));
+    let dmax = (curves.iter()).fold(0.0f64, |m, c| m.max(max_abs(&c.1.disp)));
+    let (fu, du) = (si_unit(fmax, "N"), si_unit(dmax, "m"));
     let mut layers = Vec::new();
-    let mut marks = Vec::new();
-    let (mut flo, mut fhi, mut dlo, mut dhi) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    let mut caption_peaks = Vec::new();
-    for (i, c) in &curves {
-        let run = &ctx.runs[*i];
+    let (mut marks, mut peaks) = (Vec::new(), Vec::new());
+    for &(i, c) in &curves {
         let pts = scaled(&c.disp, &c.force, &du, &fu);
-        if let Some(b) = bounds(pts.iter().map(|p| &p.0)) {
-            dlo = dlo.min(b.0);
-            dhi = dhi.max(b.1);
-        }
-        if let Some(b) = bounds(pts.iter().map(|p| &p.1)) {
-            flo = flo.min(b.0);
-            fhi = fhi.max(b.1);
-        }
-        let col = run_color(ctx, *i);
-        let label = if ctx.compare() {
-            run.label.clone()
-        } else {
-            format!(
-                "{} '{}'",
-                if c.platen { "platen" } else { "boundary" },
-                c.channel
-            )
-        };
-        layers.push(Layer::line(label, pts, col));
-        if let Some(k) = c.peak() {
-            let (pd, pf) = (c.disp[k], c.force[k]);
-            let text = format!(
-                "{}peak {} {} at {} {}",
-                run_prefix(ctx, run),
-                fmt_num(pf * fu.factor),
-                fu.label,
-                fmt_num(pd * du.factor),
-                du.label
-            );
-            caption_peaks.push(format!(
-                "{}peak {} at a displacement of {} (t = {})",
-                run_prefix(ctx, run),
-                fmt_si(pf, "N"),
-                fmt_si(pd, "m"),
-                fmt_si(c.time[k], "s")
-            ));
-            marks.push(Layer::Marker {
-                label: Some(text),
-                x: pd * du.factor,
-                y: pf * fu.factor,
-                color: col,
-                size: 5,
-            });
+        layers.push(Layer::line(curve_label(ctx, i, c), pts, run_color(ctx, i)));
+        if let Some((mark, peak)) = peak_mark(ctx, i, c, &du, &fu) {
+            marks.push(mark);
+            peaks.push(peak);
         }
     }
+    let (ex, ey) = lines_extent(&layers);
     layers.extend(marks);
     let first = curves[0].1;
     let comp = comp_name(first.component);
-    let x_label = match &first.against {
-        Some(g) => format!("gauge '{g}' ({})", du.label),
-        None => format!(
-            "displacement u{} of '{}' ({})",
-            comp, first.channel, du.label
-        ),
+    let x = match &first.against {
+        Some(g) => format!("gauge '{g}'"),
+        None => format!("displacement u{} of '{}'", comp, first.channel),
     };
-    let mut panel = Panel::new(
-        x_label,
-        format!("load F{} ({})", comp, fu.label),
-        from_zero(dlo, dhi),
-        from_zero(flo, fhi),
+    let panel = Panel::new(
+        Axis::of(&x, &du, ex.range_from_zero()),
+        Axis::of(&format!("load F{comp}"), &fu, ey.range_from_zero()),
     );
-    panel.layers = layers;
-    let (what, moved) = match (&first.against, first.platen) {
-        (Some(_), true) => ("platen", "the gauge's reading".to_string()),
-        (Some(_), false) => ("boundary", "the gauge's reading".to_string()),
-        (None, true) => ("platen", "its displacement".to_string()),
-        (None, false) => ("boundary", "the mean displacement of its nodes".to_string()),
-    };
-    let caption = format!(
-        "Force that the loaded {what} '{}' applies along {} against {moved} along {} \
-         (signs chosen so that both are positive; the loaded {what} is the one with the largest peak force{}). {}.",
-        first.channel,
-        comp,
-        comp,
-        if ctx.opts.channel.is_some() { ", or the channel asked for" } else { "" },
-        caption_peaks.join("; ")
-    );
-    Ok(vec![Built::new(
+    Ok(vec![Figure::single(
         "load_displacement",
-        caption,
-        Fig::single("Load against displacement", panel),
+        "Load against displacement",
+        load_caption(ctx, first, &peaks),
+        panel.with(layers),
     )])
 }
 
+/// The legend entry of a run's curve: the run in a comparison, else the loaded channel.
+fn curve_label(ctx: &Ctx, i: usize, c: &LoadCurve) -> String {
+    if ctx.compare() {
+        ctx.runs[i].label.clone()
+    } else {
+        let what = if c.platen { "platen" } else { "boundary" };
+        format!("{} '{}'", what, c.channel)
+    }
+}
+
+/// The peak of run `i`'s curve `c` as a marker stated in the legend, and as the caption says it.
+fn peak_mark(ctx: &Ctx, i: usize, c: &LoadCurve, du: &Unit, fu: &Unit) -> Option<(Layer, String)> {
+    let k = c.peak()?;
+    let prefix = run_prefix(ctx, &ctx.runs[i]);
+    let (pd, pf) = (c.disp[k], c.force[k]);
+    let text = format!(
+        "{prefix}peak {} {} at {} {}",
+        fmt_num(pf * fu.factor),
+        fu.label,
+        fmt_num(pd * du.factor),
+        du.label
+    );
+    let caption = format!(
+        "{prefix}peak {} at a displacement of {} (t = {})",
+        fmt_si(pf, "N"),
+        fmt_si(pd, "m"),
+        fmt_si(c.time[k], "s")
+    );
+    let mark = Layer::Marker {
+        label: Some(text),
+        x: pd * du.factor,
+        y: pf * fu.factor,
+        color: run_color(ctx, i),
+        size: 5,
+    };
+    Some((mark, caption))
+}
+
+/// What the load–displacement figure shows, with the runs' `peaks`.
+fn load_caption(ctx: &Ctx, first: &LoadCurve, peaks: &[String]) -> String {
+    let (what, moved) = match (&first.against, first.platen) {
+        (Some(_), true) => ("platen", "the gauge's reading"),
+        (Some(_), false) => ("boundary", "the gauge's reading"),
+        (None, true) => ("platen", "its displacement"),
+        (None, false) => ("boundary", "the mean displacement of its nodes"),
+    };
+    let comp = comp_name(first.component);
+    format!(
+        "Force that the loaded {what} '{}' applies along {comp} against {moved} along {comp} \
+         (signs chosen so that both are positive; the loaded {what} is the one with the largest peak force{}). {}.",
+        first.channel,
+        if ctx.opts.channel.is_some() { ", or the channel asked for" } else { "" },
+        peaks.join("; ")
+    )
+}
+
 /// The energy terms against time and the balance error.
-pub fn energy_balance(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
+pub fn energy_balance(ctx: &mut Ctx) -> Built {
     let tu = time_unit(ctx.runs);
     let with: Vec<usize> = (0..ctx.runs.len())
         .filter(|&i| {
@@ -139,56 +125,41 @@ pub fn energy_balance(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
     let mut notes = Vec::new();
     for &i in &with {
         let run = &ctx.runs[i];
-        let h = run.history.as_ref().unwrap();
         if ctx.compare() {
             layers.extend(compared_energy_layers(run, color(i), &tu, &eu));
         } else {
+            let h = run.history.as_ref().unwrap();
             layers.extend(energy_layers(h, &tu, &eu, &mut notes));
         }
-        if let Some(be) = run
-            .summary
-            .as_ref()
-            .and_then(|s| s.pointer("/energy/balance_error"))
-            .and_then(|v| v.as_f64())
-        {
-            notes.push(format!(
-                "{}balance error |W − (K+U+D)| / max W = {:.2} %",
-                run_prefix(ctx, run),
-                be * 100.0
-            ));
-        }
+        notes.extend(balance_note(ctx, run));
     }
     // the energy axis from zero to the extremes of every line
-    let (mut lo, mut hi) = (0.0f64, 0.0f64);
-    for l in &layers {
-        if let Layer::Line { pts, .. } = l {
-            if let Some(b) = bounds(pts.iter().map(|p| &p.1)) {
-                lo = lo.min(b.0);
-                hi = hi.max(b.1);
-            }
-        }
-    }
-    let mut panel = Panel::new(
-        format!("time ({})", tu.label),
-        format!("energy ({})", eu.label),
-        0.0..(tmax * tu.factor).max(1e-300),
-        from_zero(lo, hi),
-    );
-    if panel.xr.end <= 0.0 {
-        panel.xr = 0.0..1.0;
-    }
-    panel.layers = layers;
+    let energy = Axis::of("energy", &eu, lines_extent(&layers).1.range_from_zero());
+    let panel = Panel::new(Axis::time(&tu, tmax), energy).with(layers);
     let caption = format!(
         "Work of the boundaries and loads on the body against the energy stored (elastic, kinetic) and dissipated \
          (viscous damping, damage), over time{}.{}",
         if ctx.compare() { "; solid: external work, dashed: damage dissipation" } else { "; dashed grey: the closure error" },
         if notes.is_empty() { String::new() } else { format!(" {}.", notes.join("; ")) }
     );
-    Ok(vec![Built::new(
+    Ok(vec![Figure::single(
         "energy_balance",
+        "Energy balance",
         caption,
-        Fig::single("Energy balance", panel),
+        panel,
     )])
+}
+
+/// The balance error of a run's `summary.json`, as the caption states it.
+fn balance_note(ctx: &Ctx, run: &Run) -> Option<String> {
+    let be = (run.summary.as_ref())
+        .and_then(|s| s.pointer("/energy/balance_error"))
+        .and_then(|v| v.as_f64())?;
+    Some(format!(
+        "{}balance error |W − (K+U+D)| / max W = {:.2} %",
+        run_prefix(ctx, run),
+        be * 100.0
+    ))
 }
 
 /// The energy columns of `history.csv` and their labels.
@@ -208,7 +179,7 @@ fn energy_extent(ctx: &Ctx, with: &[usize]) -> (f64, f64) {
         let h = ctx.runs[i].history.as_ref().unwrap();
         for (n, _) in ENERGY_TERMS {
             if let Some(c) = h.col(n) {
-                emax = emax.max(bounds(c).map(|b| b.1.abs().max(b.0.abs())).unwrap_or(0.0));
+                emax = emax.max(max_abs(c));
             }
         }
         tmax = tmax.max(h.col("time_s").and_then(bounds).map(|b| b.1).unwrap_or(0.0));
@@ -259,7 +230,7 @@ fn compared_energy_layers(run: &Run, c: RGBColor, tu: &Unit, eu: &Unit) -> Vec<L
     ] {
         if let Some(col) = h.col(n) {
             let l = Layer::time_line(format!("{}: {}", run.label, lab), scaled(t, col, tu, eu), c);
-            layers.push(if dashed { l.dashed() } else { l });
+            layers.push(l.dashed_if(dashed));
         }
     }
     layers

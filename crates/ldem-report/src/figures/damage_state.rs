@@ -21,13 +21,43 @@ fn state_panel(
     mag: f64,
     lu: &Unit,
 ) -> Result<StateView, String> {
+    let segs = state_segments(mesh, h, v, mag, lu.factor)?;
+    let counts = [segs[0].len(), segs[1].len(), segs[2].len()];
+    let [intact, damaged, broken] = segs;
+    let il = format!("intact ({})", counts[0]);
+    let intact = if intact.len() > 20_000 {
+        Layer::Raster {
+            label: Some(il),
+            segs: intact,
+            color: INTACT,
+        }
+    } else {
+        Layer::segments(il, intact, INTACT, 1)
+    };
+    let layers = vec![
+        intact,
+        Layer::segments(format!("damaged ({})", counts[1]), damaged, DAMAGED, 1),
+        Layer::segments(format!("broken ({})", counts[2]), broken, BROKEN, 2),
+    ];
+    let panel = projection_panel(b, h, v, lu, (0.05, 0.08)).with(layers);
+    Ok(StateView { panel, counts })
+}
+
+/// The bars of a snapshot on the axes `h`, `v` of the specimen deformed by `mag` times its
+/// displacements, in the unit of `f`: intact, damaged, broken.
+fn state_segments(
+    mesh: &VtuMesh,
+    h: usize,
+    v: usize,
+    mag: f64,
+    f: f64,
+) -> Result<[Vec<Segment>; 3], String> {
     let state = mesh
         .cell_field("state")
         .ok_or("snapshot has no cell data 'state'")?;
     let disp = mesh
         .point_field("displacement")
         .filter(|d| d.components == 3);
-    let f = lu.factor;
     let pos = |k: usize| -> (f64, f64) {
         let p = mesh.points[k];
         let (dh, dv) = match disp {
@@ -36,7 +66,7 @@ fn state_panel(
         };
         ((p[h] + mag * dh) * f, (p[v] + mag * dv) * f)
     };
-    let mut segs: [Vec<[(f64, f64); 2]>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    let mut segs: [Vec<Segment>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     for (c, l) in mesh.lines.iter().enumerate() {
         let s = state.values.get(c).copied().unwrap_or(0.0);
         let s = if s >= 1.5 {
@@ -48,37 +78,7 @@ fn state_panel(
         };
         segs[s].push([pos(l[0] as usize), pos(l[1] as usize)]);
     }
-    let counts = [segs[0].len(), segs[1].len(), segs[2].len()];
-    let mut p = projection_panel(b, h, v, lu, (0.05, 0.08));
-    let [intact, damaged, broken] = segs;
-    let il = Some(format!("intact ({})", counts[0]));
-    if intact.len() > 20_000 {
-        p.layers.push(Layer::Raster {
-            label: il,
-            segs: intact,
-            color: INTACT,
-        });
-    } else {
-        p.layers.push(Layer::Segments {
-            label: il,
-            segs: intact,
-            color: INTACT,
-            width: 1,
-        });
-    }
-    p.layers.push(Layer::Segments {
-        label: Some(format!("damaged ({})", counts[1])),
-        segs: damaged,
-        color: DAMAGED,
-        width: 1,
-    });
-    p.layers.push(Layer::Segments {
-        label: Some(format!("broken ({})", counts[2])),
-        segs: broken,
-        color: BROKEN,
-        width: 2,
-    });
-    Ok(StateView { panel: p, counts })
+    Ok(segs)
 }
 
 /// Panels per row that draw `n` specimens of extent `eh` × `ev` at the largest scale.
@@ -123,7 +123,7 @@ fn snapshot_time_label(run: &Run, t: f64) -> String {
 
 /// The damage state at the end of the run and as a sequence of snapshots; none, and no
 /// problem, when no run's deck asked for snapshots.
-pub fn damage_state(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
+pub fn damage_state(ctx: &mut Ctx) -> Built {
     if ctx.runs.iter().all(|r| !r.snapshots_asked) {
         return Ok(Vec::new());
     }
@@ -167,68 +167,63 @@ fn final_panels(ctx: &mut Ctx) -> (Vec<FinalPanel>, Vec<String>) {
     let mut finals = Vec::new();
     let mut reasons = Vec::new();
     for i in 0..ctx.runs.len() {
-        let Some((t, path)) = ctx.runs[i].snapshots.last().cloned() else {
-            let why = match ctx.runs[i].snapshots_asked {
-                true => "no snapshot",
-                false => "no snapshot (its deck sets output.snapshots = 0)",
-            };
-            reasons.push(format!("{}: {}", ctx.runs[i].label, why));
-            continue;
-        };
-        let mesh = match ctx.mesh(&path) {
-            Ok(m) => m,
-            Err(e) => {
-                reasons.push(e);
-                continue;
-            }
-        };
-        let Some(b) = specimen_bounds(ctx, i) else {
-            continue;
-        };
-        let ax = axes_by_extent(&b);
-        let size = b[ax[0]].1 - b[ax[0]].0;
-        let mag = magnification(max_disp(&mesh), size);
-        let lu = si_unit(size, "m");
-        match state_panel(&mesh, &b, ax[0], ax[1], mag, &lu) {
-            Ok(mut sv) => {
-                let run = &ctx.runs[i];
-                sv.panel.title = Some(if ctx.compare() {
-                    format!(
-                        "{}: {}, deformation ×{}",
-                        run.label,
-                        snapshot_time_label(run, t),
-                        fmt_num(mag)
-                    )
-                } else {
-                    snapshot_time_label(run, t)
-                });
-                let caption = format!(
-                    "{}{} intact, {} damaged and {} broken bars at {}, displacements magnified ×{}",
-                    run_prefix(ctx, run),
-                    sv.counts[0],
-                    sv.counts[1],
-                    sv.counts[2],
-                    snapshot_time_label(run, t),
-                    fmt_num(mag)
-                );
-                finals.push(FinalPanel {
-                    run: i,
-                    view: sv,
-                    caption,
-                    bounds: b,
-                    axes: ax,
-                    magnification: mag,
-                    unit: lu,
-                });
-            }
-            Err(e) => reasons.push(format!("{}: {}", path.display(), e)),
+        match final_panel(ctx, i) {
+            Ok(f) => finals.extend(f),
+            Err(why) => reasons.push(why),
         }
     }
     (finals, reasons)
 }
 
+/// The last snapshot of run `i` as a panel (none without the specimen's bounds), or why it has
+/// none.
+fn final_panel(ctx: &mut Ctx, i: usize) -> Result<Option<FinalPanel>, String> {
+    let Some((t, path)) = ctx.runs[i].snapshots.last().cloned() else {
+        let why = match ctx.runs[i].snapshots_asked {
+            true => "no snapshot",
+            false => "no snapshot (its deck sets output.snapshots = 0)",
+        };
+        return Err(format!("{}: {}", ctx.runs[i].label, why));
+    };
+    let mesh = ctx.mesh(&path)?;
+    let Some(b) = specimen_bounds(ctx, i) else {
+        return Ok(None);
+    };
+    let ax = axes_by_extent(&b);
+    let size = b[ax[0]].1 - b[ax[0]].0;
+    let mag = magnification(max_disp(&mesh), size);
+    let lu = si_unit(size, "m");
+    let mut sv = state_panel(&mesh, &b, ax[0], ax[1], mag, &lu)
+        .map_err(|e| format!("{}: {}", path.display(), e))?;
+    let run = &ctx.runs[i];
+    let at = snapshot_time_label(run, t);
+    sv.panel.title = Some(if ctx.compare() {
+        format!("{}: {}, deformation ×{}", run.label, at, fmt_num(mag))
+    } else {
+        at.clone()
+    });
+    let caption = format!(
+        "{}{} intact, {} damaged and {} broken bars at {}, displacements magnified ×{}",
+        run_prefix(ctx, run),
+        sv.counts[0],
+        sv.counts[1],
+        sv.counts[2],
+        at,
+        fmt_num(mag)
+    );
+    Ok(Some(FinalPanel {
+        run: i,
+        view: sv,
+        caption,
+        bounds: b,
+        axes: ax,
+        magnification: mag,
+        unit: lu,
+    }))
+}
+
 /// The figure of the runs' final states, a panel each.
-fn final_figure(ctx: &Ctx, finals: &[FinalPanel]) -> Built {
+fn final_figure(ctx: &Ctx, finals: &[FinalPanel]) -> Figure {
     let eh = finals.iter().map(|f| f.extent(0)).fold(0.0, f64::max);
     let ev = finals.iter().map(|f| f.extent(1)).fold(0.0, f64::max);
     let cols = best_cols(finals.len(), eh, ev, (ctx.opts.width, ctx.opts.height));
@@ -242,20 +237,22 @@ fn final_figure(ctx: &Ctx, finals: &[FinalPanel]) -> Built {
     };
     let panels: Vec<Panel> = finals.iter().map(|f| f.view.panel.clone()).collect();
     let captions: Vec<&str> = finals.iter().map(|f| f.caption.as_str()).collect();
-    Built::new(
+    Figure::new(
         "damage_state_final",
+        title,
         format!(
             "Damaged (orange) and broken (red) bars on the deformed specimen, intact ones light grey, projected on the \
              plane of its two longest axes. {}.",
             captions.join("; ")
         ),
-        Fig::grid(title, panels, cols),
+        panels,
     )
+    .cols(cols)
 }
 
 /// The damage state at up to `snapshot_panels` snapshots of one run, in the projection and
 /// magnification of its final state; none with fewer than two snapshots.
-fn sequence_figure(ctx: &mut Ctx, last: &FinalPanel) -> Option<Built> {
+fn sequence_figure(ctx: &mut Ctx, last: &FinalPanel) -> Option<Figure> {
     let (b, ax, mag, lu) = (&last.bounds, &last.axes, last.magnification, &last.unit);
     let snaps: Vec<(f64, PathBuf)> = ctx.runs[last.run]
         .snapshots
@@ -296,15 +293,19 @@ fn sequence_figure(ctx: &mut Ctx, last: &FinalPanel) -> Option<Built> {
         last.extent(1),
         (ctx.opts.width, ctx.opts.height),
     );
-    Some(Built::new(
-        "damage_state_sequence",
-        format!(
+    Some(
+        Figure::new(
+            "damage_state_sequence",
+            title,
+            format!(
             "The damage state at {} snapshots ({}), on the deformed specimen with displacements magnified ×{}: \
              damaged bars orange, broken bars red, intact bars light grey.",
             n,
             times.join(", "),
             fmt_num(mag)
-        ),
-        Fig::grid(title, panels, cols),
-    ))
+            ),
+            panels,
+        )
+        .cols(cols),
+    )
 }

@@ -3,7 +3,7 @@
 use super::*;
 
 /// The cumulative bar events and their energy against time, with the load.
-pub fn events_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
+pub fn events_cumulative(ctx: &mut Ctx) -> Built {
     if ctx
         .runs
         .iter()
@@ -16,20 +16,74 @@ pub fn events_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         });
     }
     let tu = time_unit(ctx.runs);
-    let fmax = ctx
-        .runs
-        .iter()
+    let fmax = (ctx.runs.iter())
         .filter_map(|r| r.load.as_ref())
         .filter_map(|l| bounds(&l.force))
         .fold(0.0f64, |m, b| m.max(b.1));
-    let fu = si_unit(fmax, "N");
+    let (series, tmax) = event_series(ctx);
+    let last = |pts: &Series| pts.last().map_or(0.0, |p| p.1);
+    let nmax = series.iter().fold(0.0f64, |m, s| m.max(last(&s.count)));
+    let emax = series.iter().fold(0.0f64, |m, s| m.max(last(&s.energy)));
+    let eu = si_unit(emax, "J");
+    let layers = |pts: fn(&Cumulative) -> &Series, f: f64| -> Vec<Layer> {
+        (series.iter())
+            .map(|s| {
+                let pts = pts(s).iter().map(|&(t, v)| (t * tu.factor, v * f));
+                Layer::time_line(s.label.clone(), pts.collect(), s.color).dashed_if(s.dashed)
+            })
+            .collect()
+    };
+    // in compare mode the loads are in the load–displacement figure: keep this one readable
+    let load = (!ctx.compare())
+        .then(|| load_axis(ctx, &[0], &tu, fmax))
+        .flatten();
+    let count = Axis::new("cumulative number of events", from_zero(0.0, nmax));
+    let energy = Axis::of("cumulative energy", &eu, from_zero(0.0, emax * eu.factor));
+    let top = Panel::new(Axis::time(&tu, tmax), count)
+        .with(layers(|s| &s.count, 1.0))
+        .right(load.clone())
+        .titled("Events");
+    let bottom = Panel::new(Axis::time(&tu, tmax), energy)
+        .with(layers(|s| &s.energy, eu.factor))
+        .right(load)
+        .titled("Energy of the events");
+    Ok(vec![Figure::new(
+        "events_cumulative",
+        "Cumulative bar events and their energy",
+        events_caption(ctx.compare()),
+        vec![top, bottom],
+    )])
+}
+
+/// What the figure of the cumulative events shows, of one run or (`compare`) several.
+fn events_caption(compare: bool) -> String {
+    format!(
+        "Top: the cumulative number of damage events (a bar reached ε_p) and ruptures (a bar broke). Bottom: their \
+         cumulative energy: for damage events the elastic energy stored in the bar at that moment, for ruptures the \
+         energy the bar dissipated. {}",
+        if compare {
+            "Dashed: damage events, solid: ruptures, one colour per run."
+        } else {
+            "The load on the loaded boundary is on the right axis (dashed)."
+        }
+    )
+}
+
+/// The cumulative count and energy of the events of one kind in one run, against time (s, J),
+/// and how they are drawn.
+struct Cumulative {
+    label: String,
+    color: RGBColor,
+    dashed: bool,
+    count: Series,
+    energy: Series,
+}
+
+/// The cumulative damage events and ruptures of each run that has events, and the latest time
+/// of their events and loads.
+fn event_series(ctx: &Ctx) -> (Vec<Cumulative>, f64) {
+    let mut out = Vec::new();
     let mut tmax: f64 = 0.0;
-    let mut nmax: f64 = 0.0;
-    let mut emax: f64 = 0.0;
-    let mut count_layers = Vec::new();
-    let mut energy_layers = Vec::new();
-    let mut load_layers = Vec::new();
-    let mut energy_series: Vec<(String, Series, RGBColor, bool)> = Vec::new();
     for (i, r) in ctx.runs.iter().enumerate() {
         let Some(e) = &r.events else { continue };
         let mut order: Vec<usize> = (0..e.len()).filter(|&k| e.time[k].is_finite()).collect();
@@ -38,77 +92,27 @@ pub fn events_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         if let Some(l) = &r.load {
             tmax = tmax.max(bounds(&l.time).map(|b| b.1).unwrap_or(0.0));
         }
-        for (kind_rupture, name, c_single, dashed) in [
-            (false, "damage events", color(0), false),
-            (true, "ruptures", BROKEN, false),
+        for (rupture, name, single) in [
+            (false, "damage events", color(0)),
+            (true, "ruptures", BROKEN),
         ] {
-            let (cnt, ene) = cumulative(e, &order, kind_rupture);
-            nmax = nmax.max(cnt.last().map_or(0.0, |p| p.1));
-            emax = emax.max(ene.last().map_or(0.0, |p| p.1));
+            let (count, energy) = cumulative(e, &order, rupture);
             let (label, c) = if ctx.compare() {
                 (format!("{}: {}", r.label, name), color(i))
             } else {
-                (name.to_string(), c_single)
+                (name.to_string(), single)
             };
-            let cnt: Vec<(f64, f64)> = cnt.into_iter().map(|(t, v)| (t * tu.factor, v)).collect();
-            let dashed = dashed || (ctx.compare() && !kind_rupture);
-            let l = Layer::time_line(label.clone(), cnt, c);
-            count_layers.push(if dashed { l.dashed() } else { l });
-            energy_series.push((label, ene, c, dashed));
-        }
-        // in compare mode the loads are in the load–displacement figure: keep this one readable
-        if !ctx.compare() {
-            load_layers.extend(load_layer(ctx, i, &tu, &fu));
+            let dashed = ctx.compare() && !rupture;
+            out.push(Cumulative {
+                label,
+                color: c,
+                dashed,
+                count,
+                energy,
+            });
         }
     }
-    let eu = si_unit(emax, "J");
-    for (label, pts, c, dashed) in energy_series {
-        let pts: Vec<(f64, f64)> = pts
-            .into_iter()
-            .map(|(t, v)| (t * tu.factor, v * eu.factor))
-            .collect();
-        let l = Layer::time_line(label, pts, c);
-        energy_layers.push(if dashed { l.dashed() } else { l });
-    }
-    let xr = 0.0..(tmax * tu.factor).max(1e-300);
-    let sec = |layers: Vec<Layer>| (!layers.is_empty()).then(|| load_axis(&fu, fmax, layers));
-    let mut top = Panel::new(
-        format!("time ({})", tu.label),
-        "cumulative number of events",
-        xr.clone(),
-        from_zero(0.0, nmax),
-    );
-    top.layers = count_layers;
-    top.secondary = sec(load_layers.clone());
-    top.title = Some("Events".into());
-    let mut bottom = Panel::new(
-        format!("time ({})", tu.label),
-        format!("cumulative energy ({})", eu.label),
-        xr,
-        from_zero(0.0, emax * eu.factor),
-    );
-    bottom.layers = energy_layers;
-    bottom.secondary = sec(load_layers);
-    bottom.title = Some("Energy of the events".into());
-    let caption = format!(
-        "Top: the cumulative number of damage events (a bar reached ε_p) and ruptures (a bar broke). Bottom: their \
-         cumulative energy: for damage events the elastic energy stored in the bar at that moment, for ruptures the \
-         energy the bar dissipated. {}",
-        if ctx.compare() {
-            "Dashed: damage events, solid: ruptures, one colour per run."
-        } else {
-            "The load on the loaded boundary is on the right axis (dashed)."
-        }
-    );
-    Ok(vec![Built::new(
-        "events_cumulative",
-        caption,
-        Fig::grid(
-            "Cumulative bar events and their energy",
-            vec![top, bottom],
-            1,
-        ),
-    )])
+    (out, tmax)
 }
 
 /// The cumulative number and energy (J) of the events of one kind (ruptures or damage events)

@@ -9,14 +9,69 @@ use super::*;
 /// a log scale because the split of a specimen holds nearly all of it (10⁸–10¹⁰ times what came
 /// before on the Brazilian disk), and it follows the sources where a saturated count does not
 /// (docs/user-guide.md, "Read the hits' energy, not their count").
-pub fn ae_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
+pub fn ae_cumulative(ctx: &mut Ctx) -> Built {
     let runs = ae_runs(ctx);
     let tu = time_unit(ctx.runs);
-    let (mut counts, mut energies) = (Vec::new(), Vec::new());
-    let (mut tmax, mut nmax, mut fmax) = (0.0f64, 0.0f64, 0.0f64);
-    let (mut elo, mut ehi) = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut k = 0;
-    for &i in &runs {
+    let s = cumulative_series(ctx, &runs, &tu);
+    if s.counts.is_empty() {
+        return Err(why_no_ae(ctx, AeFile::Cumulative));
+    }
+    let load = load_axis(ctx, &runs, &tu, s.fmax).filter(|_| s.fmax > 0.0);
+    let time = Axis::time(&tu, s.tmax);
+    let hits = Axis::new("cumulative hits", from_zero(0.0, s.nmax));
+    let mut out = vec![Figure::single(
+        "ae_cumulative_hits",
+        "Cumulative AE hits",
+        "Cumulative number of AE hits of each source (a sensor, or the bar-event catalogue) over time, from \
+         ae/cumulative.csv, with the load on the right axis.",
+        Panel::new(time.clone(), hits).with(s.counts).right(load.clone()),
+    )];
+    if !s.energies.is_empty() {
+        let unit = ae_unit(ctx, &runs, "cumulative_energy").unwrap_or_else(|| "energy unit".into());
+        let (lo, hi) = (s.energy.lo, s.energy.hi);
+        let pad = 0.05 * (hi - lo).max(1.0);
+        let energy = Axis::new(
+            format!("log10 of the cumulative hit energy ({unit})"),
+            (lo - pad)..(hi + pad),
+        );
+        out.push(Figure::single(
+            "ae_cumulative_energy",
+            "Cumulative AE hit energy",
+            "The log10 of each sensor's cumulative hit energy over time, from ae/cumulative.csv, \
+             with the load on the right axis. Read activity here rather than in the hit count: \
+             under a continuous emission the count follows the acquisition's timing (at most one \
+             hit per HDT + HLT), the energy the sources.",
+            Panel::new(time, energy).with(s.energies).right(load),
+        ));
+    }
+    Ok(out)
+}
+
+/// The series of `ae/cumulative.csv`: the hits of each source and the log10 of each sensor's
+/// hit energy, with their extents and the largest load of the runs that have them.
+struct AeCumulative {
+    counts: Vec<Layer>,
+    energies: Vec<Layer>,
+    /// the latest time, s
+    tmax: f64,
+    nmax: f64,
+    /// the log10 of the energies
+    energy: Extent,
+    /// the largest load, N
+    fmax: f64,
+}
+
+/// The cumulative hits and hit energy of each source of the AE runs `runs`.
+fn cumulative_series(ctx: &Ctx, runs: &[usize], tu: &Unit) -> AeCumulative {
+    let mut s = AeCumulative {
+        counts: Vec::new(),
+        energies: Vec::new(),
+        tmax: 0.0,
+        nmax: 0.0,
+        energy: Extent::EMPTY,
+        fmax: 0.0,
+    };
+    for &i in runs {
         let r = &ctx.runs[i];
         let Some(c) = r.ae.as_ref().unwrap().cumulative.as_ref() else {
             continue;
@@ -26,85 +81,86 @@ pub fn ae_cumulative(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         };
         let energy = c.col("cumulative_energy");
         let src = sources(c);
-        for s in distinct(&src) {
-            let mut rows: Vec<usize> = (0..c.rows).filter(|&j| src[j] == s).collect();
+        for name in distinct(&src) {
+            let mut rows: Vec<usize> = (0..c.rows).filter(|&j| src[j] == name).collect();
             rows.sort_by(|&a, &b| t[a].total_cmp(&t[b]));
             let pts: Vec<(f64, f64)> = rows.iter().map(|&j| (t[j] * tu.factor, n[j])).collect();
             if let Some(&j) = rows.last() {
-                tmax = tmax.max(t[j]);
+                s.tmax = s.tmax.max(t[j]);
             }
-            nmax = nmax.max(bounds(pts.iter().map(|p| &p.1)).map(|b| b.1).unwrap_or(0.0));
-            let label = format!("{}{}", run_prefix(ctx, r), s);
-            if let Some(e) = energy.filter(|_| s != "catalogue") {
+            s.nmax = s
+                .nmax
+                .max(bounds(pts.iter().map(|p| &p.1)).map(|b| b.1).unwrap_or(0.0));
+            let (label, k) = (format!("{}{}", run_prefix(ctx, r), name), s.counts.len());
+            if let Some(e) = energy.filter(|_| name != "catalogue") {
                 let logs: Vec<(f64, f64)> = (rows.iter())
                     .filter(|&&j| e[j] > 0.0 && e[j].is_finite())
                     .map(|&j| (t[j] * tu.factor, e[j].log10()))
                     .collect();
                 if let Some(b) = bounds(logs.iter().map(|p| &p.1)) {
-                    (elo, ehi) = (elo.min(b.0), ehi.max(b.1));
-                    energies.push(Layer::time_line(label.clone(), logs, color(k)));
+                    (s.energy.lo, s.energy.hi) = (s.energy.lo.min(b.0), s.energy.hi.max(b.1));
+                    s.energies
+                        .push(Layer::time_line(label.clone(), logs, color(k)));
                 }
             }
-            counts.push(Layer::time_line(label, pts, color(k)));
-            k += 1;
+            s.counts.push(Layer::time_line(label, pts, color(k)));
         }
         if let Some(l) = &r.load {
-            fmax = fmax.max(bounds(&l.force).map(|b| b.1).unwrap_or(0.0));
+            s.fmax = s.fmax.max(bounds(&l.force).map(|b| b.1).unwrap_or(0.0));
         }
     }
-    if counts.is_empty() {
-        return Err(why_no_ae(ctx, AeFile::Cumulative));
-    }
-    let fu = si_unit(fmax, "N");
-    let with_load = |mut p: Panel| {
-        let load_layers: Vec<Layer> = (runs.iter())
-            .filter_map(|&i| load_layer(ctx, i, &tu, &fu))
-            .collect();
-        if !load_layers.is_empty() && fmax > 0.0 {
-            p.secondary = Some(load_axis(&fu, fmax, load_layers));
-        }
-        p
-    };
-    let xr = 0.0..(tmax * tu.factor).max(1e-300);
-    let time = format!("time ({})", tu.label);
-    let mut p = Panel::new(&time, "cumulative hits", xr.clone(), from_zero(0.0, nmax));
-    p.layers = counts;
-    let mut out = vec![Built::new(
-        "ae_cumulative_hits",
-        "Cumulative number of AE hits of each source (a sensor, or the bar-event catalogue) over time, from \
-         ae/cumulative.csv, with the load on the right axis."
-            .into(),
-        Fig::single("Cumulative AE hits", with_load(p)),
-    )];
-    if !energies.is_empty() {
-        let unit = ae_unit(ctx, &runs, "cumulative_energy").unwrap_or_else(|| "energy unit".into());
-        let pad = 0.05 * (ehi - elo).max(1.0);
-        let mut p = Panel::new(
-            time,
-            format!("log10 of the cumulative hit energy ({unit})"),
-            xr,
-            (elo - pad)..(ehi + pad),
-        );
-        p.layers = energies;
-        out.push(Built::new(
-            "ae_cumulative_energy",
-            "The log10 of each sensor's cumulative hit energy over time, from ae/cumulative.csv, \
-             with the load on the right axis. Read activity here rather than in the hit count: \
-             under a continuous emission the count follows the acquisition's timing (at most one \
-             hit per HDT + HLT), the energy the sources."
-                .into(),
-            Fig::single("Cumulative AE hit energy", with_load(p)),
-        ));
-    }
-    Ok(out)
+    s
 }
 
 /// The b-value of each sensor's hits and of the catalogue over time.
-pub fn ae_bvalue(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
+pub fn ae_bvalue(ctx: &mut Ctx) -> Built {
     let tu = time_unit(ctx.runs);
     let mut layers = Vec::new();
     let (mut tmax, mut blo, mut bhi) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
-    let mut k = 0;
+    for (k, (label, pts)) in bvalue_series(ctx, &tu).into_iter().enumerate() {
+        for p in &pts {
+            tmax = tmax.max(p.0);
+            let s = if p.2.is_finite() { p.2 } else { 0.0 };
+            blo = blo.min(p.1 - s);
+            bhi = bhi.max(p.1 + s);
+        }
+        let c = color(k);
+        let line: Series = pts.iter().map(|p| (p.0, p.1)).collect();
+        layers.push(Layer::line("", line.clone(), c).width(1));
+        if pts.len() > 300 {
+            layers.push(Layer::points(label, line, c, 2));
+        } else {
+            layers.push(Layer::ErrorBars {
+                label: Some(label),
+                pts,
+                color: c,
+            });
+        }
+    }
+    if layers.is_empty() {
+        return Err(why_no_ae(ctx, AeFile::Bvalue));
+    }
+    let panel = Panel::new(
+        Axis::of("end of the window", &tu, 0.0..tmax.max(1e-300) * 1.03),
+        Axis::new("b-value", padded(blo.min(bhi), bhi, 0.08)),
+    );
+    Ok(vec![Figure::single(
+        "ae_bvalue",
+        "b-value over time",
+        "The b-value of the hits in a sliding window, at the end time of each window, with its uncertainty σ as \
+         error bars (ae/bvalue_time.csv). A falling b-value means that larger events take a growing share: \
+         damage localising into a macro-crack.",
+        panel.with(layers),
+    )])
+}
+
+/// The b-values of the windows of one source: (end time, b, σ), sorted by time.
+type Windows = Vec<(f64, f64, f64)>;
+
+/// The b-values of each source of `ae/bvalue_time.csv` of every AE run, labelled, with the
+/// windows' end times in the unit `tu`.
+fn bvalue_series(ctx: &Ctx, tu: &Unit) -> Vec<(String, Windows)> {
+    let mut out = Vec::new();
     for &i in &ae_runs(ctx) {
         let r = &ctx.runs[i];
         let Some(c) = r.ae.as_ref().unwrap().bvalue.as_ref() else {
@@ -116,65 +172,21 @@ pub fn ae_bvalue(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         let sig = c.col("sigma");
         let src = sources(c);
         for s in distinct(&src) {
-            let mut pts: Vec<(f64, f64, f64)> = (0..c.rows)
+            let mut pts: Windows = (0..c.rows)
                 .filter(|&j| src[j] == s && b[j].is_finite() && t[j].is_finite())
                 .map(|j| {
-                    (
-                        t[j] * tu.factor,
-                        b[j],
-                        sig.map(|x| x[j]).unwrap_or(f64::NAN),
-                    )
+                    let sigma = sig.map(|x| x[j]).unwrap_or(f64::NAN);
+                    (t[j] * tu.factor, b[j], sigma)
                 })
                 .collect();
             if pts.is_empty() {
                 continue;
             }
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            for p in &pts {
-                tmax = tmax.max(p.0);
-                let s = if p.2.is_finite() { p.2 } else { 0.0 };
-                blo = blo.min(p.1 - s);
-                bhi = bhi.max(p.1 + s);
-            }
-            let c = color(k);
-            k += 1;
-            let label = format!("{}{}", run_prefix(ctx, r), s);
-            layers.push(Layer::line("", pts.iter().map(|p| (p.0, p.1)).collect(), c).width(1));
-            let many = pts.len() > 300;
-            if many {
-                layers.push(Layer::points(
-                    label,
-                    pts.iter().map(|p| (p.0, p.1)).collect(),
-                    c,
-                    2,
-                ));
-            } else {
-                layers.push(Layer::ErrorBars {
-                    label: Some(label),
-                    pts,
-                    color: c,
-                });
-            }
+            out.push((format!("{}{}", run_prefix(ctx, r), s), pts));
         }
     }
-    if layers.is_empty() {
-        return Err(why_no_ae(ctx, AeFile::Bvalue));
-    }
-    let mut p = Panel::new(
-        format!("end of the window ({})", tu.label),
-        "b-value",
-        0.0..tmax.max(1e-300) * 1.03,
-        padded(blo.min(bhi), bhi, 0.08),
-    );
-    p.layers = layers;
-    Ok(vec![Built::new(
-        "ae_bvalue",
-        "The b-value of the hits in a sliding window, at the end time of each window, with its uncertainty σ as \
-         error bars (ae/bvalue_time.csv). A falling b-value means that larger events take a growing share: \
-         damage localising into a macro-crack."
-            .into(),
-        Fig::single("b-value over time", p),
-    )])
+    out
 }
 
 /// The slope k of the RA–AF dividing line AF = k·RA (AF in Hz, RA in s per signal unit).
@@ -232,11 +244,89 @@ fn ra_af_slope(
 }
 
 /// The RA–AF classification of the hits, with the dividing line.
-pub fn ae_ra_af(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
-    let mut sets: Vec<(String, Series, RGBColor)> = Vec::new();
+pub fn ae_ra_af(ctx: &mut Ctx) -> Built {
+    let (sets, slope) = ra_af_sets(ctx);
+    if sets.iter().all(|s| s.1.is_empty()) {
+        return Err(why_no_ae(ctx, AeFile::Hits));
+    }
     let (mut ramax, mut afmax) = (0.0f64, 0.0f64);
+    for p in sets.iter().flat_map(|s| &s.1) {
+        ramax = ramax.max(p.0);
+        afmax = afmax.max(p.1);
+    }
+    let rau = pow10_unit(ramax, "s/unit");
+    let afu = si_unit(afmax, "Hz");
+    let ra = Axis::of(
+        "RA = rise time / amplitude",
+        &rau,
+        from_zero(0.0, ramax * rau.factor),
+    );
+    let af = Axis::of(
+        "AF = counts / duration",
+        &afu,
+        from_zero(0.0, afmax * afu.factor),
+    );
+    let (xr, yr) = (ra.range.clone(), af.range.clone());
+    let mut p = Panel::new(ra, af);
+    for (label, pts, c) in sets {
+        let pts = pts
+            .into_iter()
+            .map(|(a, b)| (a * rau.factor, b * afu.factor))
+            .collect();
+        p.layers.push(Layer::points(label, pts, c, 3));
+    }
+    let (line, slope_text) = dividing_line(slope, &rau, &afu, (xr.end, yr.end));
+    p.layers.extend(line);
+    Ok(vec![Figure::single(
+        "ae_ra_af",
+        "RA–AF crack classification",
+        format!(
+            "Average frequency (AF) against rise angle (RA) of every AE hit (ae/hits.csv). {}",
+            slope_text
+        ),
+        p,
+    )])
+}
+
+/// The dashed line AF = k·RA of the `slope` k (and where it was read) in the units `rau` and
+/// `afu`, up to the edges `ra_end`, `af_end` of the panel, and what the caption says of it.
+fn dividing_line(
+    slope: Option<(f64, &str)>,
+    rau: &Unit,
+    afu: &Unit,
+    (ra_end, af_end): (f64, f64),
+) -> (Option<Layer>, String) {
+    let Some((s, from)) = slope else {
+        let none = "No dividing line: neither ae/ae_summary.json nor the classes give its slope.";
+        return (None, none.to_string());
+    };
+    // AF[Hz] = s * RA[s/unit]  →  in display units
+    let kd = s * afu.factor / rau.factor;
+    let x_end = ra_end.min(if kd > 0.0 { af_end / kd } else { ra_end });
+    let line = Layer::line(
+        format!("dividing line AF = k·RA, k = {}", fmt_num(s)),
+        vec![(0.0, 0.0), (x_end, kd * x_end)],
+        BLACK,
+    )
+    .dashed();
+    let text = format!(
+        "The dashed line AF = k·RA with k = {} Hz per (s/unit), from {}, divides tensile cracks (above: high AF, low RA) \
+         from shear cracks (below).",
+        fmt_num(s),
+        from
+    );
+    (Some(line), text)
+}
+
+/// Sets of RA–AF points `(label, (RA, AF), colour)`, and the slope of the dividing line with
+/// where it was read.
+type RaAfSets = (Vec<(String, Series, RGBColor)>, Option<(f64, &'static str)>);
+
+/// The hits (RA, AF) of every AE run: by class for a single run, one set per run in a
+/// comparison; and the slope of the dividing line, from the first run that gives one.
+fn ra_af_sets(ctx: &Ctx) -> RaAfSets {
+    let mut sets = Vec::new();
     let mut slope = None;
-    let mut k = 0;
     for &i in &ae_runs(ctx) {
         let r = &ctx.runs[i];
         let ae = r.ae.as_ref().unwrap();
@@ -258,79 +348,26 @@ pub fn ae_ra_af(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
                 .filter(|&j| ra[j].is_finite() && af[j].is_finite())
                 .map(|j| (ra[j], af[j]))
                 .collect();
-            for p in &pts {
-                ramax = ramax.max(p.0);
-                afmax = afmax.max(p.1);
-            }
-            let label = if ctx.compare() {
-                format!("{} ({} hits)", r.label, pts.len())
+            let name = if ctx.compare() {
+                &r.label
+            } else if g.is_empty() {
+                "hits"
             } else {
-                format!(
-                    "{} ({} hits)",
-                    if g.is_empty() { "hits" } else { &g },
-                    pts.len()
-                )
+                &g
             };
+            let label = format!("{} ({} hits)", name, pts.len());
+            let class = g.to_ascii_lowercase();
             let c = if ctx.compare() {
                 color(i)
-            } else if g.to_ascii_lowercase().contains("shear") {
+            } else if class.contains("shear") {
                 color(1)
-            } else if g.to_ascii_lowercase().contains("tens") {
+            } else if class.contains("tens") {
                 color(0)
             } else {
-                color(k + 2)
+                color(sets.len() + 2)
             };
-            k += 1;
             sets.push((label, pts, c));
         }
     }
-    if sets.iter().all(|s| s.1.is_empty()) {
-        return Err(why_no_ae(ctx, AeFile::Hits));
-    }
-    let rau = pow10_unit(ramax, "s/unit");
-    let afu = si_unit(afmax, "Hz");
-    let xr = from_zero(0.0, ramax * rau.factor);
-    let yr = from_zero(0.0, afmax * afu.factor);
-    let mut p = Panel::new(
-        format!("RA = rise time / amplitude ({})", rau.label),
-        format!("AF = counts / duration ({})", afu.label),
-        xr.clone(),
-        yr.clone(),
-    );
-    for (label, pts, c) in sets {
-        let pts = pts
-            .into_iter()
-            .map(|(a, b)| (a * rau.factor, b * afu.factor))
-            .collect();
-        p.layers.push(Layer::points(label, pts, c, 3));
-    }
-    let mut slope_text =
-        "No dividing line: neither ae/ae_summary.json nor the classes give its slope.".to_string();
-    if let Some((s, from)) = slope {
-        // AF[Hz] = s * RA[s/unit]  →  in display units
-        let kd = s * afu.factor / rau.factor;
-        let x_end = xr.end.min(if kd > 0.0 { yr.end / kd } else { xr.end });
-        p.layers.push(
-            Layer::line(
-                format!("dividing line AF = k·RA, k = {}", fmt_num(s)),
-                vec![(0.0, 0.0), (x_end, kd * x_end)],
-                BLACK,
-            )
-            .dashed(),
-        );
-        slope_text = format!(
-            "The dashed line AF = k·RA with k = {} Hz per (s/unit), from {}, divides tensile cracks (above: high AF, low RA) \
-             from shear cracks (below).",
-            fmt_num(s),
-            from
-        );
-    }
-    Ok(vec![Built::new(
-        "ae_ra_af",
-        format!(
-            "Average frequency (AF) against rise angle (RA) of every AE hit (ae/hits.csv). {}",
-            slope_text
-        ),
-        Fig::single("RA–AF crack classification", p),
-    )])
+    (sets, slope)
 }

@@ -11,8 +11,9 @@
 //! | `projection` | the specimen's bounds and its projections, which the damage figures share |
 //! | `hit_stream` | hit amplitude against time, located events over the catalogue |
 //!
-//! Each builder returns the figures it could draw, or the reason it drew none. In compare mode
-//! (several runs) the series of each run get the run's colour and its label in the legend.
+//! Each builder fills in the figure description of `fig` ([`Figure`]) for each figure it can
+//! draw, or returns the reason it drew none. In compare mode (several runs) the series of each
+//! run get the run's colour and its label in the legend.
 
 use crate::fig::*;
 use crate::load::{AeData, AeFile, Events, Run};
@@ -43,25 +44,8 @@ pub use signals::ae_signals;
 
 type Series = Vec<(f64, f64)>;
 
-/// A figure ready to render, with the text that goes with it in the report.
-pub struct Built {
-    pub stem: String,
-    pub title: String,
-    pub caption: String,
-    pub fig: Fig,
-}
-
-impl Built {
-    /// The figure `fig`, written as `stem`; the report shows it under the figure's title.
-    pub(crate) fn new(stem: impl Into<String>, caption: String, fig: Fig) -> Self {
-        Built {
-            stem: stem.into(),
-            title: fig.title.clone(),
-            caption,
-            fig,
-        }
-    }
-}
+/// What a builder returns: the figures it drew, or why it drew none.
+pub type Built = Result<Vec<Figure>, String>;
 
 /// What the builders share: the runs, the options, and the snapshot meshes read so far.
 pub struct Ctx<'a> {
@@ -198,13 +182,17 @@ pub(crate) fn load_layer(ctx: &Ctx, i: usize, tu: &Unit, fu: &Unit) -> Option<La
     Some(Layer::time_line(label, pts, c).dashed().width(1))
 }
 
-/// The right axis of the loads, from zero to `fmax` newtons.
-pub(crate) fn load_axis(fu: &Unit, fmax: f64, layers: Vec<Layer>) -> Secondary {
-    Secondary {
-        y_label: format!("load ({})", fu.label),
-        yr: from_zero(0.0, fmax * fu.factor),
+/// The right axis of the loads of `runs` against time, from zero to `fmax` newtons (none when
+/// no run has a load).
+pub(crate) fn load_axis(ctx: &Ctx, runs: &[usize], tu: &Unit, fmax: f64) -> Option<Secondary> {
+    let fu = si_unit(fmax, "N");
+    let layers: Vec<Layer> = (runs.iter())
+        .filter_map(|&i| load_layer(ctx, i, tu, &fu))
+        .collect();
+    (!layers.is_empty()).then(|| Secondary {
+        y: Axis::of("load", &fu, from_zero(0.0, fmax * fu.factor)),
         layers,
-    }
+    })
 }
 
 // AE analysis figures (ae/)

@@ -61,10 +61,8 @@ pub(super) fn projection_panel(
 ) -> Panel {
     let f = lu.factor;
     let mut p = Panel::new(
-        format!("{} ({})", AXIS[h], lu.label),
-        format!("{} ({})", AXIS[v], lu.label),
-        padded(b[h].0 * f, b[h].1 * f, pad.0),
-        padded(b[v].0 * f, b[v].1 * f, pad.1),
+        Axis::of(AXIS[h], lu, padded(b[h].0 * f, b[h].1 * f, pad.0)),
+        Axis::of(AXIS[v], lu, padded(b[v].0 * f, b[v].1 * f, pad.1)),
     );
     p.equal_aspect = true;
     p
@@ -89,7 +87,7 @@ pub(super) fn silhouette(ctx: &mut Ctx, i: usize, h: usize, v: usize, f: f64) ->
         let p = m.points[k as usize];
         (p[h] * f, p[v] * f)
     };
-    let segs: Vec<[(f64, f64); 2]> = m.lines.iter().map(|l| [q(l[0]), q(l[1])]).collect();
+    let segs: Vec<Segment> = m.lines.iter().map(|l| [q(l[0]), q(l[1])]).collect();
     (!segs.is_empty()).then_some(Layer::Raster {
         label: None,
         segs,

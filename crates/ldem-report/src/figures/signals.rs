@@ -3,75 +3,37 @@
 use super::*;
 
 /// Each sensor's record against time, with the load.
-pub fn ae_signals(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
-    let tu = time_unit(ctx.runs);
+pub fn ae_signals(ctx: &mut Ctx) -> Built {
     let (panels_src, note) = signal_columns(ctx)?;
+    let record = |i: usize, n: &str| ctx.runs[i].sensors.as_ref().and_then(|s| s.col(n));
     // amplitude per panel, and the global one
-    let amp = |i: usize, n: &str| -> f64 {
-        ctx.runs[i]
-            .sensors
-            .as_ref()
-            .and_then(|s| s.col(n))
-            .and_then(bounds)
-            .map(|b| b.0.abs().max(b.1.abs()))
-            .unwrap_or(0.0)
-    };
-    let amps: Vec<f64> = panels_src.iter().map(|(i, n)| amp(*i, n)).collect();
+    let amps: Vec<f64> = (panels_src.iter())
+        .map(|(i, n)| record(*i, n).map_or(0.0, max_abs))
+        .collect();
     let gmax = amps.iter().cloned().fold(0.0, f64::max);
-    let au = pow10_unit(gmax, "m/s²");
-    let tmax = panels_src
-        .iter()
-        .filter_map(|(i, _)| {
-            ctx.runs[*i]
-                .sensors
-                .as_ref()
-                .and_then(|s| s.col("time_s"))
-                .and_then(bounds)
-        })
+    let tmax = (panels_src.iter())
+        .filter_map(|(i, _)| record(*i, "time_s").and_then(bounds))
         .fold(0.0f64, |m, b| m.max(b.1));
     let same_scale = ctx.compare();
-    let mut panels = Vec::new();
     let np = panels_src.len();
-    // short panels: the quantity goes into the panel title, the axis keeps only the unit
-    let short = np > 2;
-    for (k, (i, n)) in panels_src.iter().enumerate() {
-        let s = ctx.runs[*i].sensors.as_ref().unwrap();
-        let t = s.col("time_s").unwrap();
-        let v = s.col(n).unwrap();
-        let pts = scaled(t, v, &tu, &au);
-        let a = if same_scale { gmax } else { amps[k] } * au.factor;
-        let a = if a > 0.0 { a * 1.08 } else { 1.0 };
-        let x_label = if k + 1 == np {
-            format!("time ({})", tu.label)
-        } else {
-            String::new()
-        };
-        let y_label = if short {
-            au.label.clone()
-        } else {
-            format!("acceleration ({})", au.label)
-        };
-        let mut p = Panel::new(x_label, y_label, 0.0..(tmax * tu.factor).max(1e-300), -a..a);
-        let name = if ctx.compare() {
-            format!("{} — sensor {}", ctx.runs[*i].label, n)
-        } else {
-            format!("sensor {}", n)
-        };
-        p.title = Some(if short {
-            format!("{}: acceleration along its direction", name)
-        } else {
-            name
-        });
-        p.layers
-            .push(Layer::time_line("", pts, run_color(ctx, *i)).width(1));
-        panels.push(p);
-    }
+    let scales = SignalScales {
+        tu: time_unit(ctx.runs),
+        au: pow10_unit(gmax, "m/s²"),
+        tmax,
+        // short panels: the quantity goes into the panel title, the axis keeps only the unit
+        short: np > 2,
+    };
+    let panels = (panels_src.iter().enumerate())
+        .map(|(k, (i, n))| {
+            let amp = if same_scale { gmax } else { amps[k] };
+            signal_panel(ctx, (*i, n), amp, k + 1 == np, &scales)
+        })
+        .collect();
     let title = if same_scale {
         "AE signals (one vertical scale)"
     } else {
         "AE signals"
-    }
-    .to_string();
+    };
     let caption = format!(
         "Acceleration recorded by each virtual sensor along its direction, every time step (drawn as the minimum and \
          maximum of each pixel column, so every peak shows). {}{}",
@@ -82,11 +44,53 @@ pub fn ae_signals(ctx: &mut Ctx) -> Result<Vec<Built>, String> {
         },
         note
     );
-    Ok(vec![Built::new(
-        "ae_signals",
-        caption,
-        Fig::grid(title, panels, 1),
-    )])
+    Ok(vec![Figure::new("ae_signals", title, caption, panels)])
+}
+
+/// What the panels of the signals share: the units of time and acceleration, the latest time
+/// (s), and whether the panels are short.
+struct SignalScales {
+    tu: Unit,
+    au: Unit,
+    tmax: f64,
+    short: bool,
+}
+
+/// The record of sensor column `n` of run `i`, from −`amp` to `amp` (m/s²); the time axis is
+/// labelled on the `last` panel only.
+fn signal_panel(ctx: &Ctx, (i, n): (usize, &str), amp: f64, last: bool, s: &SignalScales) -> Panel {
+    let rec = ctx.runs[i].sensors.as_ref().unwrap();
+    let pts = scaled(
+        rec.col("time_s").unwrap(),
+        rec.col(n).unwrap(),
+        &s.tu,
+        &s.au,
+    );
+    let a = amp * s.au.factor;
+    let a = if a > 0.0 { a * 1.08 } else { 1.0 };
+    let mut x = Axis::time(&s.tu, s.tmax);
+    if !last {
+        x.label = String::new();
+    }
+    let y = if s.short {
+        s.au.label.clone()
+    } else {
+        format!("acceleration ({})", s.au.label)
+    };
+    let name = if ctx.compare() {
+        format!("{} — sensor {}", ctx.runs[i].label, n)
+    } else {
+        format!("sensor {}", n)
+    };
+    let title = if s.short {
+        format!("{}: acceleration along its direction", name)
+    } else {
+        name
+    };
+    let line = Layer::time_line("", pts, run_color(ctx, i)).width(1);
+    Panel::new(x, Axis::new(y, -a..a))
+        .titled(title)
+        .with(vec![line])
 }
 
 /// The sensor columns to draw, as (run, column), at most six (in a comparison of many, the
