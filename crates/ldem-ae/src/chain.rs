@@ -80,10 +80,8 @@ impl SensorChain {
 /// The `acquisition` of each sensor of `run_dir/model.json` that has one, by name (none without
 /// the file).
 pub fn sensor_chains(run_dir: &Path) -> BTreeMap<String, SensorChain> {
-    let Ok(text) = std::fs::read_to_string(run_dir.join("model.json")) else {
-        return BTreeMap::new();
-    };
-    let Ok(m) = serde_json::from_str::<serde_json::Value>(&text) else {
+    // (a model.json of a newer major format is not read: its keys may mean something else)
+    let Ok(m) = ldem_format::json::read_value(&run_dir.join("model.json"), "model.json") else {
         return BTreeMap::new();
     };
     let list = m

@@ -234,8 +234,7 @@ pub struct LocationSummary {
 /// The sensors' positions of `run_dir/model.json` in the order of `names`, and its P-wave
 /// speed; `None` without the file or a sensor of `names`.
 fn sensor_geometry(run_dir: &Path, names: &[String]) -> Option<(Vec<[f64; 3]>, Option<f64>)> {
-    let text = std::fs::read_to_string(run_dir.join("model.json")).ok()?;
-    let m: serde_json::Value = serde_json::from_str(&text).ok()?;
+    let m = ldem_format::json::read_value(&run_dir.join("model.json"), "model.json").ok()?;
     let list = m.get("sensors")?.as_array()?;
     let pos = names
         .iter()

@@ -331,10 +331,8 @@ fn run_dir(out: &Path, case: &Case, seed: u64) -> PathBuf {
 
 /// Whether the run folder holds a run that reached its end.
 fn finished(dir: &Path) -> bool {
-    std::fs::read_to_string(dir.join("summary.json"))
-        .ok()
-        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-        .is_some_and(|s| s["completed"] == true && !dir.join("checkpoint.bin").exists())
+    ldem::format::Summary::read(dir)
+        .is_ok_and(|s| s.completed && !dir.join("checkpoint.bin").exists())
 }
 
 /// Runs the jobs not yet finished, `jobs_at_once` at a time, with one line per run.

@@ -5,9 +5,9 @@
 //! `mean ± t(0.975, n−1)·s/√n`.
 
 use anyhow::{Context, Result};
+use ldem::format::{ChannelPeak, Records, Summary};
 use ldem_report::stats;
 use serde_json::Value;
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 fn read_json(path: &Path) -> Option<Value> {
@@ -22,44 +22,69 @@ struct RunMetrics {
     values: Vec<(String, f64)>,
 }
 
-/// The metrics of one run folder (NaN where absent), each channel's of `channels`.
+/// The metrics of one run folder (NaN where absent), each channel's of `channels`; none for
+/// a folder without a `summary.json` this build reads.
 fn metrics(dir: &Path, channels: &[String]) -> Option<RunMetrics> {
-    let s = read_json(&dir.join("summary.json"))?;
+    let s = Summary::read(dir).ok()?;
     let ae = read_json(&dir.join("ae/ae_summary.json"));
-    let num = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
+    let b = ae
+        .as_ref()
+        .and_then(|a| a["catalogue"]["bvalue"]["tinti_mulargia"]["b"].as_f64());
     let mut m = vec![
-        ("simulated_time_s".to_string(), num(&s["simulated_time_s"])),
-        ("failure_time_s".into(), num(&s["failure_time_s"])),
-        ("damage_j".into(), num(&s["energy"]["damage_j"])),
-        ("bars_broken".into(), num(&s["bars_broken"])),
-        ("balance_error".into(), num(&s["energy"]["balance_error"])),
+        ("simulated_time_s".to_string(), s.simulated_time_s),
         (
-            "b_catalogue".into(),
-            ae.as_ref().map_or(f64::NAN, |a| {
-                num(&a["catalogue"]["bvalue"]["tinti_mulargia"]["b"])
-            }),
+            "failure_time_s".into(),
+            s.failure_time_s.unwrap_or(f64::NAN),
         ),
+        ("damage_j".into(), s.energy.damage_j),
+        ("bars_broken".into(), s.bars_broken as f64),
+        ("balance_error".into(), s.energy.balance_error),
+        ("b_catalogue".into(), b.unwrap_or(f64::NAN)),
     ];
     for c in channels {
-        let ch = &s["channels"][c];
-        m.push((format!("{c}_peak_force_n"), num(&ch["peak_force_n"])));
+        let ch = s.channels.get(c);
+        let of = |f: fn(&ChannelPeak) -> f64| ch.map_or(f64::NAN, f);
+        m.push((format!("{c}_peak_force_n"), of(|p| p.peak_force_n)));
         m.push((
             format!("{c}_displacement_at_peak_m"),
-            num(&ch["displacement_at_peak_m"]),
+            of(|p| p.displacement_at_peak_m),
         ));
-        m.push((format!("{c}_peak_time_s"), num(&ch["peak_time_s"])));
+        m.push((format!("{c}_peak_time_s"), of(|p| p.peak_time_s)));
     }
     Some(RunMetrics {
-        completed: s["completed"] == true,
-        stopped_by: s["stopped_by"].as_str().unwrap_or("").to_string(),
+        completed: s.completed,
+        stopped_by: s.stopped_by,
         values: m,
     })
 }
 
-/// A varied value as a field of `study.csv`: a string without its quotes, an array with its
-/// commas turned to spaces (`[16, 32, 4]` → `[16 32 4]`), so that no field holds a comma.
+/// A varied value as a field of `study.csv`: a string without its TOML quotes (the CSV writer
+/// quotes it if it holds a comma), an array with its elements apart by spaces
+/// (`[16, 32, 4]` → `[16 32 4]`, docs/files.md).
 fn csv_field(value: &str) -> String {
-    value.trim_matches('"').replace(", ", " ").replace(',', " ")
+    if value.starts_with('[') {
+        value.replace(", ", " ").replace(',', " ")
+    } else {
+        value.trim_matches('"').to_string()
+    }
+}
+
+/// The channels of every run (a study over presets has different ones), in order of first
+/// appearance.
+fn channels_of(jobs: &[(usize, u64)], dir_of: &impl Fn(usize, u64) -> PathBuf) -> Vec<String> {
+    let mut channels: Vec<String> = Vec::new();
+    for &(k, s) in jobs {
+        for c in Summary::read(&dir_of(k, s))
+            .map(|s| s.channels)
+            .unwrap_or_default()
+            .into_keys()
+        {
+            if !channels.contains(&c) {
+                channels.push(c);
+            }
+        }
+    }
+    channels
 }
 
 /// Writes `out/study.csv` and `out/summary.csv` for the runs `jobs` (case index, seed) of the
@@ -72,75 +97,62 @@ pub fn write(
     jobs: &[(usize, u64)],
     dir_of: impl Fn(usize, u64) -> PathBuf,
 ) -> Result<usize> {
-    // the channels of every run (a study over presets has different ones), in order of first
-    // appearance; a run without one has NaN there
-    let mut channels: Vec<String> = Vec::new();
-    for &(k, s) in jobs {
-        if let Some(o) = read_json(&dir_of(k, s).join("summary.json"))
-            .and_then(|s| s["channels"].as_object().cloned())
-        {
-            for c in o.keys() {
-                if !channels.contains(c) {
-                    channels.push(c.clone());
-                }
-            }
-        }
-    }
-    let mut study = String::from("case");
-    keys.iter().for_each(|k| write!(study, ",{k}").unwrap());
+    // a run without one of the channels has NaN there
+    let channels = channels_of(jobs, &dir_of);
     let mut names: Vec<String> = Vec::new();
     let mut per_case: Vec<Vec<Vec<f64>>> = vec![Vec::new(); cases.len()];
-    let mut rows = 0;
+    let mut rows: Vec<Vec<String>> = Vec::new();
     for &(k, seed) in jobs {
-        let Some(RunMetrics {
-            completed,
-            stopped_by: stopped,
-            values: m,
-        }) = metrics(&dir_of(k, seed), &channels)
-        else {
+        let Some(run) = metrics(&dir_of(k, seed), &channels) else {
             continue;
         };
         if names.is_empty() {
-            names = m.iter().map(|x| x.0.clone()).collect();
-            write!(study, ",seed,stopped_by,completed").unwrap();
-            names.iter().for_each(|n| write!(study, ",{n}").unwrap());
-            study.push('\n');
+            names = run.values.iter().map(|x| x.0.clone()).collect();
         }
-        write!(study, "{}", cases[k].0).unwrap();
-        cases[k]
-            .1
-            .iter()
-            .for_each(|v| write!(study, ",{}", csv_field(v)).unwrap());
-        write!(study, ",{seed},{stopped},{completed}").unwrap();
-        m.iter().for_each(|x| write!(study, ",{}", x.1).unwrap());
-        study.push('\n');
-        rows += 1;
-        if completed {
-            per_case[k].push(m.iter().map(|x| x.1).collect());
+        let mut row = vec![cases[k].0.clone()];
+        row.extend(cases[k].1.iter().map(|v| csv_field(v)));
+        row.extend([seed.to_string(), run.stopped_by, run.completed.to_string()]);
+        row.extend(run.values.iter().map(|x| x.1.to_string()));
+        rows.push(row);
+        if run.completed {
+            per_case[k].push(run.values.iter().map(|x| x.1).collect());
         }
     }
-    if names.is_empty() {
-        study.push_str(",seed,stopped_by,completed\n");
-    }
-    let mut summary = String::from("case,metric,n,mean,std,cv,ci95_low,ci95_high\n");
+    let mut study = Records::new();
+    let header = ["seed", "stopped_by", "completed"].map(String::from);
+    study.text(
+        std::iter::once(&"case".to_string())
+            .chain(keys)
+            .chain(&header)
+            .chain(&names),
+    );
+    rows.iter().for_each(|r| study.text(r));
+    let mut summary = Records::new();
+    summary.text([
+        "case",
+        "metric",
+        "n",
+        "mean",
+        "std",
+        "cv",
+        "ci95_low",
+        "ci95_high",
+    ]);
     for (k, runs) in per_case.iter().enumerate() {
         for (j, name) in names.iter().enumerate() {
             let v: Vec<f64> = runs.iter().map(|r| r[j]).collect();
             let (n, mean, sd, cv, lo, hi) = stats(&v);
             if n > 0 {
-                writeln!(
-                    summary,
-                    "{},{name},{n},{mean},{sd},{cv},{lo},{hi}",
-                    cases[k].0
-                )
-                .unwrap();
+                let numbers = [mean, sd, cv, lo, hi].map(|x| x.to_string());
+                let head = [cases[k].0.clone(), name.clone(), n.to_string()];
+                summary.text(head.iter().chain(&numbers));
             }
         }
     }
-    for (file, text) in [("study.csv", &study), ("summary.csv", &summary)] {
+    for (file, mut records) in [("study.csv", study), ("summary.csv", summary)] {
         let p = out.join(file);
-        ldem_vtk::replace::replace(&p, text.as_bytes())
+        ldem_vtk::replace::replace(&p, &records.take())
             .with_context(|| format!("writing {}", p.display()))?;
     }
-    Ok(rows)
+    Ok(rows.len())
 }

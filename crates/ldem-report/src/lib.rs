@@ -25,7 +25,6 @@ mod load;
 mod plot;
 mod stats;
 mod study;
-mod table;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;

@@ -1,7 +1,7 @@
 //! Reading one run folder: every input file is optional, and each one that is missing, empty or
 //! cut short adds a problem instead of stopping the report.
 
-use crate::table::{read_csv, read_problem, Table};
+use ldem_format::{read_csv, read_problem, Table};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -131,14 +131,19 @@ fn read_json(dir: &Path, name: &str, problems: &mut Vec<String>) -> Option<Value
     let text = std::fs::read_to_string(dir.join(name))
         .map_err(|e| problems.push(read_problem(name, &e)))
         .ok()?;
-    serde_json::from_str::<Value>(&text)
+    let value = serde_json::from_str::<Value>(&text)
         .map_err(|e| {
             problems.push(format!(
                 "{} unreadable ({}): its values are not shown",
                 name, e
             ))
         })
-        .ok()
+        .ok()?;
+    // a file of a newer major format is not read: its keys may mean something else
+    ldem_format::json::check_value(name, &value)
+        .map_err(|e| problems.push(format!("{e}: its values are not shown")))
+        .ok()?;
+    Some(value)
 }
 
 /// The `title = "..."` of a deck, read without a TOML library: the first top-level `title` key.

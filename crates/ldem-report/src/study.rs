@@ -8,8 +8,8 @@ use crate::fig::*;
 use crate::load::{load_run, LoadCurve};
 use crate::plot::*;
 use crate::stats::stats;
-use crate::table::{read_csv, Table};
 use crate::{render_all, ReportError, ReportOptions, ReportOutcome};
+use ldem_format::{read_csv, Table};
 use plotters::style::RGBColor;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -403,15 +403,11 @@ fn mean_curve(curves: &[(u64, LoadCurve)], du: &Unit, fu: &Unit) -> Option<Layer
 
 /// The varied keys of `study.csv`: the columns between `case` and `seed`.
 fn varied_keys(dir: &Path) -> Result<Vec<String>, ReportError> {
-    let text = std::fs::read_to_string(dir.join("study.csv"))
-        .map_err(|e| ReportError::Study(crate::table::read_problem("study.csv", &e)))?;
-    let header: Vec<String> = text
-        .lines()
-        .next()
-        .unwrap_or("")
-        .split(',')
-        .map(|s| s.trim().to_string())
-        .collect();
+    let loaded = read_csv(dir, "study.csv", &[], &[]);
+    let Some(t) = loaded.table else {
+        return Err(ReportError::Study(loaded.problems.join("; ")));
+    };
+    let header = t.names;
     match header.iter().position(|h| h == "seed") {
         Some(k) if header[0] == "case" => Ok(header[1..k].to_vec()),
         _ => Err(ReportError::Study(

@@ -28,8 +28,9 @@ mod sys;
 
 pub use deck::Deck;
 pub use error::{ModelError, RunError};
+pub use ldem_format as format;
+pub use ldem_format::Summary;
 pub use model::Model;
 pub use run::options::{Progress, RunOptions};
-pub use run::summary::Summary;
 pub use run::time_loop::run;
 pub use solver::{Solver, State};

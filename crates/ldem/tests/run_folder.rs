@@ -157,7 +157,10 @@ fn run_folder_has_every_file_of_the_contract() {
     assert_eq!(sens.lines().count() as u64 - 1, model.steps);
     // events: counts match the summary
     let ev = std::fs::read_to_string(out.join("events.csv")).unwrap();
-    assert_eq!(ev.lines().next().unwrap(), ldem::run::output::EVENTS_HEADER);
+    assert_eq!(
+        ev.lines().next().unwrap(),
+        ldem::run::output::EVENTS_HEADER.join(",")
+    );
     let ruptures = ev.lines().filter(|l| l.contains(",rupture,")).count();
     let damages = ev.lines().filter(|l| l.contains(",damage,")).count();
     assert!(

@@ -18,8 +18,8 @@
 use crate::fig::*;
 use crate::load::{AeData, AeFile, Events, Run};
 use crate::plot::*;
-use crate::table::Table;
 use crate::ReportOptions;
+use ldem_format::Table;
 use ldem_vtk::VtuMesh;
 use plotters::prelude::*;
 use std::collections::HashMap;

@@ -28,6 +28,7 @@ pub fn model_json(model: &Model) -> Value {
         })
     };
     json!({
+        "format_version": ldem_format::FORMAT_VERSION,
         "title": deck.title,
         "nodes": model.nodes(),
         "bars": model.bars(),

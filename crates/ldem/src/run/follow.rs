@@ -12,8 +12,8 @@ use crate::run::checkpoint::Checkpoint;
 use crate::run::control::Control;
 use crate::run::observers::Peaks;
 use crate::run::options::{solver_of, RunOptions};
-use crate::run::summary::Summary;
 use crate::solver::State;
+use ldem_format::Summary;
 use std::path::Path;
 
 /// Steps rank `options.ranks`' part of `model` until rank 0 stops the run; returns a summary

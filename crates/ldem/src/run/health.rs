@@ -22,28 +22,7 @@
 use crate::model::{Model, KINETIC_FACTOR_OF_WORK};
 use crate::solver::node_scan::NodeScan;
 use crate::solver::{State, StepMeasures};
-use serde::Serialize;
-
-/// What went wrong, where and when (`summary.json` `instability`).
-#[derive(Clone, Debug, Serialize, PartialEq)]
-pub struct Instability {
-    /// `non_finite`, `runaway`, `energy`, `platen_travel` or `platen_reach`.
-    pub kind: String,
-    /// Time `t_n` of the state in which it was seen, s.
-    pub time_s: f64,
-    /// Step at which it was seen.
-    pub step: u64,
-    /// The node, if one is to blame.
-    pub node: Option<usize>,
-    /// Its initial position, m.
-    pub position_m: Option<[f64; 3]>,
-    /// What was measured (a speed in m/s, an energy in J; NaN or ±inf for `non_finite`).
-    pub value: f64,
-    /// The limit it broke (m/s or J; 0 for `non_finite`).
-    pub limit: f64,
-    /// What happened and what to do, in words.
-    pub message: String,
-}
+use ldem_format::Instability;
 
 /// The run's health checks and their limits.
 #[derive(Clone, Debug)]

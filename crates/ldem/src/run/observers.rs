@@ -9,14 +9,15 @@
 use crate::error::RunError;
 use crate::model::Model;
 use crate::run::checkpoint::{Checkpoint, EnergyTally, EventCounts};
-use crate::run::health::{HealthMonitor, Instability};
+use crate::run::health::HealthMonitor;
 use crate::run::output::{
     event_row, history_header, history_row, mean_displacement, resistance, CsvFile, LoadCells,
     Snapshots, EVENTS_HEADER,
 };
-use crate::run::summary::{ChannelPeak, EnergySummary};
 use crate::solver::node_scan::NodeScan;
 use crate::solver::{BarEvent, EventKind, Solver, State, StepMeasures};
+use ldem_format::Instability;
+use ldem_format::{ChannelPeak, EnergySummary};
 use std::path::Path;
 
 /// Opens a CSV file of the run folder: afresh, or after the `rows` of a checkpoint.
@@ -43,7 +44,7 @@ pub struct Events {
 impl Events {
     /// `out/events.csv`, afresh or after `rows`.
     pub fn open(out: &Path, counts: EventCounts, rows: Option<u64>) -> Result<Self, RunError> {
-        let file = open_csv(out, "events.csv", &[EVENTS_HEADER.to_string()], rows)?;
+        let file = open_csv(out, "events.csv", &EVENTS_HEADER.map(String::from), rows)?;
         Ok(Events { file, counts })
     }
 
@@ -62,7 +63,7 @@ impl Events {
                     c.rupture_events += 1;
                 }
             }
-            self.file.line(&event_row(e, model.deck.solver.duration))?;
+            self.file.text(&event_row(e, model.deck.solver.duration))?;
         }
         Ok(())
     }

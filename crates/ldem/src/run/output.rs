@@ -9,6 +9,7 @@ use crate::solver::snapshot_arrays::{
     material_arrays, snapshot_arrays, SnapshotArray, STATE_ARRAYS,
 };
 use crate::solver::{bar_state, BarEvent, Solver, State, StepMeasures};
+use ldem_format::Records;
 use ldem_vtk::{Field, FieldData, Lines, Producer, Push, PvdWriter, Values};
 use std::cell::{Cell, RefCell};
 use std::fs::File;
@@ -23,13 +24,13 @@ pub fn io_error(path: &Path, error: std::io::Error) -> RunError {
     }
 }
 
-/// A CSV file written row by row. Rows gather in a buffer that goes to the file whole, at a
-/// flush or when it passes [`CSV_BUFFER`], in one write: the file always ends on a complete row,
-/// also when the run is killed.
+/// A CSV file written row by row through [`ldem_format::Records`]. Rows gather in a buffer of
+/// whole records that goes to the file at a flush or when it passes [`CSV_BUFFER`], in one
+/// write: the file always ends on a complete row, also when the run is killed.
 pub struct CsvFile {
     path: PathBuf,
     out: File,
-    buffer: Vec<u8>,
+    buffer: Records,
     /// Data rows written (the header not counted).
     pub rows: u64,
 }
@@ -50,11 +51,11 @@ impl CsvFile {
         let f = File::create(&path).map_err(|e| io_error(&path, e))?;
         let mut c = CsvFile {
             out: f,
-            buffer: Vec::with_capacity(CSV_BUFFER),
+            buffer: Records::new(),
             path,
             rows: 0,
         };
-        c.line(&header.join(","))?;
+        c.text(header)?;
         c.rows = 0;
         Ok(c)
     }
@@ -82,31 +83,23 @@ impl CsvFile {
         std::io::Seek::seek(&mut f, std::io::SeekFrom::End(0)).map_err(|e| io_error(&path, e))?;
         Ok(CsvFile {
             out: f,
-            buffer: Vec::with_capacity(CSV_BUFFER),
+            buffer: Records::new(),
             path,
             rows,
         })
     }
 
-    /// Writes one line.
-    pub fn line(&mut self, text: &str) -> Result<(), RunError> {
+    /// Writes a row of text fields (quoted where one holds a comma).
+    pub fn text<T: AsRef<[u8]>>(&mut self, fields: &[T]) -> Result<(), RunError> {
         self.rows += 1;
-        self.buffer.extend_from_slice(text.as_bytes());
-        self.buffer.push(b'\n');
+        self.buffer.text(fields);
         self.spill()
     }
 
     /// Writes a row of numbers.
     pub fn numbers(&mut self, values: &[f64]) -> Result<(), RunError> {
         self.rows += 1;
-        for (i, v) in values.iter().enumerate() {
-            if i > 0 {
-                self.buffer.push(b',');
-            }
-            // writing into a Vec cannot fail
-            let _ = write!(self.buffer, "{v:.9e}");
-        }
-        self.buffer.push(b'\n');
+        self.buffer.numbers(values);
         self.spill()
     }
 
@@ -120,11 +113,12 @@ impl CsvFile {
 
     /// Writes the gathered rows to the file, whole.
     pub fn flush(&mut self) -> Result<(), RunError> {
+        if self.buffer.is_empty() {
+            return Ok(());
+        }
         self.out
-            .write_all(&self.buffer)
-            .map_err(|e| io_error(&self.path, e))?;
-        self.buffer.clear();
-        Ok(())
+            .write_all(&self.buffer.take())
+            .map_err(|e| io_error(&self.path, e))
     }
 }
 
@@ -326,45 +320,61 @@ pub fn resistance(force: [f64; 3], direction: [f64; 3]) -> f64 {
 }
 
 /// Columns of `events.csv`.
-pub const EVENTS_HEADER: &str = "time_s,t_norm,bar,kind,type,x_m,y_m,z_m,critical_strain,energy_j";
+pub const EVENTS_HEADER: [&str; 10] = [
+    "time_s",
+    "t_norm",
+    "bar",
+    "kind",
+    "type",
+    "x_m",
+    "y_m",
+    "z_m",
+    "critical_strain",
+    "energy_j",
+];
 
-/// One row of `events.csv`, normalising time by `t_ref`.
-pub fn event_row(e: &BarEvent, t_ref: f64) -> String {
+/// The fields of one row of `events.csv`, normalising time by `t_ref`.
+pub fn event_row(e: &BarEvent, t_ref: f64) -> [String; 10] {
     let p = e.midpoint;
-    format!(
-        "{:.9e},{:.6e},{},{},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}",
-        e.time,
-        e.time / t_ref,
-        e.bar,
-        e.kind.name(),
-        e.bar_type.name(),
-        p[0],
-        p[1],
-        p[2],
-        e.critical_strain,
-        e.energy
-    )
+    [
+        format!("{:.9e}", e.time),
+        format!("{:.6e}", e.time / t_ref),
+        e.bar.to_string(),
+        e.kind.name().to_string(),
+        e.bar_type.name().to_string(),
+        format!("{:.6e}", p[0]),
+        format!("{:.6e}", p[1]),
+        format!("{:.6e}", p[2]),
+        format!("{:.6e}", e.critical_strain),
+        format!("{:.6e}", e.energy),
+    ]
 }
 
 /// Rewrites the `t_norm` column of an events file for a new reference time (the time of
 /// failure, known only at the end).
 pub fn renormalise_events(path: &Path, t_ref: f64) -> Result<(), RunError> {
-    let text = std::fs::read_to_string(path).map_err(|e| io_error(path, e))?;
-    let mut out = String::with_capacity(text.len());
-    for (i, line) in text.lines().enumerate() {
-        if i == 0 {
-            out.push_str(line);
-        } else {
-            let mut parts = line.splitn(3, ',');
-            let t = parts.next().unwrap_or("");
-            let _old = parts.next();
-            let rest = parts.next().unwrap_or("");
-            let tv: f64 = t.parse().unwrap_or(f64::NAN);
-            out.push_str(&format!("{t},{:.6e},{rest}", tv / t_ref));
+    let text = std::fs::read(path).map_err(|e| io_error(path, e))?;
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(text.as_slice());
+    let mut out = Records::new();
+    for (i, r) in reader.byte_records().enumerate() {
+        let mut r = r.map_err(|e| io_error(path, std::io::Error::other(e)))?;
+        if i > 0 && r.len() > 1 {
+            let t: f64 = std::str::from_utf8(&r[0])
+                .ok()
+                .and_then(|t| t.parse().ok())
+                .unwrap_or(f64::NAN);
+            let fields: Vec<Vec<u8>> = r.iter().map(<[u8]>::to_vec).collect();
+            r.clear();
+            r.push_field(&fields[0]);
+            r.push_field(format!("{:.6e}", t / t_ref).as_bytes());
+            fields[2..].iter().for_each(|f| r.push_field(f));
         }
-        out.push('\n');
+        out.text(&r);
     }
-    ldem_vtk::replace::replace(path, out.as_bytes()).map_err(|e| io_error(path, e))
+    ldem_vtk::replace::replace(path, &out.take()).map_err(|e| io_error(path, e))
 }
 
 /// Writes VTK snapshots and their collection file.

@@ -11,8 +11,9 @@ use crate::run::control::Control;
 use crate::run::observers::{Failure, Observers, Peaks};
 use crate::run::options::{solver_of, Progress, RunOptions};
 use crate::run::output::{io_error, renormalise_events};
-use crate::run::summary::{Stop, Summary};
+use crate::run::summary::{write_summary, Stop};
 use crate::solver::{BarEvent, Solver, State};
+use ldem_format::Summary;
 use std::path::Path;
 use std::sync::atomic::Ordering;
 use std::time::Instant;
@@ -64,6 +65,7 @@ fn open_folder(
         serde_json::to_string_pretty(&model_json(model)).unwrap_or_default(),
     )?;
     let summary = Summary {
+        format_version: ldem_format::FORMAT_VERSION.into(),
         title: deck.title.clone(),
         time_step_s: model.time_step,
         threads,
@@ -76,7 +78,7 @@ fn open_folder(
         warnings: model.warnings.clone(),
         ..Default::default()
     };
-    summary.write(out)?;
+    write_summary(&summary, out)?;
     Ok(summary)
 }
 
@@ -338,7 +340,7 @@ fn close_folder(
     summary.t_norm_reference = reference.into();
     summary.t_norm_reference_s = t_ref;
     // the summary first, so that a failure writing the last snapshot cannot lose it
-    let written = renormalised.and_then(|_| summary.write(out));
+    let written = renormalised.and_then(|_| write_summary(summary, out));
     // the state at the end: one more snapshot
     let last = (obs.snapshots.writer.as_mut()).map_or(Ok(()), |w| w.write(model, state, solver));
     written.and(last)?;

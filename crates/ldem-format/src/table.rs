@@ -1,4 +1,5 @@
-//! A tolerant reader of the run folder's CSV files into columns.
+//! A tolerant reader of the run folder's CSV files into columns, through the `csv` crate
+//! (a quoted field may hold a comma).
 //!
 //! The files of a run that was cut short may end in a half-written line: such a last line is
 //! dropped and reported ("events.csv truncated at line 123: drew the 121 rows before"), never
@@ -10,23 +11,28 @@ use std::path::Path;
 /// Columns of one CSV file.
 #[derive(Debug, Clone, Default)]
 pub struct Table {
+    /// The header's column names.
     pub names: Vec<String>,
     /// One vector per column; text columns hold NaN here.
     pub cols: Vec<Vec<f64>>,
     /// For text columns, the text of each row.
     pub text: Vec<Option<Vec<String>>>,
+    /// Rows read.
     pub rows: usize,
 }
 
 impl Table {
+    /// The column named `name`.
     pub fn index(&self, name: &str) -> Option<usize> {
         self.names.iter().position(|n| n == name)
     }
 
+    /// The numbers of column `name`.
     pub fn col(&self, name: &str) -> Option<&[f64]> {
         self.index(name).map(|i| self.cols[i].as_slice())
     }
 
+    /// The text of column `name`, if it was read as text.
     pub fn text(&self, name: &str) -> Option<&[String]> {
         self.index(name).and_then(|i| self.text[i].as_deref())
     }
@@ -34,7 +40,9 @@ impl Table {
 
 /// What reading a CSV file gave: the table (if any) and the problems met.
 pub struct Loaded {
+    /// The table, unless the file could not be read at all.
     pub table: Option<Table>,
+    /// What was wrong, one sentence each.
     pub problems: Vec<String>,
 }
 
@@ -57,8 +65,8 @@ pub fn read_problem(name: &str, e: &std::io::Error) -> String {
     }
 }
 
+/// A field as a number: empty or `nan` is NaN, `inf` infinite, `true`/`false` 1/0.
 fn parse_num(s: &str) -> Option<f64> {
-    let s = s.trim();
     if s.is_empty() {
         return Some(f64::NAN);
     }
@@ -75,22 +83,39 @@ fn parse_num(s: &str) -> Option<f64> {
     }
 }
 
+/// The records of a CSV text with the line each starts on (1-based), trimmed, blank lines
+/// left out; a record the `csv` crate cannot read ends the list.
+fn records(bytes: &[u8]) -> Vec<(usize, Vec<String>)> {
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(bytes);
+    let mut out = Vec::new();
+    for r in reader.byte_records() {
+        let Ok(r) = r else { break };
+        let line = r.position().map_or(0, |p| p.line() as usize);
+        let fields: Vec<String> = r
+            .iter()
+            .map(|f| String::from_utf8_lossy(f).into_owned())
+            .collect();
+        if !(fields.len() == 1 && fields[0].is_empty()) {
+            out.push((line, fields));
+        }
+    }
+    out
+}
+
 /// Reads `dir/name`; `text_cols` are kept as text. `required` columns must be in the header.
 pub fn read_csv(dir: &Path, name: &str, text_cols: &[&str], required: &[&str]) -> Loaded {
     let bytes = match std::fs::read(dir.join(name)) {
         Ok(b) => b,
         Err(e) => return Loaded::failed(read_problem(name, &e)),
     };
-    let text = String::from_utf8_lossy(&bytes);
-    let mut lines = text.split('\n').enumerate();
-    let header = loop {
-        match lines.next() {
-            Some((_, l)) if l.trim().is_empty() => continue,
-            Some((_, l)) => break l.trim_end_matches('\r'),
-            None => return Loaded::failed(format!("{} is empty", name)),
-        }
+    let mut all = records(&bytes).into_iter();
+    let Some((_, names)) = all.next() else {
+        return Loaded::failed(format!("{} is empty", name));
     };
-    let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
     let missing: Vec<&str> = required
         .iter()
         .copied()
@@ -99,103 +124,76 @@ pub fn read_csv(dir: &Path, name: &str, text_cols: &[&str], required: &[&str]) -
     if !missing.is_empty() {
         return Loaded::failed(format!("{} has no column {}", name, missing.join(", ")));
     }
-    let mut problems = Vec::new();
-    let ncol = names.len();
     let is_text: Vec<bool> = names
         .iter()
         .map(|n| text_cols.contains(&n.as_str()))
         .collect();
-    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); ncol];
-    let mut texts: Vec<Option<Vec<String>>> = is_text
-        .iter()
-        .map(|&t| if t { Some(Vec::new()) } else { None })
-        .collect();
-    let mut rows = 0usize;
-    let mut bad: Vec<usize> = Vec::new(); // 1-based line numbers
+    let mut table = Table {
+        cols: vec![Vec::new(); names.len()],
+        text: is_text.iter().map(|&t| t.then(Vec::new)).collect(),
+        names,
+        rows: 0,
+    };
+    let rows: Vec<(usize, Vec<String>)> = all.collect();
+    let mut bad: Vec<usize> = Vec::new();
     let mut last_bad_is_last = false;
-    let mut row_vals: Vec<f64> = Vec::with_capacity(ncol);
-    let all: Vec<(usize, &str)> = lines.collect();
-    // index of the last non-empty line
-    let last_nonempty = all.iter().rposition(|(_, l)| !l.trim().is_empty());
-    for (k, &(i, raw)) in all.iter().enumerate() {
-        let l = raw.trim_end_matches('\r');
-        if l.trim().is_empty() {
+    for (k, (line, fields)) in rows.iter().enumerate() {
+        let values: Option<Vec<f64>> = (fields.len() == is_text.len())
+            .then(|| {
+                fields
+                    .iter()
+                    .zip(&is_text)
+                    .map(|(f, &t)| if t { Some(f64::NAN) } else { parse_num(f) })
+                    .collect()
+            })
+            .flatten();
+        let Some(values) = values else {
+            bad.push(*line);
+            last_bad_is_last = k + 1 == rows.len();
             continue;
-        }
-        row_vals.clear();
-        let mut ok = true;
-        let mut n = 0;
-        for (j, field) in l.split(',').enumerate() {
-            n += 1;
-            if j >= ncol {
-                ok = false;
-                break;
-            }
-            if is_text[j] {
-                row_vals.push(f64::NAN);
-            } else {
-                match parse_num(field) {
-                    Some(v) => row_vals.push(v),
-                    None => {
-                        ok = false;
-                        break;
-                    }
-                }
+        };
+        for (j, v) in values.into_iter().enumerate() {
+            table.cols[j].push(v);
+            if let Some(t) = table.text[j].as_mut() {
+                t.push(fields[j].clone());
             }
         }
-        if !ok || n != ncol {
-            bad.push(i + 1);
-            last_bad_is_last = Some(k) == last_nonempty;
-            continue;
-        }
-        for (j, v) in row_vals.iter().enumerate() {
-            cols[j].push(*v);
-        }
-        if texts.iter().any(|t| t.is_some()) {
-            for (j, field) in l.split(',').enumerate() {
-                if let Some(t) = texts[j].as_mut() {
-                    t.push(field.trim().to_string());
-                }
-            }
-        }
-        rows += 1;
-    }
-    if last_bad_is_last {
-        let line = bad.pop().unwrap();
-        problems.push(format!(
-            "{} truncated at line {}: drew the {} rows before",
-            name,
-            line,
-            rows.saturating_sub(0)
-        ));
-    }
-    if !bad.is_empty() {
-        problems.push(format!(
-            "{}: {} unreadable line{} skipped (first at line {})",
-            name,
-            bad.len(),
-            if bad.len() == 1 { "" } else { "s" },
-            bad[0]
-        ));
+        table.rows += 1;
     }
     Loaded {
-        table: Some(Table {
-            names,
-            cols,
-            text: texts,
-            rows,
-        }),
-        problems,
+        problems: problems(name, bad, last_bad_is_last, table.rows),
+        table: Some(table),
     }
+}
+
+/// The problems of the unreadable lines `bad`: a last one is a truncation, the others skipped.
+fn problems(name: &str, mut bad: Vec<usize>, last_is_bad: bool, rows: usize) -> Vec<String> {
+    let mut problems = Vec::new();
+    if last_is_bad {
+        let line = bad.pop().expect("the last line is among the bad ones");
+        problems.push(format!(
+            "{name} truncated at line {line}: drew the {rows} rows before"
+        ));
+    }
+    if let Some(first) = bad.first() {
+        let s = if bad.len() == 1 { "" } else { "s" };
+        problems.push(format!(
+            "{name}: {} unreadable line{s} skipped (first at line {first})",
+            bad.len()
+        ));
+    }
+    problems
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    /// A half-written last line is dropped and named; a bad line in the middle skipped and
+    /// counted; a missing file is a problem, not a panic; a quoted field keeps its comma.
     #[test]
     fn truncated_last_line_is_dropped_and_reported() {
-        let d = ldem_scratch::Scratch::new("report-table");
+        let d = ldem_scratch::Scratch::new("format-table");
         std::fs::write(d.join("a.csv"), "t,kind,v\n0,damage,1\n1,rupture,2\n2,dam").unwrap();
         let l = read_csv(&d, "a.csv", &["kind"], &["t"]);
         let t = l.table.unwrap();
@@ -218,5 +216,11 @@ mod tests {
         let l = read_csv(&d, "none.csv", &[], &[]);
         assert!(l.table.is_none());
         assert_eq!(l.problems, vec!["none.csv missing".to_string()]);
+
+        std::fs::write(d.join("c.csv"), "case,k,v\na,\"x, y\",1\n").unwrap();
+        let l = read_csv(&d, "c.csv", &["case", "k"], &[]);
+        let t = l.table.unwrap();
+        assert_eq!(t.text("k").unwrap(), &["x, y".to_string()]);
+        assert!(l.problems.is_empty(), "{:?}", l.problems);
     }
 }
