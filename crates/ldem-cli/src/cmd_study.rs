@@ -166,14 +166,12 @@ fn case_decks(study: &StudyFile, file: &Path, cases: &[Case]) -> Result<Vec<Stri
                 .1
                 .trim_matches('"')
                 .to_string();
-            crate::presets::find(&name)
-                .map(|p| p.text)
-                .with_context(|| {
-                    format!(
-                        "{}: [[vary]] preset: no preset named \"{name}\" (ldem preset list)",
-                        file.display()
-                    )
-                })
+            ldem::presets::find(&name).map(|p| p.text).with_context(|| {
+                format!(
+                    "{}: [[vary]] preset: no preset named \"{name}\" (ldem preset list)",
+                    file.display()
+                )
+            })
         })
         .collect()
 }
@@ -186,7 +184,7 @@ fn deck_text(study: &StudyFile, file: &Path) -> Result<String> {
             std::fs::read_to_string(&path)
                 .with_context(|| format!("{}: deck = {}", file.display(), path.display()))
         }
-        (None, Some(p)) => crate::presets::find(p)
+        (None, Some(p)) => ldem::presets::find(p)
             .map(|p| p.text)
             .with_context(|| format!("{}: no preset named \"{p}\"", file.display())),
         _ => bail!(

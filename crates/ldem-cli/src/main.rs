@@ -10,7 +10,6 @@ mod cmd_report;
 mod cmd_run;
 mod cmd_study;
 mod cores;
-mod presets;
 mod processes;
 mod study_table;
 #[allow(unsafe_code)]
@@ -104,18 +103,18 @@ impl Command {
 
 fn preset(name: &str) -> Result<()> {
     if name == "list" {
-        for p in presets::all() {
+        for p in ldem::presets::all() {
             println!("{:<18} {}", p.name, p.about);
         }
         return Ok(());
     }
-    match presets::find(name) {
+    match ldem::presets::find(name) {
         Some(p) => {
             print!("{}", p.text);
             Ok(())
         }
         None => {
-            let names: Vec<&str> = presets::all().iter().map(|p| p.name).collect();
+            let names: Vec<&str> = ldem::presets::all().iter().map(|p| p.name).collect();
             anyhow::bail!("no preset named \"{name}\"; presets: {}", names.join(", "))
         }
     }

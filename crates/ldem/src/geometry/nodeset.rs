@@ -1,6 +1,6 @@
 //! Node sets of the deck (`box`, `face`, `nearest`, `surface`), selected on the ideal lattice positions so
 //! that the mesh perturbation does not move nodes out of a set; boundaries included within
-//! [`GEOMETRY_TOLERANCE`](crate::geometry::lattice::GEOMETRY_TOLERANCE)·L (theory.md §5).
+//! [`GEOMETRY_TOLERANCE`]·L (theory.md §5).
 
 use crate::deck::{parse_face, NodeSetDeck};
 use crate::error::ModelError;

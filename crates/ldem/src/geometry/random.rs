@@ -70,7 +70,7 @@ fn mix(mut z: u64) -> u64 {
 }
 
 /// A uniform number in (0, 1], a function of `(seed, stream, key)` alone: the 53 high bits of
-/// a chain of [`mix`] over the seed, the stream and the three integer coordinates of the key.
+/// a chain of `mix` over the seed, the stream and the three integer coordinates of the key.
 pub fn unit_uniform(seed: u64, stream: Stream, key: [i64; 3]) -> f64 {
     let mut h = mix(seed ^ 0x9e37_79b9_7f4a_7c15);
     h = mix(h ^ (stream as u64).wrapping_mul(0xd1b5_4a32_d192_ed03));

@@ -188,7 +188,7 @@ pub fn check_size(deck: &Deck) -> Result<(), ModelError> {
 /// The same for `sharing` processes on this machine of a run over `processes` (`mpirun -n N`
 /// puts several on one): one of them counted as process 0, which builds the whole model, and
 /// the others as processes that build it without the bars' constants and keep the bars of
-/// their own part ([`PART_BYTES_PER_BAR`], `crate::parallel::held`); all of them read the machine's
+/// their own part (`PART_BYTES_PER_BAR`, `crate::parallel::held`); all of them read the machine's
 /// free memory before any allocates.
 pub fn check_size_shared(deck: &Deck, [sharing, processes]: [usize; 2]) -> Result<(), ModelError> {
     let [nx, ny, nz] = deck.lattice.modules.map(|n| n as u128);

@@ -1,5 +1,7 @@
 //! The ready decks of `ldem preset`: the paper's three applications at the paper's resolution
-//! (`examples/*.toml`, embedded in the binary) and the quick `demo`.
+//! (`examples/*.toml`, embedded in the library) and the quick `demo`, as deck text for
+//! [`crate::deck::Deck::parse`]. Above the deck only in that its texts are decks; it imports no
+//! module.
 
 /// A preset: name, one-line description, deck text.
 pub struct Preset {
