@@ -3,6 +3,7 @@
 
 use crate::load_model;
 use anyhow::Result;
+use ldem::format::{BarTypeInfo, DerivedModel, MaterialInfo, PlatenInfo, RandomFieldInfo};
 use ldem::solver::{Solver, State};
 use ldem::Model;
 use serde_json::Value;
@@ -49,20 +50,42 @@ pub fn seconds_per_step(model: &Model, threads: usize) -> f64 {
     })
 }
 
-/// The derived model with the run's memory and duration estimates.
-pub fn check_json(model: &Model, threads: usize) -> Value {
-    let mut j = ldem::model::derived::model_json(model);
+/// What `ldem check` adds to the derived model: the duration estimate from timed steps, the
+/// threads it was timed on, and the chunks of the sweep (the most processes of `mpirun`).
+pub struct Estimates {
+    estimated_wall_seconds: f64,
+    estimate_threads: usize,
+    sweep_chunks: usize,
+}
+
+/// The derived model with the run's duration estimate.
+pub fn check_model(model: &Model, threads: usize) -> (DerivedModel, Estimates) {
     let sps = seconds_per_step(model, threads);
-    j["estimated_wall_seconds"] = (sps * model.steps as f64).into();
-    // a process of `mpirun -n N ldem run` sweeps whole chunks
-    j["sweep_chunks"] = Solver::new(model).chunks().into();
-    j["estimate_threads"] = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map(|p| p.current_num_threads())
-        .unwrap_or(1)
-        .into();
+    let estimates = Estimates {
+        estimated_wall_seconds: sps * model.steps as f64,
+        // a process of `mpirun -n N ldem run` sweeps whole chunks
+        sweep_chunks: Solver::new(model).chunks(),
+        estimate_threads: rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map(|p| p.current_num_threads())
+            .unwrap_or(1),
+    };
+    (ldem::model::derived::derived_model(model), estimates)
+}
+
+/// `ldem check --json`: `model.json` with the estimates' three keys.
+fn check_json(d: &DerivedModel, e: &Estimates) -> Value {
+    let mut j = d.to_json();
+    j["estimated_wall_seconds"] = e.estimated_wall_seconds.into();
+    j["sweep_chunks"] = e.sweep_chunks.into();
+    j["estimate_threads"] = e.estimate_threads.into();
     j
+}
+
+/// A value as JSON writes it (`2400.0`, `[0.0,-1.0,0.0]`, `null`), as the table shows it.
+fn js(v: impl serde::Serialize) -> String {
+    serde_json::to_string(&v).unwrap_or_default()
 }
 
 fn human_bytes(b: f64) -> String {
@@ -86,109 +109,88 @@ fn human_seconds(s: f64) -> String {
 /// Runs `ldem check`.
 pub fn run(args: CheckArgs) -> Result<()> {
     let model = load_model(&args.deck, &args.set, 1, !args.json, None)?;
-    let j = check_json(&model, crate::cores::check_threads(args.threads)?);
+    let (d, e) = check_model(&model, crate::cores::check_threads(args.threads)?);
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&j)?);
+        println!("{}", serde_json::to_string_pretty(&check_json(&d, &e))?);
         return Ok(());
     }
-    print_rows(&model.deck.title, &j);
-    print_bar_types(&j["material"]);
-    print_random_field(&j["random_field"]);
-    for w in j["warnings"].as_array().into_iter().flatten() {
-        println!("warning: {}", w.as_str().unwrap_or_default());
+    print_rows(&model.deck.title, &d, &e);
+    print_bar_types(&d.material);
+    print_random_field(&d.random_field);
+    for w in &d.warnings {
+        println!("warning: {w}");
     }
-    print_estimates(&j);
-    print_items(&j);
+    print_estimates(&d, &e);
+    print_items(&d);
     Ok(())
 }
 
 /// The model's numbers, a row each.
-fn print_rows(title: &str, j: &Value) {
-    let f = |k: &str| j[k].as_f64().unwrap_or(f64::NAN);
-    let m = &j["material"];
-    let mf = |k: &str| m[k].as_f64().unwrap_or(f64::NAN);
+fn print_rows(title: &str, j: &DerivedModel, e: &Estimates) {
+    let m = &j.material;
     println!("{title}");
     println!("{}", "-".repeat(72));
-    let rows: Vec<(String, String)> = vec![
-        ("Total number of nodes".into(), format!("{}", j["nodes"])),
+    let rows: Vec<(&str, String)> = vec![
+        ("Total number of nodes", format!("{}", j.nodes)),
         (
-            "Total number of bars (normal / diagonal)".into(),
-            format!(
-                "{} ({} / {})",
-                j["bars"], j["bars_normal"], j["bars_diagonal"]
-            ),
+            "Total number of bars (normal / diagonal)",
+            format!("{} ({} / {})", j.bars, j.bars_normal, j.bars_diagonal),
         ),
-        ("Modules".into(), format!("{}", j["modules"])),
+        ("Modules", format!("{}", j.modules)),
         (
-            "Chunks of the sweep (most MPI processes)".into(),
-            format!("{}", j["sweep_chunks"]),
+            "Chunks of the sweep (most MPI processes)",
+            format!("{}", e.sweep_chunks),
         ),
         (
-            "Basic module length".into(),
-            format!("{:.5e} m", f("module_length_m")),
+            "Basic module length",
+            format!("{:.5e} m", j.module_length_m),
         ),
+        ("Total mass", format!("{:.6e} kg", j.total_mass_kg)),
         (
-            "Total mass".into(),
-            format!("{:.6e} kg", f("total_mass_kg")),
-        ),
-        (
-            "Integration time step".into(),
+            "Integration time step",
             format!(
                 "{:.4e} s ({:.3} L/c_p)",
-                f("time_step_s"),
-                f("time_step_over_l_by_cp")
+                j.time_step_s, j.time_step_over_l_by_cp
             ),
         ),
         (
-            "Stability limit 2/w_max (Gershgorin bound)".into(),
+            "Stability limit 2/w_max (Gershgorin bound)",
             format!(
                 "{:.4e} s ({:.4e} s)",
-                f("stable_time_step_s"),
-                f("gershgorin_time_step_s")
+                j.stable_time_step_s, j.gershgorin_time_step_s
             ),
         ),
         (
-            "Total time of integration / steps".into(),
-            format!("{:.4e} s / {}", f("duration_s"), j["steps"]),
+            "Total time of integration / steps",
+            format!("{:.4e} s / {}", j.duration_s, j.steps),
         ),
         (
-            "Damping factor D_f / stiffness damping beta".into(),
+            "Damping factor D_f / stiffness damping beta",
             format!(
                 "{:.4e} 1/s / {:.4e} s",
-                f("damping_per_s"),
-                f("stiffness_damping_s")
+                j.damping_per_s, j.stiffness_damping_s
             ),
         ),
         (
-            "Sensor sampling rate".into(),
-            format!("{:.4e} Hz", f("sampling_rate_hz")),
+            "Sensor sampling rate",
+            format!("{:.4e} Hz", j.sampling_rate_hz),
         ),
         (
-            "Young's modulus / Poisson's ratio".into(),
-            format!("{:.4e} Pa / {}", mf("young_modulus_pa"), m["poisson_ratio"]),
+            "Young's modulus / Poisson's ratio",
+            format!("{:.4e} Pa / {}", m.young_modulus_pa, js(m.poisson_ratio)),
         ),
+        ("Specific mass", format!("{} kg/m3", js(m.density_kg_m3))),
         (
-            "Specific mass".into(),
-            format!("{} kg/m3", m["density_kg_m3"]),
+            "Specific fracture energy G_f (mean)",
+            format!("{} N/m", js(m.fracture_energy_n_per_m)),
         ),
+        ("delta / Phi", format!("{:.6} / {:.6}", m.delta, m.phi)),
+        ("Equivalent length d_eq", format!("{:.6e} m", m.d_eq_m)),
         (
-            "Specific fracture energy G_f (mean)".into(),
-            format!("{} N/m", m["fracture_energy_n_per_m"]),
-        ),
-        (
-            "delta / Phi".into(),
-            format!("{:.6} / {:.6}", mf("delta"), mf("phi")),
-        ),
-        (
-            "Equivalent length d_eq".into(),
-            format!("{:.6e} m", mf("d_eq_m")),
-        ),
-        (
-            "Critical strain eps_p (mean) / E eps_p".into(),
+            "Critical strain eps_p (mean) / E eps_p",
             format!(
                 "{:.6e} / {:.4e} Pa",
-                mf("critical_strain_mean"),
-                mf("tensile_strength_bar_pa")
+                m.critical_strain_mean, m.tensile_strength_bar_pa
             ),
         ),
     ];
@@ -197,149 +199,139 @@ fn print_rows(title: &str, j: &Value) {
     }
 }
 
+/// A constant of a bar type.
+type OfBar = fn(&BarTypeInfo) -> f64;
+
 /// The two bar types' geometry and law.
-fn print_bar_types(m: &Value) {
+fn print_bar_types(m: &MaterialInfo) {
     println!("\n{:<20} {:>13} {:>13}", "bar type", "normal", "diagonal");
-    for (k, label) in [
-        ("length_m", "length (m)"),
-        ("area_m2", "area A (m2)"),
-        ("ea_n", "stiffness EA (N)"),
-        ("fracture_area_m2", "A_f (m2)"),
-        ("kr", "K_r"),
-        ("l_cr_m", "L_cr (m)"),
-        ("limit_strain_mean", "eps_r (mean)"),
-    ] {
+    let rows: [(&str, OfBar); 7] = [
+        ("length (m)", |b| b.length_m),
+        ("area A (m2)", |b| b.area_m2),
+        ("stiffness EA (N)", |b| b.ea_n),
+        ("A_f (m2)", |b| b.fracture_area_m2),
+        ("K_r", |b| b.kr),
+        ("L_cr (m)", |b| b.l_cr_m),
+        ("eps_r (mean)", |b| b.limit_strain_mean),
+    ];
+    for (label, v) in rows {
         println!(
             "{label:<20} {:>13.6e} {:>13.6e}",
-            m["normal"][k].as_f64().unwrap_or(f64::NAN),
-            m["diagonal"][k].as_f64().unwrap_or(f64::NAN)
+            v(&m.normal),
+            v(&m.diagonal)
         );
     }
 }
 
 /// The memory and wall time the run will need.
-fn print_estimates(j: &Value) {
-    let f = |k: &str| j[k].as_f64().unwrap_or(f64::NAN);
+fn print_estimates(j: &DerivedModel, e: &Estimates) {
     println!();
     println!(
         "{:<44} {}",
         "Memory the run will need (estimate)",
-        human_bytes(f("memory_estimate_bytes"))
+        human_bytes(j.memory_estimate_bytes as f64)
     );
     println!(
         "{:<44} {} on {} threads (from timed steps)",
         "Estimated duration of the run",
-        human_seconds(f("estimated_wall_seconds")),
-        j["estimate_threads"]
+        human_seconds(e.estimated_wall_seconds),
+        e.estimate_threads
     );
 }
 
 /// A servo's loop as words: its gain and its integral time, or that it is proportional only.
-fn servo_loop(p: &Value) -> String {
-    let Some(gain) = p["servo_gain_per_s"].as_f64() else {
+fn servo_loop(p: &PlatenInfo) -> String {
+    let Some(gain) = p.servo_gain_per_s else {
         return String::new();
     };
-    match p["servo_integral_time_s"].as_f64() {
+    match p.servo_integral_time_s {
         Some(t) => format!(", gain {gain:.4e} 1/s, integral time {t:.4e} s"),
         None => format!(", gain {gain:.4e} 1/s, proportional"),
     }
 }
 
 /// The boundaries, loads, platens, gauges and sensors, a line each.
-fn print_items(j: &Value) {
-    for b in j["boundaries"].as_array().into_iter().flatten() {
-        println!(
-            "boundary {:<16} {} nodes",
-            b["name"].as_str().unwrap_or(""),
-            b["nodes"]
-        );
+fn print_items(j: &DerivedModel) {
+    for b in &j.boundaries {
+        println!("boundary {:<16} {} nodes", b.name, b.nodes);
     }
-    for b in j["loads"].as_array().into_iter().flatten() {
-        println!(
-            "load     {:<16} {} nodes",
-            b["name"].as_str().unwrap_or(""),
-            b["nodes"]
-        );
+    for b in &j.loads {
+        println!("load     {:<16} {} nodes", b.name, b.nodes);
     }
-    for p in j["platens"].as_array().into_iter().flatten() {
-        println!(
-            "platen   {:<16} {} along {}, {} candidate nodes ({} capped), seated {:.4e} m back{}",
-            p["name"].as_str().unwrap_or(""),
-            p["drive"].as_str().unwrap_or(""),
-            p["normal"],
-            p["candidate_nodes"],
-            p["capped_nodes"],
-            p["seating_m"].as_f64().unwrap_or(0.0),
-            p["mass_kg"]
-                .as_f64()
-                .map_or(String::new(), |m| format!(", mass {m:.4e} kg"))
-                + &servo_loop(p)
-        );
-        if p["rotation"] == "free" {
-            let axes = &p["seat_axes"];
-            // an infinite inertia (no lever about that axis) is `null` in the JSON
-            let inertia = |k: usize| {
-                p["seat_inertia_kg_m2"][k]
-                    .as_f64()
-                    .map_or("none (it does not tilt)".into(), |i| {
-                        format!("{i:.4e} kg m^2")
-                    })
-            };
-            println!(
-                "{:<26}on a spherical seat: tilts about {} and {}, inertia {} and {}",
-                "",
-                axes[0],
-                axes[1],
-                inertia(0),
-                inertia(1)
-            );
-        }
+    for p in &j.platens {
+        print_platen(p);
     }
-    for g in j["gauges"].as_array().into_iter().flatten() {
-        println!(
-            "gauge    {:<16} {} nodes",
-            g["name"].as_str().unwrap_or(""),
-            g["nodes"]
-        );
+    for g in &j.gauges {
+        println!("gauge    {:<16} {} nodes", g.name, g.nodes);
     }
-    for s in j["sensors"].as_array().into_iter().flatten() {
+    for s in &j.sensors {
         println!(
             "sensor   {:<16} node {} at {} along {}",
-            s["name"].as_str().unwrap_or(""),
-            s["node"],
-            s["position_m"],
-            s["direction"]
+            s.name,
+            s.node,
+            js(s.position_m),
+            js(s.direction)
+        );
+    }
+}
+
+/// A platen's line, and its seat's where it has one.
+fn print_platen(p: &PlatenInfo) {
+    println!(
+        "platen   {:<16} {} along {}, {} candidate nodes ({} capped), seated {:.4e} m back{}",
+        p.name,
+        p.drive,
+        js(p.normal),
+        p.candidate_nodes,
+        p.capped_nodes,
+        p.seating_m,
+        p.mass_kg
+            .map_or(String::new(), |m| format!(", mass {m:.4e} kg"))
+            + &servo_loop(p)
+    );
+    if p.rotation == "free" {
+        let axes = p.seat_axes.unwrap_or_default();
+        // an infinite inertia (no lever about that axis) is `null` in the JSON
+        let inertia = |k: usize| {
+            let i = p.seat_inertia_kg_m2.and_then(|i| i[k]);
+            i.map_or("none (it does not tilt)".into(), |i| {
+                format!("{i:.4e} kg m^2")
+            })
+        };
+        println!(
+            "{:<26}on a spherical seat: tilts about {} and {}, inertia {} and {}",
+            "",
+            js(axes[0]),
+            js(axes[1]),
+            inertia(0),
+            inertia(1)
         );
     }
 }
 
 /// The random fields: asked for, and realised over the bars (mean, CV, range).
-fn print_random_field(r: &serde_json::Value) {
-    let q = &r["requested"];
+fn print_random_field(r: &RandomFieldInfo) {
+    let q = &r.requested;
     println!(
         "\nRandom field: {} correlation, length {} m; asked for G_f mean {} N/m, CV {}; E CV {}",
-        r["correlation"].as_str().unwrap_or("?"),
-        r["correlation_length_m"],
-        q["fracture_energy_mean_n_per_m"],
-        q["fracture_energy_cv"],
-        q["young_modulus_cv"]
+        r.correlation,
+        js(r.correlation_length_m),
+        js(q.fracture_energy_mean_n_per_m),
+        js(q.fracture_energy_cv),
+        js(q.young_modulus_cv)
     );
     println!(
         "{:<20} {:>13} {:>13} {:>13} {:>13}",
         "realised over bars", "mean", "CV", "min", "max"
     );
-    for (k, label) in [
-        ("fracture_energy_n_per_m", "G_f (N/m)"),
-        ("critical_strain", "eps_p"),
-        ("young_modulus_pa", "E (Pa)"),
+    for (label, v) in [
+        ("G_f (N/m)", r.fracture_energy_n_per_m),
+        ("eps_p", r.critical_strain),
+        ("E (Pa)", r.young_modulus_pa),
     ] {
-        let v = |s: &str| r[k][s].as_f64().unwrap_or(f64::NAN);
         println!(
             "{label:<20} {:>13.6e} {:>13.4} {:>13.6e} {:>13.6e}",
-            v("mean"),
-            v("cv"),
-            v("min"),
-            v("max")
+            v.mean, v.cv, v.min, v.max
         );
     }
 }

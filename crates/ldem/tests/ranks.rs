@@ -167,8 +167,8 @@ fn each_rank_holds_the_bars_of_its_own_chunks_only() {
             assert_eq!(state.max_strain.len(), held.len());
             // what model.json says of all the bars is what the whole model says
             assert_eq!(
-                ldem::model::derived::model_json(&mr),
-                ldem::model::derived::model_json(&m)
+                ldem::model::derived::derived_model(&mr),
+                ldem::model::derived::derived_model(&m)
             );
         }
         assert_eq!(next, m.bars(), "{n} ranks");

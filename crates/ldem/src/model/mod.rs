@@ -121,7 +121,7 @@ pub struct Model {
     /// realised), kept when process 0 gives up the others' bars; `None` while it holds them
     /// all (`crate::model::derived` computes it from them), and on the other processes of a run over
     /// several, which write no `model.json` and never see all the bars' constants.
-    pub all_bars_json: Option<serde_json::Value>,
+    pub all_bars: Option<crate::model::derived::AllBars>,
 }
 
 /// Fraction of the P-wave speed a free node may reach (the run-health check, `crate::run::health`, says why).
@@ -574,7 +574,7 @@ impl Model {
             size,
             cut: SweepCut::default(),
             first_held_bar: 0,
-            all_bars_json: None,
+            all_bars: None,
         };
         if constants {
             model.choose_time_step()?;

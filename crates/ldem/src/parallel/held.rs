@@ -40,7 +40,7 @@ pub fn build_for_rank(deck: &Deck, ranks: &dyn Transport) -> Result<Model, Model
         .map(|r| model.cut.bars_of(owned_chunks(r, size, chunks)))
         .collect();
     if rank == 0 {
-        keep_all_bars_json(&mut model);
+        keep_all_bars(&mut model);
         // (rank 0's own part comes back too, and is dropped: it keeps its own arrays)
         let mut own = Vec::new();
         for array in constants(&mut model) {
@@ -96,9 +96,9 @@ fn constants(model: &mut Model) -> Vec<&mut Vec<f64>> {
 }
 
 /// Keeps what `model.json` says of all the bars, before the model gives some up.
-fn keep_all_bars_json(model: &mut Model) {
-    if model.all_bars_json.is_none() {
-        model.all_bars_json = Some(crate::model::derived::all_bars_json(model));
+fn keep_all_bars(model: &mut Model) {
+    if model.all_bars.is_none() {
+        model.all_bars = Some(crate::model::derived::all_bars(model));
     }
 }
 
@@ -112,7 +112,7 @@ pub fn hold_bars_of_rank(model: &mut Model, rank: usize, size: usize) {
         return;
     }
     let bars = model.cut.bars_of(owned_chunks(rank, size, chunks));
-    keep_all_bars_json(model);
+    keep_all_bars(model);
     hold_bars(model, bars);
     crate::sys::give_back_freed_memory();
 }

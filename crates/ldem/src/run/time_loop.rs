@@ -4,7 +4,7 @@
 //! folder layout is docs/files.md's.
 
 use crate::error::RunError;
-use crate::model::derived::model_json;
+use crate::model::derived::derived_model;
 use crate::model::Model;
 use crate::run::checkpoint::Checkpoint;
 use crate::run::control::Control;
@@ -62,7 +62,7 @@ fn open_folder(
     write("deck.toml", deck.to_toml())?;
     write(
         "model.json",
-        serde_json::to_string_pretty(&model_json(model)).unwrap_or_default(),
+        serde_json::to_string_pretty(&derived_model(model).to_json()).unwrap_or_default(),
     )?;
     let summary = Summary {
         format_version: ldem_format::FORMAT_VERSION.into(),
