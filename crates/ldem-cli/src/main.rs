@@ -11,7 +11,6 @@ mod cmd_run;
 mod cmd_study;
 mod cores;
 mod processes;
-mod study_table;
 #[allow(unsafe_code)]
 mod sys;
 

@@ -11,6 +11,7 @@ pub mod json;
 mod model;
 mod num;
 mod records;
+pub mod stats;
 mod summary;
 mod table;
 mod version;

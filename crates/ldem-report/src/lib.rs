@@ -23,14 +23,12 @@ mod figures;
 mod html;
 mod load;
 mod plot;
-mod stats;
 mod study;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 pub use load::deck_title;
-pub use stats::{stats, t975};
 pub use study::study_report;
 
 /// How to draw a report.

@@ -7,8 +7,8 @@
 use crate::fig::*;
 use crate::load::{load_run, LoadCurve};
 use crate::plot::*;
-use crate::stats::stats;
 use crate::{render_all, ReportError, ReportOptions, ReportOutcome};
+use ldem_format::stats::stats;
 use ldem_format::{read_csv, Table};
 use plotters::style::RGBColor;
 use std::path::{Path, PathBuf};

@@ -9,8 +9,9 @@
 //! What a program that drives ldem needs is at the crate's root: the deck ([`Deck`], with its
 //! `--set` overrides), the ready decks ([`presets`]), the model ([`Model`]), a run
 //! ([`run()`], [`RunOptions`], [`Progress`], [`Summary`]), stepping a model by hand
-//! ([`Solver`], [`State`]), the run folder's schema and readers ([`format`](mod@format)) and the errors
-//! ([`ModelError`], [`RunError`]). A run of the demo cut short, read back from its folder:
+//! ([`Solver`], [`State`]), a study over seeds and parameters ([`Study`], [`run_study`]), the
+//! run folder's schema and readers ([`format`](mod@format)) and the errors ([`ModelError`],
+//! [`RunError`], [`StudyError`]). A run of the demo cut short, read back from its folder:
 //!
 //! ```
 //! use ldem::{presets, run, Deck, Model, RunOptions};
@@ -34,7 +35,7 @@
 //! # The layers
 //! The modules are layers, each importing only those listed before it:
 //! [`error`] → [`deck`] → [`geometry`] → [`material`] → [`loading`] → [`model`] →
-//! [`parallel`] → [`solver`] → [`run`](mod@run) → [`bench`](mod@bench); `sys` (the calls into the operating
+//! [`parallel`] → [`solver`] → [`run`](mod@run) → [`study`] and [`bench`](mod@bench); `sys` (the calls into the operating
 //! system) stands below them all, [`presets`] beside them (deck texts). Unsafe code is denied
 //! but in `sys`, the solver's views (`solver/view.rs`) and its SIMD kernels (`solver/simd/`);
 //! `tests/layers.rs` checks that no two modules import each other in a cycle.
@@ -52,6 +53,7 @@ pub mod parallel;
 pub mod presets;
 pub mod run;
 pub mod solver;
+pub mod study;
 #[allow(unsafe_code)]
 mod sys;
 
@@ -63,3 +65,5 @@ pub use model::Model;
 pub use run::options::{Progress, RunOptions};
 pub use run::time_loop::run;
 pub use solver::{Solver, State};
+pub use study::plan::Study;
+pub use study::{run_study, StudyError};

@@ -4,9 +4,9 @@
 //! end: n, mean, sample standard deviation, CV and the 95 % confidence interval of the mean,
 //! `mean ± t(0.975, n−1)·s/√n`.
 
-use anyhow::{Context, Result};
-use ldem::format::{ChannelPeak, Records, Summary};
-use ldem_report::stats;
+use crate::study::StudyError;
+use ldem_format::stats::stats;
+use ldem_format::{ChannelPeak, Records, Summary};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -96,7 +96,7 @@ pub fn write(
     cases: &[(String, Vec<String>)],
     jobs: &[(usize, u64)],
     dir_of: impl Fn(usize, u64) -> PathBuf,
-) -> Result<usize> {
+) -> Result<usize, StudyError> {
     // a run without one of the channels has NaN there
     let channels = channels_of(jobs, &dir_of);
     let mut names: Vec<String> = Vec::new();
@@ -151,8 +151,26 @@ pub fn write(
     }
     for (file, mut records) in [("study.csv", study), ("summary.csv", summary)] {
         let p = out.join(file);
-        ldem_vtk::replace::replace(&p, &records.take())
-            .with_context(|| format!("writing {}", p.display()))?;
+        ldem_vtk::replace::replace(&p, &records.take()).map_err(|error| StudyError::Io {
+            context: format!("writing {}", p.display()),
+            error,
+        })?;
     }
     Ok(rows.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::csv_field;
+
+    /// A varied string keeps its comma, which the CSV writer quotes (RFC 4180), and an array
+    /// keeps its elements apart by spaces, the form docs/files.md gives.
+    #[test]
+    fn a_varied_string_with_a_comma_is_quoted_and_an_array_keeps_its_spaces() {
+        assert_eq!(csv_field("\"a, b\""), "a, b");
+        assert_eq!(csv_field("[16, 32, 4]"), "[16 32 4]");
+        assert_eq!(csv_field("0.003"), "0.003");
+        let line = ldem_format::record(["case", &csv_field("\"a, b\"")]);
+        assert_eq!(line, "case,\"a, b\"\n");
+    }
 }
