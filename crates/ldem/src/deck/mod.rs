@@ -5,8 +5,8 @@
 use crate::error::ModelError;
 use serde::{Deserialize, Serialize};
 
-pub mod acquisition;
-pub mod platen;
+pub(crate) mod acquisition;
+pub(crate) mod platen;
 mod validate;
 pub use platen::{GaugeDeck, PlatenDeck, PlatenMotionDeck, PlatenShapeDeck, ServoDeck};
 use validate::{check_name, check_node_set, check_table};

@@ -146,7 +146,7 @@ pub fn default_servo_gain(transit: f64, damping: f64) -> f64 {
 }
 
 /// The skin of a platen's contact, in module lengths: every node within it of the platen
-/// (its [`Surface::clearance`]) is one of its candidates, at rest and at every refresh.
+/// (its `Surface::clearance`) is one of its candidates, at rest and at every refresh.
 pub const SKIN_MODULES: f64 = 2.0;
 
 /// The platens a node may touch at once: three, a corner of a specimen between three platens.
@@ -481,7 +481,7 @@ impl Platen {
     }
 
     /// Its surface and offset at the displacement `u` along its normal and the tilt `tilt`:
-    /// where it is at that moment ([`Surface::gap`] takes the two).
+    /// where it is at that moment (`Surface::gap` takes the two).
     pub fn placed(&self, u: f64, tilt: [f64; 2]) -> (Surface, [f64; 3]) {
         (self.surface_at(tilt), self.normal.map(|e| e * u))
     }

@@ -6,9 +6,9 @@
 //! material's constants, the perturbed positions, the bars' constants, the boundaries and loads
 //! (`crate::loading::boundary`), sensors, gauges and platens, the time step, and last the renumbering.
 
-pub mod cut;
+pub(crate) mod cut;
 pub mod derived;
-pub mod scan;
+pub(crate) mod scan;
 mod stability;
 
 use crate::deck::{Deck, DirectionDeck, TimeStepDeck};

@@ -5,7 +5,7 @@
 //! time step; the others build the model without them (no random field drawn, no stable-step
 //! estimate), so that only process 0's peak of memory is the whole model's, and every number
 //! is bitwise that of one process. The nodes (but for the lattice's ideal positions, which
-//! only the build reads), the cut of the sweep ([`crate::model::cut`]) and everything else of the
+//! only the build reads), the cut of the sweep (`crate::model::cut`) and everything else of the
 //! model stay whole; what rank 0 writes of the others' bars (their
 //! events' rows, the bar arrays of a snapshot) comes from their owners.
 
@@ -20,7 +20,7 @@ use std::ops::Range;
 /// its bars, and keeps its own; the others build it without the bars' constants
 /// ([`Model::build_without_bar_constants`]) and keep the bars of their chunks with the
 /// constants received. A sweep that cannot be spread over that many ranks is refused on every
-/// rank, before anything is sent ([`crate::model::cut::SweepCut::check_ranks`]). A build that fails
+/// rank, before anything is sent (`crate::model::cut::SweepCut::check_ranks`). A build that fails
 /// on rank 0 (a time step above the stable one) leaves the others waiting for its time step:
 /// `ldem run` says why and stops them all (`MPI_Abort`).
 pub fn build_for_rank(deck: &Deck, ranks: &dyn Transport) -> Result<Model, ModelError> {

@@ -1,15 +1,15 @@
 //! A run of a model into its run folder (docs/files.md): the time loop of rank 0 or of one
-//! process ([`time_loop`]) and of the other ranks ([`follow`]), what rank 0 tells them
-//! ([`control`]), the options ([`options`]), the observers that write the files ([`observers`],
+//! process (`time_loop`) and of the other ranks (`follow`), what rank 0 tells them
+//! (`control`), the options (`options`), the observers that write the files ([`observers`],
 //! [`output`]), the health checks ([`health`]), checkpoints ([`checkpoint`]) and `summary.json`
-//! ([`summary`]).
+//! (`summary`).
 
 pub mod checkpoint;
-pub mod control;
-pub mod follow;
+pub(crate) mod control;
+pub(crate) mod follow;
 pub mod health;
 pub mod observers;
-pub mod options;
+pub(crate) mod options;
 pub mod output;
-pub mod summary;
-pub mod time_loop;
+pub(crate) mod summary;
+pub(crate) mod time_loop;

@@ -20,7 +20,7 @@ pub struct RunOptions {
     /// every `output.checkpoint_every` seconds of wall time and when interrupted).
     pub resume: bool,
     /// The ranks of a run over several processes (`mpirun`), none for one process: rank 0
-    /// writes the run folder, the others step their part of the model ([`crate::run::follow`]).
+    /// writes the run folder, the others step their part of the model (`crate::run::follow`).
     pub ranks: Option<Arc<dyn Transport>>,
 }
 

@@ -4,7 +4,7 @@
 //!
 //! The step is one sweep over the bars in the model's order (sorted by their lower node, nodes
 //! numbered plane by plane: [`Model::build`]) that computes each bar's force, adds it to its two
-//! nodes in a small ring of accumulators, and integrates the nodes every [`BATCH`](crate::model::cut::BATCH) bars once
+//! nodes in a small ring of accumulators, and integrates the nodes every `BATCH` bars (`crate::model::cut`) once
 //! their last bar is done, while their positions, forces and velocities are still in cache.
 //! The sweep is cut into fixed chunks of consecutive nodes and their bars (the cut depends on the
 //! model only, never on the number of threads), which run in parallel. A bar whose upper node
@@ -27,7 +27,7 @@
 mod bar;
 mod chunk;
 mod contact;
-pub mod events;
+pub(crate) mod events;
 mod exchange;
 mod integrate;
 mod layout;
@@ -38,8 +38,8 @@ mod refresh;
 mod settle;
 #[allow(unsafe_code)]
 mod simd;
-pub mod snapshot_arrays;
-pub mod state;
+pub(crate) mod snapshot_arrays;
+pub(crate) mod state;
 mod sweep;
 #[cfg(test)]
 mod tests;

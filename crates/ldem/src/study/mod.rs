@@ -3,12 +3,12 @@
 //! runs at a time sharing the cores; finished runs are skipped and interrupted ones resumed from
 //! their checkpoints; then `OUT/study.csv` (one row per run) and `OUT/summary.csv` (per case and
 //! metric: n, mean, standard deviation, CV and the 95 % confidence interval of the mean,
-//! Student's t). The plan of the runs is [`plan`], their running [`runner`], the tables
-//! [`table`]. No equation of the paper.
+//! Student's t). The plan of the runs is [`plan`], their running `runner`, the tables
+//! `table`. No equation of the paper.
 
 pub mod plan;
-pub mod runner;
-pub mod table;
+pub(crate) mod runner;
+pub(crate) mod table;
 
 use crate::error::ModelError;
 
