@@ -76,6 +76,16 @@ impl KindFilter {
             KindFilter::Rupture => kind == EventKind::Rupture,
         }
     }
+
+    /// `"all"`, `"damage"` or `"rupture"`: the word of the options' `catalogue_kinds` and of
+    /// the catalogue's `kinds_used` in `ae_summary.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            KindFilter::All => "all",
+            KindFilter::Damage => "damage",
+            KindFilter::Rupture => "rupture",
+        }
+    }
 }
 
 /// The space–time window of the clustering.

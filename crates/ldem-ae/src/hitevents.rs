@@ -14,8 +14,11 @@
 
 use crate::catalogue::AeEvent;
 use crate::locate::{locate, sensor_span};
-use serde::Serialize;
 use std::path::Path;
+
+/// The location of the hit events and how it compares with the bar events (the `location` of
+/// `ae_summary.json`).
+pub use ldem_format::LocationSummary;
 
 /// One hit for the grouping: its sensor and start time.
 #[derive(Clone, Copy, Debug)]
@@ -201,34 +204,6 @@ pub fn quantile(v: &[f64], q: f64) -> f64 {
     let x = q * (s.len() - 1) as f64;
     let (i, f) = (x.floor() as usize, x - x.floor());
     s[i] + f * (s[(i + 1).min(s.len() - 1)] - s[i])
-}
-
-/// The location of the hit events ([`crate::hitevents`]) and how it compares with the bar
-/// events.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct LocationSummary {
-    /// Wave speed used, m/s (`p_wave_speed_m_per_s` of model.json unless given).
-    pub speed_m_per_s: f64,
-    /// Sensors with a position (from model.json).
-    pub sensors: usize,
-    /// 2 when the sensors lie in a plane, else 3.
-    pub dimension: usize,
-    /// The grouping window, s: the longest travel between two sensors.
-    pub window_s: f64,
-    /// Events grouped from the hits.
-    pub hit_events: usize,
-    /// Events seen by enough sensors and located.
-    pub located: usize,
-    /// Located events with a catalogue event within the window.
-    pub matched: usize,
-    /// `matched / located` (null when none is located).
-    pub matched_fraction: Option<f64>,
-    /// Median distance to the nearest catalogue event, m.
-    pub error_median_m: Option<f64>,
-    /// Its 90th percentile, m.
-    pub error_p90_m: Option<f64>,
-    /// Why nothing could be located, when so.
-    pub note: Option<String>,
 }
 
 /// The sensors' positions of `run_dir/model.json` in the order of `names`, and its P-wave

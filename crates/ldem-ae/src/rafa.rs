@@ -11,6 +11,9 @@
 
 use serde::{Deserialize, Serialize};
 
+/// Numbers of hits in each class (the `ra_af` of `ae_summary.json`).
+pub use ldem_format::RaAfCounts;
+
 /// The default slope of the dividing line: 1 kHz per ms/V = 1e6 Hz per (s/V).
 pub const DEFAULT_SLOPE: f64 = 1e6;
 
@@ -41,15 +44,6 @@ pub fn classify(ra: f64, af_hz: f64, slope: f64) -> CrackClass {
     } else {
         CrackClass::Shear
     }
-}
-
-/// Numbers of hits in each class.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
-pub struct RaAfCounts {
-    /// Tensile hits.
-    pub tensile: usize,
-    /// Shear hits.
-    pub shear: usize,
 }
 
 /// Counts the classes of `(ra, af_hz)` points for `slope`.

@@ -90,6 +90,20 @@ fn clustering_of_a_hand_made_catalogue() {
     assert!(cluster_events(&[], &p, KindFilter::All).unwrap().is_empty());
 }
 
+/// A kind filter's name is the word docs/files.md gives for `kinds_used`, and the word its
+/// options key `catalogue_kinds` is written as.
+#[test]
+fn kind_filter_names_are_the_words_of_the_file() {
+    for (k, word) in [
+        (KindFilter::All, "all"),
+        (KindFilter::Damage, "damage"),
+        (KindFilter::Rupture, "rupture"),
+    ] {
+        assert_eq!(k.name(), word);
+        assert_eq!(serde_json::to_value(k).unwrap(), word);
+    }
+}
+
 #[test]
 fn magnitude_definition() {
     // ½·log10(E/1 J): 1e-6 J → −3; a zero energy has no magnitude.

@@ -5,14 +5,9 @@
 //! `mean ± t(0.975, n−1)·s/√n`.
 
 use anyhow::{Context, Result};
-use ldem::format::{ChannelPeak, Records, Summary};
+use ldem::format::{AeSummary, ChannelPeak, Records, Summary};
 use ldem_report::stats;
-use serde_json::Value;
 use std::path::{Path, PathBuf};
-
-fn read_json(path: &Path) -> Option<Value> {
-    serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
-}
 
 /// What a run folder says of its run: whether it reached its end, why it stopped, and its
 /// metrics by name.
@@ -26,10 +21,10 @@ struct RunMetrics {
 /// a folder without a `summary.json` this build reads.
 fn metrics(dir: &Path, channels: &[String]) -> Option<RunMetrics> {
     let s = Summary::read(dir).ok()?;
-    let ae = read_json(&dir.join("ae/ae_summary.json"));
-    let b = ae
-        .as_ref()
-        .and_then(|a| a["catalogue"]["bvalue"]["tinti_mulargia"]["b"].as_f64());
+    let b = AeSummary::read(&dir.join("ae"))
+        .ok()
+        .and_then(|a| a.catalogue?.bvalue.tinti_mulargia)
+        .map(|t| t.b);
     let mut m = vec![
         ("simulated_time_s".to_string(), s.simulated_time_s),
         (

@@ -1,11 +1,13 @@
 //! ldem-format: the run folder of ldem (docs/files.md) in one place, for the engine that
 //! writes it and every reader — the report, the AE analysis, the command line, the tests:
-//! `summary.json` as a typed structure ([`Summary`]), the format version the JSON files carry
-//! and its check ([`FORMAT_VERSION`]), the tolerant reader of the CSV files ([`read_csv`]) and
-//! their writer ([`Records`]), both through the `csv` crate. No equation of the paper.
+//! `summary.json` and `ae/ae_summary.json` as typed structures ([`Summary`], [`AeSummary`]),
+//! the format version the JSON files carry and its check ([`FORMAT_VERSION`]), the tolerant
+//! reader of the CSV files ([`read_csv`]) and their writer ([`Records`]), both through the
+//! `csv` crate. No equation of the paper.
 
 #![forbid(unsafe_code)]
 
+mod ae_summary;
 mod error;
 pub mod json;
 mod num;
@@ -14,6 +16,9 @@ mod summary;
 mod table;
 mod version;
 
+pub use ae_summary::{
+    AeSummary, BEntry, BStats, CatalogueSummary, LocationSummary, RaAfCounts, SensorSummary,
+};
 pub use error::FormatError;
 pub use records::{record, Records};
 pub use summary::{ChannelPeak, EnergySummary, Instability, Summary};

@@ -1,7 +1,7 @@
 //! Reading one run folder: every input file is optional, and each one that is missing, empty or
 //! cut short adds a problem instead of stopping the report.
 
-use ldem_format::{read_csv, read_problem, Table};
+use ldem_format::{read_csv, read_problem, AeSummary, Table};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -57,7 +57,8 @@ pub struct AeData {
     pub hits: Option<Table>,
     pub bvalue: Option<Table>,
     pub cumulative: Option<Table>,
-    pub summary: Option<Value>,
+    /// `ae_summary.json`, when it could be read into its structure.
+    pub summary: Option<AeSummary>,
     /// `located_events.csv` and `catalogue_events.csv`, when they could be read (optional: a
     /// figure that needs them says so).
     pub located: Option<Table>,
@@ -559,7 +560,15 @@ fn read_ae(ae_dir: &Path, problems: &mut Vec<String>) -> Option<AeData> {
         ae_problems.append(&mut l.problems);
         l.table
     });
-    let summary = read_json(ae_dir, "ae_summary.json", &mut ae_problems);
+    let summary = read_json(ae_dir, "ae_summary.json", &mut ae_problems).and_then(|v| {
+        serde_json::from_value(v)
+            .map_err(|e| {
+                ae_problems.push(format!(
+                    "ae_summary.json unreadable ({e}): its units and RA–AF slope are not used"
+                ))
+            })
+            .ok()
+    });
     problems.extend(ae_problems.into_iter().map(|p| format!("ae/{}", p)));
     let optional = |name: &str| read_csv(ae_dir, name, &[], &["x_m", "y_m"]).table;
     Some(AeData {

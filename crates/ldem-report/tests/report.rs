@@ -395,3 +395,53 @@ fn the_channel_option_picks_the_boundary() {
         out.problems
     );
 }
+
+/// The RA–AF dividing line takes its slope from `options.ra_af_slope` of `ae/ae_summary.json`
+/// (the fixture's 2e10), else from the classes of the hits; an `ae_summary.json` of a newer major
+/// format version is a problem, and its slope is not used.
+#[test]
+fn the_ra_af_line_takes_its_slope_from_the_ae_summary() {
+    let dir = temp_dir("ra_af_slope");
+    write_run(
+        &dir,
+        &Spec {
+            snapshots: 2,
+            ..Spec::tiny("slope")
+        },
+    );
+    let opts = ReportOptions {
+        svg: false,
+        ..Default::default()
+    };
+    let caption = || {
+        let out = report(&dir, &opts).unwrap();
+        let f = out.figures.iter().find(|f| f.name == "ae_ra_af").unwrap();
+        (f.caption.clone(), out.problems)
+    };
+    let (given, problems) = caption();
+    assert!(problems.is_empty(), "{problems:?}");
+    assert!(
+        given.contains("k = 2.000e10 Hz per (s/unit), from ae/ae_summary.json"),
+        "{given}"
+    );
+    let summary = dir.join("ae/ae_summary.json");
+    std::fs::write(&summary, "{\"format_version\": \"1.0\", \"options\": {}}").unwrap();
+    let (classes, _) = caption();
+    assert!(
+        classes.contains("from the classes of ae/hits.csv"),
+        "{classes}"
+    );
+    std::fs::write(
+        &summary,
+        "{\"format_version\": \"2.0\", \"options\": {\"ra_af_slope\": 2e10}}",
+    )
+    .unwrap();
+    let (newer, problems) = caption();
+    assert!(newer.contains("from the classes of ae/hits.csv"), "{newer}");
+    assert!(
+        problems
+            .iter()
+            .any(|p| p.starts_with("ae/ae_summary.json is of format version 2.0")),
+        "{problems:?}"
+    );
+}

@@ -30,7 +30,7 @@
 //! | [`options`] | the options, their defaults for a simulated run, and their check |
 //! | `sensors` | each sensor's chain, threshold, hits, features and counting bound |
 //! | `magnitudes` | the magnitude statistics and windowed b-values of a source |
-//! | [`summary`] | what `ae_summary.json` reports, and the units of the columns |
+//! | [`summary`] | what `ae_summary.json` reports (its structure is [`ldem_format::AeSummary`]), and the units of the columns |
 //! | `write` | the files of `RUN_DIR/ae/` |
 
 use std::fs;
@@ -134,6 +134,7 @@ pub fn analyze_run(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSumma
     out.located(&located)?;
     let unit = FeatureUnit::of(opts);
     let summary = AnalyzeSummary {
+        format_version: ldem_format::FORMAT_VERSION.to_string(),
         run_dir: run_dir.to_path_buf(),
         output_dir: out.dir.clone(),
         signal_unit: unit.signal_unit().to_string(),
@@ -240,7 +241,7 @@ fn analyze_catalogue(
         bar_events: ev.len(),
         damage_events: ev.iter().filter(|e| e.kind == EventKind::Damage).count(),
         rupture_events: ev.iter().filter(|e| e.kind == EventKind::Rupture).count(),
-        kinds_used: opts.catalogue_kinds,
+        kinds_used: opts.catalogue_kinds.name().to_string(),
         bar_events_used: ev
             .iter()
             .filter(|e| opts.catalogue_kinds.accepts(e.kind))

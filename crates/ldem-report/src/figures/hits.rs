@@ -196,23 +196,9 @@ fn ra_af_slope(
     af: &[f64],
     class: Option<&[String]>,
 ) -> Option<(f64, &'static str)> {
-    fn find(v: &serde_json::Value) -> Option<f64> {
-        match v {
-            serde_json::Value::Object(m) => {
-                for (k, x) in m {
-                    let kl = k.to_ascii_lowercase();
-                    if kl.contains("slope") || kl.contains("af_ra") || kl.contains("ra_af_ratio") {
-                        if let Some(f) = x.as_f64() {
-                            return Some(f);
-                        }
-                    }
-                }
-                m.values().find_map(find)
-            }
-            _ => None,
-        }
-    }
-    if let Some(k) = ae.summary.as_ref().and_then(find) {
+    // the slope the analysis classified the hits with
+    let given = (ae.summary.as_ref()).and_then(|s| s.options.get("ra_af_slope")?.as_f64());
+    if let Some(k) = given {
         if k > 0.0 {
             return Some((k, "ae/ae_summary.json"));
         }

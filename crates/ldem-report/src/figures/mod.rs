@@ -257,9 +257,6 @@ pub(crate) fn distinct(v: &[String]) -> Vec<String> {
 pub(crate) fn ae_unit(ctx: &Ctx, runs: &[usize], key: &str) -> Option<String> {
     runs.iter().find_map(|&i| {
         let summary = ctx.runs[i].ae.as_ref()?.summary.as_ref()?;
-        summary
-            .pointer(&format!("/units/{key}"))?
-            .as_str()
-            .map(String::from)
+        summary.units.get(key).cloned()
     })
 }

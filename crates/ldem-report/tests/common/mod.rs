@@ -6,6 +6,7 @@
 #[path = "../../../ldem-vtk/tests/support/mod.rs"]
 mod support;
 
+use ldem_format::{AeSummary, FORMAT_VERSION};
 use ldem_vtk::PvdWriter;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -497,12 +498,15 @@ pub fn write_run(dir: &Path, s: &Spec) -> (usize, usize) {
         }
         std::fs::write(ae.join("catalogue_events.csv"), cat).unwrap();
         std::fs::write(ae.join("located_events.csv"), loc).unwrap();
+        // the slope the analysis classified the hits with
+        let ae_summary = AeSummary {
+            format_version: FORMAT_VERSION.to_string(),
+            options: serde_json::json!({ "ra_af_slope": k }),
+            ..AeSummary::default()
+        };
         std::fs::write(
             ae.join("ae_summary.json"),
-            serde_json::to_string_pretty(
-                &serde_json::json!({"hits": nh, "ra_af_slope": k, "b": 1.1}),
-            )
-            .unwrap(),
+            serde_json::to_string_pretty(&ae_summary).unwrap(),
         )
         .unwrap();
     }
