@@ -6,9 +6,9 @@
 #[path = "../../../ldem-vtk/tests/support/mod.rs"]
 mod support;
 
-use ldem_format::{AeSummary, FORMAT_VERSION};
+use ldem_format::{AeSummary, ChannelPeak, EnergySummary, Records, Summary, FORMAT_VERSION};
 use ldem_vtk::PvdWriter;
-use std::fmt::Write as _;
+use std::collections::BTreeMap;
 use std::path::Path;
 pub use support::temp_dir;
 use support::write_snapshot;
@@ -74,6 +74,28 @@ fn force_of(u: f64, strength: f64) -> f64 {
     } else {
         fp * (-(u - up) / 0.25e-3).exp()
     }
+}
+
+/// A number as Rust's shortest exponent form (`1.5e-3`), a field of the fixture's CSV rows.
+fn e(v: f64) -> String {
+    format!("{v:e}")
+}
+
+/// Records that begin with the header of the columns `names` (apart by white space).
+fn with_header(names: &str) -> Records {
+    let mut r = Records::new();
+    r.text(names.split_whitespace());
+    r
+}
+
+/// Writes the records `r` gathered to `path`.
+fn write_records(path: &Path, mut r: Records) {
+    std::fs::write(path, r.take()).unwrap();
+}
+
+/// Writes `value` to `path` as the run folder's JSON files are: pretty-printed.
+fn write_json(path: &Path, value: &impl serde::Serialize) {
+    std::fs::write(path, serde_json::to_string_pretty(value).unwrap()).unwrap();
 }
 
 /// Writes the run folder; returns the lattice size (nodes, bars).
@@ -185,22 +207,20 @@ pub fn write_run(dir: &Path, s: &Spec) -> (usize, usize) {
             "normal": {"length_m": L, "area_m2": 4.0e-5, "ea_n": 1.2e6, "fracture_area_m2": 3.2e-5, "kr": 18.9, "l_cr_m": 0.0708},
             "diagonal": {"length_m": L * 0.866, "area_m2": 4.5e-5, "ea_n": 1.35e6, "fracture_area_m2": 2.8e-5, "kr": 21.8, "l_cr_m": 0.0613}}
     });
-    std::fs::write(
-        dir.join("model.json"),
-        serde_json::to_string_pretty(&model).unwrap(),
-    )
-    .unwrap();
+    write_json(&dir.join("model.json"), &model);
 
     // ---- history
-    let mut h = String::from("time_s");
+    let mut header = vec!["time_s".to_string()];
     for b in ["top", "bottom"] {
         for c in ["ux", "uy", "uz", "fx", "fy", "fz"] {
-            write!(h, ",{}_{}", b, c).unwrap();
+            header.push(format!("{b}_{c}"));
         }
     }
-    h.push_str(
-        ",kinetic_j,elastic_j,damping_j,damage_j,external_work_j,bars_damaged,bars_broken\n",
-    );
+    let energies =
+        "kinetic_j elastic_j damping_j damage_j external_work_j bars_damaged bars_broken";
+    header.extend(energies.split_whitespace().map(String::from));
+    let mut h = Records::new();
+    h.text(&header);
     let mut rng = Rng::new(7 + (s.strength * 1000.0) as u64);
     let mut work = 0.0;
     let mut u_prev = 0.0;
@@ -225,49 +245,73 @@ pub fn write_run(dir: &Path, s: &Spec) -> (usize, usize) {
         let damping = 0.06 * work;
         let damage = (work - elastic - kinetic - damping).max(0.0);
         let frac = (t / DURATION).powi(2);
-        writeln!(
-            h,
-            "{:e},0,{:e},0,0,{:e},0,0,0,0,0,{:e},0,{:e},{:e},{:e},{:e},{:e},{},{}",
+        h.numbers(&[
             t,
+            0.0,
             -u,
+            0.0,
+            0.0,
             -f,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
             0.96 * f,
+            0.0,
             kinetic,
             elastic,
             damping,
             damage,
             work,
-            (s.damage_events as f64 * frac) as usize,
-            (s.rupture_events as f64 * frac) as usize
-        )
-        .unwrap();
+            (s.damage_events as f64 * frac).floor(),
+            (s.rupture_events as f64 * frac).floor(),
+        ]);
         last = (kinetic, elastic, damping, damage, work);
     }
-    std::fs::write(dir.join("history.csv"), h).unwrap();
-    let summary = serde_json::json!({
-        "steps": steps, "time_step_s": DURATION / steps as f64, "simulated_time_s": DURATION, "wall_seconds": 12.5,
-        "threads": 2, "nodes": pts.len(), "bars": lines.len(), "bar_updates_per_second": 2.5e7,
-        "bars_damaged": s.damage_events, "bars_broken": s.rupture_events,
-        "energy": {"external_work_j": last.4, "kinetic_j": last.0, "elastic_j": last.1, "damping_j": last.2,
-                   "damage_j": last.3, "balance_error": 0.0123},
-        "channels": {"top": {"peak_force_n": peak_f, "peak_time_s": peak_t, "displacement_at_peak_m": peak_u},
-                     "bottom": {"peak_force_n": 0.96 * peak_f, "peak_time_s": peak_t, "displacement_at_peak_m": 0.0}},
-        "completed": true
-    });
-    std::fs::write(
-        dir.join("summary.json"),
-        serde_json::to_string_pretty(&summary).unwrap(),
-    )
-    .unwrap();
+    write_records(&dir.join("history.csv"), h);
+    let channel = |peak_force_n, displacement_at_peak_m| ChannelPeak {
+        peak_force_n,
+        peak_time_s: peak_t,
+        displacement_at_peak_m,
+    };
+    let summary = Summary {
+        format_version: FORMAT_VERSION.to_string(),
+        steps,
+        time_step_s: DURATION / steps as f64,
+        simulated_time_s: DURATION,
+        wall_seconds: 12.5,
+        threads: 2,
+        nodes: pts.len(),
+        bars: lines.len(),
+        bar_updates_per_second: 2.5e7,
+        bars_damaged: s.damage_events,
+        bars_broken: s.rupture_events,
+        energy: EnergySummary {
+            external_work_j: last.4,
+            kinetic_j: last.0,
+            elastic_j: last.1,
+            damping_j: last.2,
+            damage_j: last.3,
+            balance_error: 0.0123,
+        },
+        channels: BTreeMap::from([
+            ("top".to_string(), channel(peak_f, peak_u)),
+            ("bottom".to_string(), channel(0.96 * peak_f, 0.0)),
+        ]),
+        completed: true,
+        ..Summary::default()
+    };
+    write_json(&dir.join("summary.json"), &summary);
 
     // ---- events: damage from the notch (bottom, midspan) upward, ruptures after the peak
-    let mut ev = String::from("time_s,t_norm,bar,kind,type,x_m,y_m,z_m,critical_strain,energy_j\n");
+    let mut ev = with_header("time_s t_norm bar kind type x_m y_m z_m critical_strain energy_j");
     let mut times = Vec::new();
     let crack_y = |t: f64| (t / DURATION).powf(1.5) * size[1];
-    for e in 0..s.damage_events {
+    for n in 0..s.damage_events {
         // more events near the peak, avalanche bursts
         let mut t = DURATION * (0.15 + 0.8 * rng.next().powf(0.7));
-        if e % 37 == 0 {
+        if n % 37 == 0 {
             t = DURATION * 0.45;
         }
         let y = (crack_y(t) + 0.004 * rng.normal()).clamp(0.0, size[1]);
@@ -277,43 +321,40 @@ pub fn write_run(dir: &Path, s: &Spec) -> (usize, usize) {
         let eps = 1.69706e-4 * (1.0 + 0.35 * rng.normal()).max(0.2) * if diag { 0.9 } else { 1.0 };
         let energy = 0.5 * 1.2e6 * eps * eps * L;
         times.push(t);
-        writeln!(
-            ev,
-            "{:e},{:.6},{},damage,{},{:e},{:e},{:e},{:e},{:e}",
-            t,
-            t / DURATION,
-            e,
-            if diag { "diagonal" } else { "normal" },
-            x,
-            y,
-            z,
-            eps,
-            energy
-        )
-        .unwrap();
+        ev.text([
+            e(t),
+            format!("{:.6}", t / DURATION),
+            n.to_string(),
+            "damage".into(),
+            (if diag { "diagonal" } else { "normal" }).into(),
+            e(x),
+            e(y),
+            e(z),
+            e(eps),
+            e(energy),
+        ]);
     }
-    for e in 0..s.rupture_events {
+    for n in 0..s.rupture_events {
         let t = peak_t + (DURATION - peak_t) * rng.next();
         let y = (crack_y(t) * 0.8 + 0.002 * rng.normal()).clamp(0.0, size[1]);
         let x = xc + 0.002 * rng.normal();
         let z = rng.next() * size[2];
         let eps = 1.69706e-4 * (1.0 + 0.3 * rng.normal()).max(0.2);
         times.push(t);
-        writeln!(
-            ev,
-            "{:e},{:.6},{},rupture,normal,{:e},{:e},{:e},{:e},{:e}",
-            t,
-            t / DURATION,
-            e,
-            x,
-            y,
-            z,
-            eps,
-            70.0 * 3.2e-5
-        )
-        .unwrap();
+        ev.text([
+            e(t),
+            format!("{:.6}", t / DURATION),
+            n.to_string(),
+            "rupture".into(),
+            "normal".into(),
+            e(x),
+            e(y),
+            e(z),
+            e(eps),
+            e(70.0 * 3.2e-5),
+        ]);
     }
-    std::fs::write(dir.join("events.csv"), ev).unwrap();
+    write_records(&dir.join("events.csv"), ev);
 
     // ---- sensors: noise and decaying bursts at the events
     times.sort_by(|a, b| a.partial_cmp(b).unwrap());
@@ -332,19 +373,15 @@ pub fn write_run(dir: &Path, s: &Spec) -> (usize, usize) {
             sig[i0 + k][1] += 0.6 * a;
         }
     }
-    let mut sc = String::with_capacity(s.sensor_rows * 40);
-    sc.push_str("time_s,S1,S2\n");
+    let mut sc = with_header("time_s S1 S2");
     for (i, row) in sig.iter().enumerate() {
-        writeln!(
-            sc,
-            "{:e},{:.4e},{:.4e}",
+        sc.numbers(&[
             i as f64 * dt,
             row[0] + 20.0 * rng.normal(),
-            row[1] + 20.0 * rng.normal()
-        )
-        .unwrap();
+            row[1] + 20.0 * rng.normal(),
+        ]);
     }
-    std::fs::write(dir.join("sensors.csv"), sc).unwrap();
+    write_records(&dir.join("sensors.csv"), sc);
 
     // ---- snapshots
     let mut pvd = PvdWriter::create(&dir.join("snapshots.pvd")).unwrap();
@@ -399,8 +436,11 @@ pub fn write_run(dir: &Path, s: &Spec) -> (usize, usize) {
         let ae = dir.join("ae");
         std::fs::create_dir_all(&ae).unwrap();
         let k = 2.0e10; // AF [Hz] = k * RA [s per m/s²]
-        let mut hits = String::from("sensor,hit,time_s,amplitude,amplitude_db,rise_time_s,duration_s,counts,energy,signal_strength,rms,ra,af_hz,class\n");
-        let mut cum = String::from("time_s,source,cumulative_hits,cumulative_energy\n");
+        let mut hits = with_header(
+            "sensor hit time_s amplitude amplitude_db rise_time_s duration_s counts energy \
+             signal_strength rms ra af_hz class",
+        );
+        let mut cum = with_header("time_s source cumulative_hits cumulative_energy");
         let nh = 300;
         let mut ce = 0.0;
         for hh in 0..nh {
@@ -423,92 +463,95 @@ pub fn write_run(dir: &Path, s: &Spec) -> (usize, usize) {
             let energy = amp * amp * dur * 1e-3;
             ce += energy;
             let sensor = if hh % 2 == 0 { "S1" } else { "S2" };
-            writeln!(
-                hits,
-                "{},{},{:e},{:e},{:.2},{:e},{:e},{},{:e},{:e},{:e},{:e},{:e},{}",
-                sensor,
-                hh,
-                t,
-                amp,
-                20.0 * (amp / 1e-6).log10(),
-                rise,
-                dur,
-                counts,
-                energy,
-                amp * dur,
-                amp * 0.3,
-                ra,
-                af,
-                if tensile { "tensile" } else { "shear" }
-            )
-            .unwrap();
+            hits.text([
+                sensor.to_string(),
+                hh.to_string(),
+                e(t),
+                e(amp),
+                format!("{:.2}", 20.0 * (amp / 1e-6).log10()),
+                e(rise),
+                e(dur),
+                counts.to_string(),
+                e(energy),
+                e(amp * dur),
+                e(amp * 0.3),
+                e(ra),
+                e(af),
+                (if tensile { "tensile" } else { "shear" }).into(),
+            ]);
             let nh_s = if sensor == "S1" {
                 hh / 2 + 1
             } else {
                 hh / 3 + 1
             };
-            writeln!(cum, "{:e},{},{},{:e}", t, sensor, nh_s, ce / 2.0).unwrap();
-            writeln!(cum, "{:e},catalogue,{},{:e}", t, 2 * hh + 1, ce).unwrap();
+            cum.text([e(t), sensor.into(), nh_s.to_string(), e(ce / 2.0)]);
+            cum.text([e(t), "catalogue".into(), (2 * hh + 1).to_string(), e(ce)]);
         }
-        std::fs::write(ae.join("hits.csv"), hits).unwrap();
-        std::fs::write(ae.join("cumulative.csv"), cum).unwrap();
-        let mut bv = String::from("source,window_end_time_s,b,sigma,n\n");
+        write_records(&ae.join("hits.csv"), hits);
+        write_records(&ae.join("cumulative.csv"), cum);
+        let mut bv = with_header("source window_end_time_s b sigma n");
         for src in ["S1", "catalogue"] {
             for w in 0..12 {
                 let t = DURATION * (0.2 + 0.8 * w as f64 / 11.0);
                 let b = 1.6 - 0.7 * (w as f64 / 11.0)
                     + 0.05 * rng.normal()
                     + if src == "S1" { 0.1 } else { 0.0 };
-                writeln!(
-                    bv,
-                    "{},{:e},{:.4},{:.4},{}",
-                    src,
-                    t,
-                    b,
-                    0.08 + 0.04 * rng.next(),
-                    50
-                )
-                .unwrap();
+                bv.text([
+                    src.to_string(),
+                    e(t),
+                    format!("{b:.4}"),
+                    format!("{:.4}", 0.08 + 0.04 * rng.next()),
+                    50.to_string(),
+                ]);
             }
         }
-        std::fs::write(ae.join("bvalue_time.csv"), bv).unwrap();
+        write_records(&ae.join("bvalue_time.csv"), bv);
         // catalogue events along a line across the specimen, and AE events located near them
-        let mut cat = String::from("event,time_s,x_m,y_m,z_m,bars,energy_j,magnitude\n");
-        let mut loc = String::from(
-            "event,origin_time_s,x_m,y_m,z_m,sensors,residual_s,catalogue_event,error_m\n",
+        let mut cat = with_header("event time_s x_m y_m z_m bars energy_j magnitude");
+        let mut loc = with_header(
+            "event origin_time_s x_m y_m z_m sensors residual_s catalogue_event error_m",
         );
-        for e in 0..40 {
+        for n in 0..40 {
             let (t, x, y) = (
-                DURATION * (0.5 + 0.0125 * e as f64),
-                0.02 + 0.001 * e as f64,
+                DURATION * (0.5 + 0.0125 * n as f64),
+                0.02 + 0.001 * n as f64,
                 0.03,
             );
-            writeln!(cat, "{},{t:e},{x:e},{y:e},0.005,1,1e-6,-3", e + 1).unwrap();
-            if e % 8 == 0 {
-                writeln!(
-                    loc,
-                    "{},{t:e},{:e},{:e},0.005,4,1e-7,{},0.002",
-                    e / 8 + 1,
-                    x + 0.002,
-                    y,
-                    e + 1
-                )
-                .unwrap();
+            let event = (n + 1).to_string();
+            cat.text([
+                event.as_str(),
+                &e(t),
+                &e(x),
+                &e(y),
+                "0.005",
+                "1",
+                "1e-6",
+                "-3",
+            ]);
+            if n % 8 == 0 {
+                let located = (n / 8 + 1).to_string();
+                loc.text([
+                    located.as_str(),
+                    &e(t),
+                    &e(x + 0.002),
+                    &e(y),
+                    "0.005",
+                    "4",
+                    "1e-7",
+                    &event,
+                    "0.002",
+                ]);
             }
         }
-        std::fs::write(ae.join("catalogue_events.csv"), cat).unwrap();
-        std::fs::write(ae.join("located_events.csv"), loc).unwrap();
+        write_records(&ae.join("catalogue_events.csv"), cat);
+        write_records(&ae.join("located_events.csv"), loc);
         // the slope the analysis classified the hits with
         let ae_summary = AeSummary {
             format_version: FORMAT_VERSION.to_string(),
             options: serde_json::json!({ "ra_af_slope": k }),
             ..AeSummary::default()
         };
-        std::fs::write(
-            ae.join("ae_summary.json"),
-            serde_json::to_string_pretty(&ae_summary).unwrap(),
-        )
-        .unwrap();
+        write_json(&ae.join("ae_summary.json"), &ae_summary);
     }
     (pts.len(), lines.len())
 }
