@@ -60,6 +60,7 @@ fn paper_sized_run_draws_in_seconds() {
         std::fs::metadata(&out.html).unwrap().len() as f64 / 1e6
     );
     assert!(bars > 900_000);
-    assert_eq!(out.figures.len(), 12);
+    // the fixture holds every file (snapshots, AE), so every figure is drawn
+    assert_eq!(out.figures.len(), ldem_report::FIGURES.len());
     assert!(secs < 30.0, "drawing took {:.1} s", secs);
 }
