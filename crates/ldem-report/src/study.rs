@@ -528,23 +528,27 @@ fn page(
     s
 }
 
-/// `summary.csv` as an HTML table (or a line saying it is missing).
+/// `summary.csv` as an HTML table (or a line saying it could not be read).
 fn summary_table(dir: &Path) -> String {
     use crate::html::{escape, fmt_value};
-    let Ok(text) = std::fs::read_to_string(dir.join("summary.csv")) else {
+    let keys = ["case", "metric"];
+    let Some(t) = read_csv(dir, "summary.csv", &keys, &keys).table else {
         return "<p class=\"missing\">summary.csv could not be read.</p>\n".into();
     };
-    let mut s = String::from("<table>\n");
-    for (i, line) in text.lines().enumerate() {
+    let mut s = String::from("<table>\n<tr>");
+    t.names
+        .iter()
+        .for_each(|n| s.push_str(&format!("<th>{}</th>", escape(n))));
+    s.push_str("</tr>\n");
+    for r in 0..t.rows {
         s.push_str("<tr>");
-        for (j, f) in line.split(',').enumerate() {
-            if i == 0 {
-                s.push_str(&format!("<th>{}</th>", escape(f)));
-            } else if j < 2 {
-                s.push_str(&format!("<td class=\"key\">{}</td>", escape(f)));
-            } else {
-                let v = f.parse::<f64>().map_or(f.to_string(), fmt_value);
-                s.push_str(&format!("<td class=\"num\">{}</td>", escape(&v)));
+        for (j, col) in t.cols.iter().enumerate() {
+            match t.text[j].as_ref() {
+                Some(text) => s.push_str(&format!("<td class=\"key\">{}</td>", escape(&text[r]))),
+                None => s.push_str(&format!(
+                    "<td class=\"num\">{}</td>",
+                    escape(&fmt_value(col[r]))
+                )),
             }
         }
         s.push_str("</tr>\n");
