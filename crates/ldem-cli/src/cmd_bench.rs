@@ -1,6 +1,6 @@
 //! `ldem bench`: times the solver's step on a box lattice with the full damage law and prints
 //! bar updates per second, the bytes a step moves per bar and the peak memory; with
-//! `--reference`, also times the plain reference step (`ldem::bench::reference`: a bar loop into
+//! `--reference`, also times the plain reference step (`ldem::run_reference`: a bar loop into
 //! a force buffer, then a node loop that gathers it) on the same lattice and prints both side by
 //! side with their ratio.
 
@@ -49,12 +49,12 @@ pub fn run(args: BenchArgs) -> Result<()> {
     if processes.is_root() {
         crate::cores::warn_of_binding(threads, &processes);
     }
-    let r = ldem::bench::run_bench(modules, args.steps, threads, processes.ranks.clone())?;
+    let r = ldem::run_bench(modules, args.steps, threads, processes.ranks.clone())?;
     if !processes.is_root() {
         return Ok(());
     }
     let reference = if args.reference {
-        Some(ldem::bench::run_reference(modules, args.steps, r.threads)?)
+        Some(ldem::run_reference(modules, args.steps, r.threads)?)
     } else {
         None
     };

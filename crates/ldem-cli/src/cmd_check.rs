@@ -4,8 +4,8 @@
 use crate::load_model;
 use anyhow::Result;
 use ldem::format::{BarTypeInfo, DerivedModel, MaterialInfo, PlatenInfo, RandomFieldInfo};
-use ldem::solver::{Solver, State};
 use ldem::Model;
+use ldem::{Solver, State};
 use serde_json::Value;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -71,7 +71,7 @@ pub fn check_model(model: &Model, threads: usize) -> (DerivedModel, Estimates) {
             .map(|p| p.current_num_threads())
             .unwrap_or(1),
     };
-    (ldem::model::derived::derived_model(model), estimates)
+    (ldem::derived_model(model), estimates)
 }
 
 /// `ldem check --json`: `model.json` with the estimates' three keys.

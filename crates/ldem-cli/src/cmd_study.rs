@@ -3,7 +3,7 @@
 //! the study's figures and `DIR/report.html` (ldem-report's study module).
 
 use anyhow::{bail, Context, Result};
-use ldem::study::plan::{run_dir, Study};
+use ldem::{run_dir, Study};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -64,7 +64,7 @@ pub fn execute(args: StudyArgs) -> Result<i32> {
         out.display()
     );
     let at_once = [args.jobs, crate::cores::allowed_cores()];
-    let rows = ldem::study::run_study(&plan, &out, at_once, &interrupt, &|l| eprintln!("{l}"))?;
+    let rows = ldem::run_study(&plan, &out, at_once, &interrupt, &|l| eprintln!("{l}"))?;
     eprintln!(
         "wrote {}/study.csv ({rows} runs) and {}/summary.csv",
         out.display(),

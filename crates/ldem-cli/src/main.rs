@@ -52,14 +52,14 @@ enum Command {
 /// The model of the deck file `path` with the overrides `sets`, checked against this
 /// machine's memory for the `sharing` processes of the run on it (1 but under `mpirun`); on a
 /// process of a run over several (`ranks`), built as such a process keeps it
-/// ([`ldem::parallel::held::build_for_rank`]). When `announce`, a line on standard error first for a
+/// ([`ldem::build_for_rank`]). When `announce`, a line on standard error first for a
 /// lattice that takes more than half a minute to build.
 pub fn load_model(
     path: &Path,
     sets: &[String],
     sharing: usize,
     announce: bool,
-    ranks: Option<&dyn ldem::parallel::ranks::Transport>,
+    ranks: Option<&dyn ldem::Transport>,
 ) -> Result<Model> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read the deck file {}", path.display()))?;
@@ -67,10 +67,10 @@ pub fn load_model(
     // a lattice too large for 32-bit numbers or for this machine's memory is refused before
     // its build is announced
     let processes = ranks.map_or(1, |r| r.size());
-    ldem::model::check_size_shared(&deck, [sharing, processes])
+    ldem::check_size_shared(&deck, [sharing, processes])
         .with_context(|| format!("in {}", path.display()))?;
-    let bars = ldem::model::size_bound(&deck)[1] as f64;
-    let seconds = bars * ldem::model::BUILD_SECONDS_PER_BAR;
+    let bars = ldem::size_bound(&deck)[1] as f64;
+    let seconds = bars * ldem::BUILD_SECONDS_PER_BAR;
     if announce && seconds > 30.0 {
         eprintln!(
             "building the model: up to {bars:.2e} bars, about {:.0} s on one core (mostly \
@@ -79,7 +79,7 @@ pub fn load_model(
         );
     }
     match ranks {
-        Some(r) => ldem::parallel::held::build_for_rank(&deck, r),
+        Some(r) => ldem::build_for_rank(&deck, r),
         None => Model::build(&deck),
     }
     .with_context(|| format!("in {}", path.display()))

@@ -3,7 +3,7 @@
 //! MPI (docs/performance.md, "Several processes"). Without the feature, or with one process,
 //! the run is the single-process run.
 
-use ldem::parallel::ranks::Transport;
+use ldem::Transport;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
@@ -118,7 +118,7 @@ pub fn launched_processes() -> Option<usize> {
 #[cfg(feature = "mpi")]
 mod mpi_transport {
     use crate::sys::World;
-    use ldem::parallel::ranks::Transport;
+    use ldem::Transport;
     use mpi::datatype::PartitionMut;
     use mpi::topology::SimpleCommunicator;
     use mpi::traits::*;

@@ -6,12 +6,16 @@
 //! [`Solver`] → [`run()`] writes the run folder, which [`format`](mod@format) reads back.
 //!
 //! # The library's API
-//! What a program that drives ldem needs is at the crate's root: the deck ([`Deck`], with its
-//! `--set` overrides), the ready decks ([`presets`]), the model ([`Model`]), a run
-//! ([`run()`], [`RunOptions`], [`Progress`], [`Summary`]), stepping a model by hand
-//! ([`Solver`], [`State`]), a study over seeds and parameters ([`Study`], [`run_study`]), the
-//! run folder's schema and readers ([`format`](mod@format)) and the errors ([`ModelError`],
-//! [`RunError`], [`StudyError`]). A run of the demo cut short, read back from its folder:
+//! What a program that drives ldem needs is at the crate's root, with the modules [`deck`],
+//! [`presets`], [`format`](mod@format) and [`error`]: the deck ([`Deck`], with its `--set`
+//! overrides), the ready decks ([`presets`]), the model ([`Model`], [`derived_model`], the memory
+//! checks [`check_size_shared`] and [`size_bound`]), a run ([`run()`], [`RunOptions`],
+//! [`Progress`], [`Summary`]), stepping a model by hand ([`Solver`], [`State`]), a study over
+//! seeds and parameters ([`Study`], [`run_study`]), a run over several processes ([`Transport`],
+//! [`build_for_rank`]), the step's benchmark ([`run_bench`]), the run folder's schema and readers
+//! ([`format`](mod@format)) and the errors ([`ModelError`], [`RunError`], [`StudyError`]). The
+//! other modules are public only for the crate's white-box tests. A run of the demo cut short,
+//! read back from its folder:
 //!
 //! ```
 //! use ldem::{presets, run, Deck, Model, RunOptions};
@@ -34,36 +38,54 @@
 //!
 //! # The layers
 //! The modules are layers, each importing only those listed before it:
-//! [`error`] → [`deck`] → [`geometry`] → [`material`] → [`loading`] → [`model`] →
-//! [`parallel`] → [`solver`] → [`run`](mod@run) → [`study`] and [`bench`](mod@bench); `sys` (the calls into the operating
+//! `error` → `deck` → `geometry` → `material` → `loading` → `model` → `parallel` → `solver` →
+//! `run` → `study` and `bench`; `sys` (the calls into the operating
 //! system) stands below them all, [`presets`] beside them (deck texts). Unsafe code is denied
 //! but in `sys`, the solver's views (`solver/view.rs`) and its SIMD kernels (`solver/simd/`);
 //! `tests/layers.rs` checks that no two modules import each other in a cycle.
 
 #![deny(unsafe_code)]
 
+// The API is what the crate's root re-exports, with the modules `deck`, `presets`, `format` and
+// `error`; the other modules are public only for the white-box tests of `tests/` and are not
+// part of it (hidden from the docs; `tests/layers.rs` checks that the command line uses the
+// root alone).
+
+#[doc(hidden)]
 pub mod bench;
 pub mod deck;
 pub mod error;
+#[doc(hidden)]
 pub mod geometry;
+#[doc(hidden)]
 pub mod loading;
+#[doc(hidden)]
 pub mod material;
+#[doc(hidden)]
 pub mod model;
+#[doc(hidden)]
 pub mod parallel;
 pub mod presets;
+#[doc(hidden)]
 pub mod run;
+#[doc(hidden)]
 pub mod solver;
+#[doc(hidden)]
 pub mod study;
 #[allow(unsafe_code)]
 mod sys;
 
+pub use bench::{run_bench, run_reference, BenchResult, ReferenceResult};
 pub use deck::Deck;
 pub use error::{ModelError, RunError};
 pub use ldem_format as format;
 pub use ldem_format::Summary;
-pub use model::Model;
+pub use model::derived::derived_model;
+pub use model::{check_size_shared, size_bound, Model, BUILD_SECONDS_PER_BAR};
+pub use parallel::held::build_for_rank;
+pub use parallel::ranks::Transport;
 pub use run::options::{Progress, RunOptions};
 pub use run::time_loop::run;
 pub use solver::{Solver, State};
-pub use study::plan::Study;
+pub use study::plan::{run_dir, Case, Study, StudyFile};
 pub use study::{run_study, StudyError};
