@@ -5,8 +5,8 @@
 //! step. Run with `cargo bench -p ldem --bench step`; `cargo test` builds it but runs nothing.
 
 use ldem::bench::{bench_deck, prestrain};
-use ldem::solver::{Solver, State};
 use ldem::Model;
+use ldem::{Solver, State};
 use std::sync::OnceLock;
 
 fn main() {

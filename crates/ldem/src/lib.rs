@@ -10,7 +10,8 @@
 //! [`presets`], [`format`](mod@format) and [`error`]: the deck ([`Deck`], with its `--set`
 //! overrides), the ready decks ([`presets`]), the model ([`Model`], [`derived_model`], the memory
 //! checks [`check_size_shared`] and [`size_bound`]), a run ([`run()`], [`RunOptions`],
-//! [`Progress`], [`Summary`]), stepping a model by hand ([`Solver`], [`State`]), a study over
+//! [`Progress`], [`Summary`]), stepping a model by hand ([`Solver`], [`State`], what a step measures: [`StepMeasures`],
+//! [`Energies`], [`BarEvent`]), a study over
 //! seeds and parameters ([`Study`], [`run_study`]), a run over several processes ([`Transport`],
 //! [`build_for_rank`]), the step's benchmark ([`run_bench`]), the run folder's schema and readers
 //! ([`format`](mod@format)) and the errors ([`ModelError`], [`RunError`], [`StudyError`]). The
@@ -86,6 +87,6 @@ pub use parallel::held::build_for_rank;
 pub use parallel::ranks::Transport;
 pub use run::options::{Progress, RunOptions};
 pub use run::time_loop::run;
-pub use solver::{Solver, State};
+pub use solver::{BarEvent, Energies, EventKind, Solver, State, StepMeasures};
 pub use study::plan::{run_dir, Case, Study, StudyFile};
 pub use study::{run_study, StudyError};

@@ -3,8 +3,8 @@
 mod common;
 use common::*;
 use ldem::material::{delta_phi, MaterialParams};
-use ldem::solver::{Solver, State};
 use ldem::{Deck, Model, ModelError};
+use ldem::{Solver, State};
 use ldem_scratch::Edit;
 
 fn block_deck(n: [usize; 3], l: f64, extra: &str) -> String {

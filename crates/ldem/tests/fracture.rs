@@ -2,7 +2,7 @@
 
 mod common;
 use common::*;
-use ldem::solver::{EventKind, Solver, State};
+use ldem::{EventKind, Solver, State};
 use ldem_scratch::Edit;
 
 /// A 4×4×12 prism of the tests' concrete, G_f deterministic.
@@ -87,7 +87,7 @@ critical_strain_factor = {band}
     let top = m.boundaries.iter().position(|b| b.name == "top").unwrap();
     let mut events = Vec::new();
     let (mut peak, mut worst_residual, mut max_work) = (0.0f64, 0.0f64, 0.0f64);
-    let mut last = ldem::solver::Energies::default();
+    let mut last = ldem::Energies::default();
     for s in 0..m.steps {
         let measure = s % 20 == 0;
         solver.step(&mut state, measure, &mut events);

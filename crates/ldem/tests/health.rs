@@ -4,9 +4,9 @@
 
 use ldem::run::health::HealthMonitor;
 use ldem::solver::node_scan::NodeScan;
-use ldem::solver::{Solver, State};
 use ldem::{run, RunOptions};
 use ldem::{Deck, Model, ModelError};
+use ldem::{Solver, State};
 
 const TINY: &str = include_str!("decks/tiny_tension.toml");
 const SHEAR_PLATE: &str = include_str!("../../../examples/shear-plate.toml");

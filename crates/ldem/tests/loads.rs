@@ -3,7 +3,7 @@
 
 mod common;
 use common::*;
-use ldem::solver::{Solver, State};
+use ldem::{Solver, State};
 
 /// A pressure of 2 MPa on the z+ face of a 6×6×12 prism, ramped over 3 ms and held, with the
 /// z− face sliding (u_z fixed): in the interior the strain is −p/E within 2 % (the lattice's
@@ -60,7 +60,7 @@ ramp = [[0.0, 0.0], [3e-3, 1.0], [1.0, 1.0]]
 }
 
 /// `|W − (K + U + D_damping + D_damage)| < 1 %` of `W`, with `W` well above zero.
-fn assert_balance_closes(e: &ldem::solver::Energies) {
+fn assert_balance_closes(e: &ldem::Energies) {
     println!("energies {e:?}");
     assert!(e.external_work > 0.0 && e.elastic > 0.0, "{e:?}");
     assert!(

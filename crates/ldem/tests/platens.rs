@@ -1,9 +1,9 @@
 //! Platens, rollers and jaws in contact, and gauges (theory.md §6, "Loading through contact"):
 //! against elasticity, Newton's law and the energy balance.
 
-use ldem::solver::{Solver, State};
 use ldem::{run, RunOptions, Summary};
 use ldem::{Deck, Model};
+use ldem::{Solver, State};
 use ldem_scratch::Edit;
 
 mod common;

@@ -4,7 +4,7 @@
 
 mod common;
 use common::*;
-use ldem::solver::{Solver, State};
+use ldem::{Solver, State};
 
 /// A free, undamped 3×3×8 block of modules of 1 cm with an equal force on every node: in the first
 /// step, from rest and unstrained, the only force on a node is the applied one, so a sensor on

@@ -3,9 +3,9 @@
 
 mod common;
 use common::*;
-use ldem::solver::{Solver, State};
 use ldem::{run, RunOptions};
 use ldem::{Deck, Model, ModelError};
+use ldem::{Solver, State};
 use ldem_scratch::Edit;
 
 const TENSION: &str = include_str!("decks/tiny_tension.toml");

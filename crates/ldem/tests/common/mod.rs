@@ -1,7 +1,7 @@
 //! Helpers shared by the physics tests: decks from TOML text and small measurements.
 #![allow(dead_code)]
 
-use ldem::solver::{BarEvent, Solver, State};
+use ldem::{BarEvent, Solver, State};
 use ldem::{Deck, Model};
 
 /// The material of most tests: a concrete with E = 30 GPa, ν = 0.25, ρ = 2400 kg/m³,
