@@ -127,7 +127,6 @@ pub fn run(args: CheckArgs) -> Result<()> {
 
 /// The model's numbers, a row each.
 fn print_rows(title: &str, j: &DerivedModel, e: &Estimates) {
-    let m = &j.material;
     println!("{title}");
     println!("{}", "-".repeat(72));
     let rows: Vec<(&str, String)> = vec![
@@ -175,6 +174,15 @@ fn print_rows(title: &str, j: &DerivedModel, e: &Estimates) {
             "Sensor sampling rate",
             format!("{:.4e} Hz", j.sampling_rate_hz),
         ),
+    ];
+    for (k, v) in rows.into_iter().chain(material_rows(&j.material)) {
+        println!("{k:<44} {v}");
+    }
+}
+
+/// The material's rows of the table.
+fn material_rows(m: &MaterialInfo) -> Vec<(&'static str, String)> {
+    vec![
         (
             "Young's modulus / Poisson's ratio",
             format!("{:.4e} Pa / {}", m.young_modulus_pa, js(m.poisson_ratio)),
@@ -193,10 +201,7 @@ fn print_rows(title: &str, j: &DerivedModel, e: &Estimates) {
                 m.critical_strain_mean, m.tensile_strength_bar_pa
             ),
         ),
-    ];
-    for (k, v) in rows {
-        println!("{k:<44} {v}");
-    }
+    ]
 }
 
 /// A constant of a bar type.

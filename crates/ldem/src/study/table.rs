@@ -64,6 +64,38 @@ fn csv_field(value: &str) -> String {
     }
 }
 
+/// `summary.csv`: per case and metric of `names`, the statistics of the completed runs' values
+/// `per_case` (one row per run, one value per metric).
+fn summary_records(
+    cases: &[(String, Vec<String>)],
+    names: &[String],
+    per_case: &[Vec<Vec<f64>>],
+) -> Records {
+    let mut summary = Records::new();
+    summary.text([
+        "case",
+        "metric",
+        "n",
+        "mean",
+        "std",
+        "cv",
+        "ci95_low",
+        "ci95_high",
+    ]);
+    for (k, runs) in per_case.iter().enumerate() {
+        for (j, name) in names.iter().enumerate() {
+            let v: Vec<f64> = runs.iter().map(|r| r[j]).collect();
+            let (n, mean, sd, cv, lo, hi) = stats(&v);
+            if n > 0 {
+                let numbers = [mean, sd, cv, lo, hi].map(|x| x.to_string());
+                let head = [cases[k].0.clone(), name.clone(), n.to_string()];
+                summary.text(head.iter().chain(&numbers));
+            }
+        }
+    }
+    summary
+}
+
 /// The channels of every run (a study over presets has different ones), in order of first
 /// appearance.
 fn channels_of(jobs: &[(usize, u64)], dir_of: &impl Fn(usize, u64) -> PathBuf) -> Vec<String> {
@@ -122,28 +154,7 @@ pub fn write(
             .chain(&names),
     );
     rows.iter().for_each(|r| study.text(r));
-    let mut summary = Records::new();
-    summary.text([
-        "case",
-        "metric",
-        "n",
-        "mean",
-        "std",
-        "cv",
-        "ci95_low",
-        "ci95_high",
-    ]);
-    for (k, runs) in per_case.iter().enumerate() {
-        for (j, name) in names.iter().enumerate() {
-            let v: Vec<f64> = runs.iter().map(|r| r[j]).collect();
-            let (n, mean, sd, cv, lo, hi) = stats(&v);
-            if n > 0 {
-                let numbers = [mean, sd, cv, lo, hi].map(|x| x.to_string());
-                let head = [cases[k].0.clone(), name.clone(), n.to_string()];
-                summary.text(head.iter().chain(&numbers));
-            }
-        }
-    }
+    let summary = summary_records(cases, &names, &per_case);
     for (file, mut records) in [("study.csv", study), ("summary.csv", summary)] {
         let p = out.join(file);
         ldem_vtk::replace::replace(&p, &records.take()).map_err(|error| StudyError::Io {
