@@ -75,3 +75,45 @@ mod scalar {
         )
     }
 }
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use crate::solver::view::Integrator;
+
+    /// The SSE2 central differences of a free node are bitwise the scalar ones (the same IEEE
+    /// operations in the same order, so a run's result does not depend on the kernel), for
+    /// positions, velocities and forces of magnitudes from 1e-6 to 1e5 and both signs.
+    #[test]
+    fn the_sse2_free_node_is_bitwise_the_scalar_one() {
+        let k = Integrator {
+            dt: 1.3e-7,
+            a1: 0.99935,
+            a2: 1.2999e-7,
+            damping: 0.0,
+        };
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            let unit = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            unit * 10f64.powi((state % 12) as i32 - 6)
+        };
+        for _ in 0..10_000 {
+            let x = [next(), next(), next()];
+            let v = [next(), next(), next()];
+            let f = [next(), next(), next()];
+            let inv_m = next().abs() + 1e-3;
+            let (mut xs, mut vs, mut xv, mut vv) = (x, v, x, v);
+            let s = super::scalar::integrate_free(k, &mut xs, &mut vs, f, inv_m);
+            let w = super::sse2::integrate_free(k, &mut xv, &mut vv, f, inv_m);
+            let bits = |a: [f64; 3]| a.map(f64::to_bits);
+            assert_eq!(bits(xs), bits(xv));
+            assert_eq!(bits(vs), bits(vv));
+            assert_eq!(
+                (s.0.to_bits(), s.1.to_bits()),
+                (w.0.to_bits(), w.1.to_bits())
+            );
+        }
+    }
+}
