@@ -101,7 +101,7 @@ impl<'m> Solver<'m> {
             }
             _ => neighbours::Neighbours::default(),
         };
-        Solver {
+        let solver = Solver {
             model,
             ranks,
             own,
@@ -159,7 +159,9 @@ impl<'m> Solver<'m> {
             platen_v_before: vec![0.0; model.platens.len()],
             platen_spin_before: vec![[0.0; 2]; model.platens.len()],
             measures: StepMeasures::sized_for(model),
-        }
+        };
+        solver.check_layout();
+        solver
     }
 }
 

@@ -72,9 +72,20 @@ pub(super) struct Shared {
     pub(super) limit_strain: *const f64,
     mass: *const f64,
     pub(super) ring_mask: usize,
-    /// Lengths of the arrays, for the accessors' `debug_assert!`: nodes, bars, ring slots,
-    /// halo slots, tiles, deferred nodes.
+    /// Lengths of the arrays, for the accessors' `debug_assert!`, by [`Array`].
     len: [usize; 6],
+}
+
+/// The arrays of a [`Shared`] by length: the node arrays, the bar arrays, the ring slots, the
+/// halo slots, the tiles and the deferred nodes.
+#[derive(Clone, Copy)]
+enum Array {
+    Nodes,
+    Bars,
+    Rings,
+    Halo,
+    Tiles,
+    Deferred,
 }
 
 // SAFETY: the chunks that run in parallel touch disjoint elements through these pointers, or
@@ -83,23 +94,19 @@ unsafe impl Send for Shared {}
 unsafe impl Sync for Shared {}
 
 impl Solver<'_> {
-    /// The view of the step's arrays, after checking that every index the sweep and the
-    /// deferred pass take from the layout lies within them: the state is of this model, and
-    /// each chunk this process sweeps has its bars, nodes, halo slots, tiles, deferred nodes and
-    /// ring within their arrays (the bars' nodes and the deferred list were checked when the
-    /// layout was built, `Solver::on_ranks`). Panics otherwise: a layout or state that breaks
-    /// the contract is a bug, never a user's input.
-    pub(super) fn shared(&mut self, state: &mut State) -> Shared {
+    /// Checks, once the layout is built (`Solver::on_ranks`), that every index the sweep and the
+    /// deferred pass take from it lies within the step's arrays: each chunk this process sweeps
+    /// has its bars, nodes, halo slots, tiles, deferred nodes and ring within them (the bars'
+    /// nodes and the deferred list are checked as the layout is made). Panics otherwise: a
+    /// layout that breaks the contract is a bug, never a user's input.
+    pub(super) fn check_layout(&self) {
         let m = self.model;
         let (nodes, bars) = (m.nodes(), m.bar_nodes.len());
         assert!(
-            state.x.len() == nodes
-                && state.v.len() == nodes
-                && state.max_strain.len() == bars
-                && self.node_coef.len() == nodes
+            self.node_coef.len() == nodes
                 && self.node_flags.len() == nodes
                 && self.contact_force.len() == self.deferred_force.len(),
-            "state or scratch of another model"
+            "scratch of another model"
         );
         let first = m.held_bars().start;
         let ring = self.ring_mask + 1;
@@ -116,6 +123,17 @@ impl Solver<'_> {
                 "a chunk of the layout outside the step's arrays"
             );
         }
+    }
+
+    /// The view of the step's arrays, after checking that the state is of this model (the
+    /// layout's indices were checked when it was built, [`Solver::check_layout`]).
+    pub(super) fn shared(&mut self, state: &mut State) -> Shared {
+        let m = self.model;
+        let (nodes, bars) = (m.nodes(), m.bar_nodes.len());
+        assert!(
+            state.x.len() == nodes && state.v.len() == nodes && state.max_strain.len() == bars,
+            "state of another model"
+        );
         Shared {
             x: state.x.as_mut_ptr(),
             v: state.v.as_mut_ptr(),
@@ -147,208 +165,184 @@ impl Solver<'_> {
     }
 }
 
-/// The accessors of [`Shared`], one per array: each `debug_assert!`s its index against the
-/// array's length ([`Solver::shared`] checked the layout's indices once); which chunk may
-/// read or write which element is the module's contract.
+/// The accessors of [`Shared`], one per array, all through [`Shared::get`] and
+/// [`Shared::put`], which `debug_assert!` the index against the array's length
+/// ([`Solver::check_layout`] checked the layout's indices once); which chunk may read or write
+/// which element is the module's contract.
 impl Shared {
+    /// Element `i` of the array of `array` at `p`.
     #[inline(always)]
-    fn at(&self, array: usize, i: usize) {
+    fn get<T: Copy>(&self, p: *const T, array: Array, i: usize) -> T {
         debug_assert!(
-            i < self.len[array],
-            "index {i} of array {array} out of bounds"
+            i < self.len[array as usize],
+            "index {i} out of bounds of an array"
         );
+        // SAFETY: `i` lies within the array (the layout's indices were checked, the state's
+        // lengths too); the element is read by its own chunk, or by another while nobody
+        // writes it (the module's contract).
+        unsafe { *p.add(i) }
+    }
+
+    /// Sets element `i` of the array of `array` at `p` to `v`.
+    #[inline(always)]
+    fn put<T: Copy>(&self, p: *mut T, array: Array, i: usize, v: T) {
+        debug_assert!(
+            i < self.len[array as usize],
+            "index {i} out of bounds of an array"
+        );
+        // SAFETY: as `get`; the element is written only by the chunk or deferred work item that
+        // owns it, which no other reads meanwhile (the module's contract).
+        unsafe { *p.add(i) = v }
     }
 
     /// The nodes of bar `j` (lower first).
     #[inline(always)]
     pub(super) fn bar(&self, j: usize) -> (usize, usize) {
-        self.at(1, j);
-        // SAFETY: j < bars (the contract); the model's arrays are not written during the step.
-        let [a, c] = unsafe { *self.bar_nodes.add(j) };
+        let [a, c] = self.get(self.bar_nodes, Array::Bars, j);
         (a as usize, c as usize)
     }
 
     /// `ℓ0` of bar `j`, m.
     #[inline(always)]
     pub(super) fn l0(&self, j: usize) -> f64 {
-        self.at(1, j);
-        // SAFETY: as `bar`.
-        unsafe { *self.l0.add(j) }
+        self.get(self.l0, Array::Bars, j)
     }
 
     /// `ε_r` of bar `j`.
     #[inline(always)]
     pub(super) fn limit_strain(&self, j: usize) -> f64 {
-        self.at(1, j);
-        // SAFETY: as `bar`.
-        unsafe { *self.limit_strain.add(j) }
+        self.get(self.limit_strain, Array::Bars, j)
     }
 
     /// `E·A` of bar `j`, N.
     #[inline(always)]
     pub(super) fn ea(&self, j: usize) -> f64 {
-        self.at(1, j);
-        // SAFETY: as `bar`.
-        unsafe { *self.ea.add(j) }
+        self.get(self.ea, Array::Bars, j)
     }
 
     /// `1/ℓ0` of bar `j`, 1/m.
     #[inline(always)]
     pub(super) fn inv_l0(&self, j: usize) -> f64 {
-        self.at(1, j);
-        // SAFETY: as `bar`.
-        unsafe { *self.inv_l0.add(j) }
+        self.get(self.inv_l0, Array::Bars, j)
     }
 
     /// `ε_p` of bar `j`.
     #[inline(always)]
     pub(super) fn critical_strain(&self, j: usize) -> f64 {
-        self.at(1, j);
-        // SAFETY: as `bar`.
-        unsafe { *self.critical_strain.add(j) }
+        self.get(self.critical_strain, Array::Bars, j)
     }
 
     /// The position of node `n`, m.
     #[inline(always)]
     pub(super) fn x(&self, n: usize) -> [f64; 3] {
-        self.at(0, n);
-        // SAFETY: n < nodes; read by its chunk, or by another while nobody writes it.
-        unsafe { *self.x.add(n) }
+        self.get(self.x, Array::Nodes, n)
     }
 
     /// Sets the position of node `n`, m.
     #[inline(always)]
     pub(super) fn set_x(&self, n: usize, x: [f64; 3]) {
-        self.at(0, n);
-        // SAFETY: n < nodes; written by its own chunk or deferred work item only.
-        unsafe { *self.x.add(n) = x }
+        self.put(self.x, Array::Nodes, n, x)
     }
 
     /// The velocity of node `n`, m/s.
     #[inline(always)]
     pub(super) fn v(&self, n: usize) -> [f64; 3] {
-        self.at(0, n);
-        // SAFETY: as `x`.
-        unsafe { *self.v.add(n) }
+        self.get(self.v, Array::Nodes, n)
     }
 
     /// Sets the velocity of node `n`, m/s.
     #[inline(always)]
     pub(super) fn set_v(&self, n: usize, v: [f64; 3]) {
-        self.at(0, n);
-        // SAFETY: as `set_x`.
-        unsafe { *self.v.add(n) = v }
+        self.put(self.v, Array::Nodes, n, v)
     }
 
     /// `1/m` and the damping mass `D_f·m` of node `n`.
     #[inline(always)]
     pub(super) fn node_coef(&self, n: usize) -> [f64; 2] {
-        self.at(0, n);
-        // SAFETY: n < nodes; not written during the step.
-        unsafe { *self.node_coef.add(n) }
+        self.get(self.node_coef, Array::Nodes, n)
     }
 
     /// The flags of node `n` (its constrained components, `DEFERRED`, `SHARED`).
     #[inline(always)]
     pub(super) fn node_flags(&self, n: usize) -> u8 {
-        self.at(0, n);
-        // SAFETY: as `node_coef`.
-        unsafe { *self.node_flags.add(n) }
+        self.get(self.node_flags, Array::Nodes, n)
     }
 
     /// The lumped mass of node `n`, kg.
     #[inline(always)]
     pub(super) fn mass(&self, n: usize) -> f64 {
-        self.at(0, n);
-        // SAFETY: as `node_coef`.
-        unsafe { *self.mass.add(n) }
+        self.get(self.mass, Array::Nodes, n)
     }
 
     /// The largest strain bar `j` has reached.
     #[inline(always)]
     pub(super) fn max_strain(&self, j: usize) -> f64 {
-        self.at(1, j);
-        // SAFETY: j < bars; each bar is its chunk's.
-        unsafe { *self.max_strain.add(j) }
+        self.get(self.max_strain, Array::Bars, j)
     }
 
     /// Sets the largest strain of bar `j`.
     #[inline(always)]
     pub(super) fn set_max_strain(&self, j: usize, e: f64) {
-        self.at(1, j);
-        // SAFETY: as `max_strain`.
-        unsafe { *self.max_strain.add(j) = e }
+        self.put(self.max_strain, Array::Bars, j, e)
     }
 
     /// Flags tile `t` as holding a bar whose state changed.
     #[inline(always)]
     pub(super) fn flag_tile(&self, t: usize) {
-        self.at(4, t);
-        // SAFETY: t < tiles; each tile is its chunk's.
-        unsafe { *self.tile_flags.add(t) = 1 }
+        self.put(self.tile_flags, Array::Tiles, t, 1)
     }
 
     /// Writes the force of a halo bar into halo slot `s`, N.
     #[inline(always)]
     pub(super) fn set_halo(&self, s: usize, g: [f64; 3]) {
-        self.at(3, s);
-        // SAFETY: s < halo slots; each slot is its chunk's.
-        unsafe { *self.halo.add(s) = g }
+        self.put(self.halo, Array::Halo, s, g)
     }
 
     /// Adds `g` to ring slot `i` (a chunk's ring starts at its `ring0`), N.
     #[inline(always)]
     pub(super) fn ring_add(&self, i: usize, g: [f64; 3]) {
-        self.at(2, i);
-        // SAFETY: i < ring slots; each ring is its chunk's.
-        let t = unsafe { &mut *self.rings.add(i) };
+        let mut t = self.get(self.rings, Array::Rings, i);
         t[0] += g[0];
         t[1] += g[1];
         t[2] += g[2];
+        self.put(self.rings, Array::Rings, i, t)
     }
 
     /// Subtracts `g` from ring slot `i`, N.
     #[inline(always)]
     pub(super) fn ring_sub(&self, i: usize, g: [f64; 3]) {
-        self.at(2, i);
-        // SAFETY: as `ring_add`.
-        let t = unsafe { &mut *self.rings.add(i) };
+        let mut t = self.get(self.rings, Array::Rings, i);
         t[0] -= g[0];
         t[1] -= g[1];
         t[2] -= g[2];
+        self.put(self.rings, Array::Rings, i, t)
     }
 
     /// The force summed in ring slot `i`, which is cleared, N.
     #[inline(always)]
     pub(super) fn ring_take(&self, i: usize) -> [f64; 3] {
-        self.at(2, i);
-        // SAFETY: as `ring_add`.
-        let t = unsafe { &mut *self.rings.add(i) };
-        std::mem::replace(t, [0.0; 3])
+        let t = self.get(self.rings, Array::Rings, i);
+        self.put(self.rings, Array::Rings, i, [0.0; 3]);
+        t
     }
 
     /// The force of deferred node `d` so far, N.
     #[inline(always)]
     pub(super) fn deferred_force(&self, d: usize) -> [f64; 3] {
-        self.at(5, d);
-        // SAFETY: d < deferred nodes; each is its chunk's.
-        unsafe { *self.deferred_force.add(d) }
+        self.get(self.deferred_force, Array::Deferred, d)
     }
 
     /// Sets the force of deferred node `d`, N.
     #[inline(always)]
     pub(super) fn set_deferred_force(&self, d: usize, f: [f64; 3]) {
-        self.at(5, d);
-        // SAFETY: as `deferred_force`.
-        unsafe { *self.deferred_force.add(d) = f }
+        self.put(self.deferred_force, Array::Deferred, d, f)
     }
 
-    /// Sets the contact forces of deferred node `d` with its platens, N.
+    /// Sets the contact forces of deferred node `d` with its platens, N (one contact row per
+    /// deferred node, checked).
     #[inline(always)]
     pub(super) fn set_contact_force(&self, d: usize, f: [[f64; 3]; PLATENS_PER_NODE]) {
-        self.at(5, d);
-        // SAFETY: as `deferred_force` (one contact row per deferred node, checked).
-        unsafe { *self.contact_force.add(d) = f }
+        self.put(self.contact_force, Array::Deferred, d, f)
     }
 }
 
