@@ -17,10 +17,9 @@ struct RunMetrics {
     values: Vec<(String, f64)>,
 }
 
-/// The metrics of one run folder (NaN where absent), each channel's of `channels`; none for
-/// a folder without a `summary.json` this build reads.
-fn metrics(dir: &Path, channels: &[String]) -> Option<RunMetrics> {
-    let s = Summary::read(dir).ok()?;
+/// The metrics of the run folder `dir` whose summary is `s` (NaN where absent), each channel's
+/// of `channels`.
+fn metrics(dir: &Path, s: Summary, channels: &[String]) -> RunMetrics {
     let b = AeSummary::read(&dir.join("ae"))
         .ok()
         .and_then(|a| a.catalogue?.bvalue.tinti_mulargia)
@@ -46,11 +45,11 @@ fn metrics(dir: &Path, channels: &[String]) -> Option<RunMetrics> {
         ));
         m.push((format!("{c}_peak_time_s"), of(|p| p.peak_time_s)));
     }
-    Some(RunMetrics {
+    RunMetrics {
         completed: s.completed,
         stopped_by: s.stopped_by,
         values: m,
-    })
+    }
 }
 
 /// A varied value as a field of `study.csv`: a string without its TOML quotes (the CSV writer
@@ -98,17 +97,11 @@ fn summary_records(
 
 /// The channels of every run (a study over presets has different ones), in order of first
 /// appearance.
-fn channels_of(jobs: &[(usize, u64)], dir_of: &impl Fn(usize, u64) -> PathBuf) -> Vec<String> {
+fn channels_of(summaries: &[Option<Summary>]) -> Vec<String> {
     let mut channels: Vec<String> = Vec::new();
-    for &(k, s) in jobs {
-        for c in Summary::read(&dir_of(k, s))
-            .map(|s| s.channels)
-            .unwrap_or_default()
-            .into_keys()
-        {
-            if !channels.contains(&c) {
-                channels.push(c);
-            }
+    for c in summaries.iter().flatten().flat_map(|s| s.channels.keys()) {
+        if !channels.contains(c) {
+            channels.push(c.clone());
         }
     }
     channels
@@ -125,14 +118,19 @@ pub fn write(
     dir_of: impl Fn(usize, u64) -> PathBuf,
 ) -> Result<usize, StudyError> {
     // a run without one of the channels has NaN there
-    let channels = channels_of(jobs, &dir_of);
+    // each run's summary, read once (none for a folder without one this build reads)
+    let summaries: Vec<Option<Summary>> = (jobs.iter())
+        .map(|&(k, s)| Summary::read(&dir_of(k, s)).ok())
+        .collect();
+    let channels = channels_of(&summaries);
     let mut names: Vec<String> = Vec::new();
     let mut per_case: Vec<Vec<Vec<f64>>> = vec![Vec::new(); cases.len()];
     let mut rows: Vec<Vec<String>> = Vec::new();
-    for &(k, seed) in jobs {
-        let Some(run) = metrics(&dir_of(k, seed), &channels) else {
+    for (&(k, seed), summary) in jobs.iter().zip(summaries) {
+        let Some(summary) = summary else {
             continue;
         };
+        let run = metrics(&dir_of(k, seed), summary, &channels);
         if names.is_empty() {
             names = run.values.iter().map(|x| x.0.clone()).collect();
         }
