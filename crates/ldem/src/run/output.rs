@@ -360,19 +360,21 @@ pub fn renormalise_events(path: &Path, t_ref: f64) -> Result<(), RunError> {
         .from_reader(text.as_slice());
     let mut out = Records::new();
     for (i, r) in reader.byte_records().enumerate() {
-        let mut r = r.map_err(|e| io_error(path, std::io::Error::other(e)))?;
-        if i > 0 && r.len() > 1 {
-            let t: f64 = std::str::from_utf8(&r[0])
-                .ok()
-                .and_then(|t| t.parse().ok())
-                .unwrap_or(f64::NAN);
-            let fields: Vec<Vec<u8>> = r.iter().map(<[u8]>::to_vec).collect();
-            r.clear();
-            r.push_field(&fields[0]);
-            r.push_field(format!("{:.6e}", t / t_ref).as_bytes());
-            fields[2..].iter().for_each(|f| r.push_field(f));
+        let r = r.map_err(|e| io_error(path, std::io::Error::other(e)))?;
+        if i == 0 || r.len() < 2 {
+            out.text(&r);
+            continue;
         }
-        out.text(&r);
+        let t: f64 = std::str::from_utf8(&r[0])
+            .ok()
+            .and_then(|t| t.parse().ok())
+            .unwrap_or(f64::NAN);
+        let t_norm = format!("{:.6e}", t / t_ref);
+        out.text(
+            [&r[0], t_norm.as_bytes()]
+                .into_iter()
+                .chain(r.iter().skip(2)),
+        );
     }
     ldem_vtk::replace::replace(path, &out.take()).map_err(|e| io_error(path, e))
 }
