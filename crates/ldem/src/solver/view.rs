@@ -8,14 +8,14 @@
 //!
 //! This file and `simd/` are the solver's only unsafe code: [`Shared`]'s accessors are safe
 //! functions, sound for the indices the step takes from its layout, which
-//! [`Solver::shared`] checks against every array before the sweep (and each accessor again
-//! with `debug_assert!` in a debug build); the SIMD kernels of `simd/` read the same arrays
-//! through the same pointers.
+//! [`Solver::check_layout`] checks against every array when the layout is built and
+//! [`Solver::shared`] against the state (and each accessor again with `debug_assert!` in a
+//! debug build); the SIMD kernels of `simd/` read the same arrays through the same pointers.
 //!
 //! # The contract of the views
 //! The callers ([`super::sweep::sweep_chunk`], `bar`, `simd`, `integrate` and the deferred
-//! pass of `passes`) rely on what `Solver::on_ranks` checks and builds, and `Solver::shared`
-//! checks of the state and the layout:
+//! pass of `passes`) rely on what `Solver::on_ranks` checks and builds (`check_layout`), and
+//! `Solver::shared` checks of the state:
 //! - `model.bar_nodes` is sorted by first node with `a < c < nodes` for every bar, the model's
 //!   per-bar and per-node arrays have the lengths of the bars it holds and of its nodes, and
 //!   so do the arrays behind a [`Shared`] (`x`, `v`, `node_coef`: nodes; `max_strain`: bars
