@@ -249,7 +249,7 @@ impl<'m> Solver<'m> {
             .zip(self.chunks[own].par_iter())
             .for_each(|(sums, ch)| {
                 // the chunks partition the nodes and the bars, and this process holds the bars
-                // of its own (the contract of `view`, which `shared` checked)
+                // of its own (the contract of `view`, which `check_layout` checked)
                 let ch = ch.local(first);
                 *sums = sweep_chunk::<MEASURE>(m, k, &ch, shared);
             });

@@ -19,7 +19,7 @@ use super::view::{Cursor, Integrator, Shared};
 pub(super) fn bar_pairs(ch: &Chunk, sh: Shared, cur: &mut Cursor, j: usize, end: usize) -> usize {
     debug_assert!(ch.b0 <= j && j <= end && end <= ch.b1);
     #[cfg(target_arch = "x86_64")]
-    // SAFETY: SSE2 is part of x86-64; `Solver::shared` checked that the chunk's bars, nodes,
+    // SAFETY: SSE2 is part of x86-64; `Solver::check_layout` checked that the chunk's bars, nodes,
     // halo slots, tiles and ring lie within the view's arrays, and the chunk touches only its
     // own (the contract of `solver::view`).
     return unsafe { sse2::bar_pairs(ch, sh, cur, j, end) };
