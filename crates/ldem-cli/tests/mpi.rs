@@ -1,7 +1,7 @@
 //! `mpirun -n N ldem run` gives bitwise the run folder of one process (issue 15), over Open MPI:
 //! built only with the `mpi` feature (`cargo test --release -p ldem-cli --features mpi --test
 //! mpi`; `.ci/run` installs Open MPI and runs it). The same decks as the library's in-process
-//! tests of the decomposition (crates/ldem/tests/ranks.rs). Tolerance: none — every file byte
+//! tests of the decomposition (crates/ldem/src/tests/ranks.rs). Tolerance: none — every file byte
 //! for byte, but for the wall time, throughput, threads and processes of `summary.json`.
 #![cfg(feature = "mpi")]
 
@@ -132,8 +132,10 @@ fn resume_under_mpirun_2_after_an_interrupt_equals_the_run_that_never_stopped() 
     );
     // in pieces: rank 0's in checkpoint.bin, rank 1's beside it (the first checkpoint's slot)
     assert!(
-        ldem::run::checkpoint::Checkpoint::path(cut.path()).is_file()
-            && ldem::run::checkpoint::piece_path(cut.path(), 1, 1).is_file(),
+        cut.path()
+            .join(ldem::format::files::CHECKPOINT_FILE)
+            .is_file()
+            && ldem::format::files::checkpoint_piece_path(cut.path(), 1, 1).is_file(),
         "a checkpoint was left, a piece per process"
     );
     assert!(status(ldem_run(&d, cut.path(), 2, true)).success());

@@ -3,13 +3,16 @@
 //! `summary.json`, `model.json` and `ae/ae_summary.json` as typed structures ([`Summary`],
 //! [`DerivedModel`], [`AeSummary`]), the format version the JSON files carry and its check
 //! ([`FORMAT_VERSION`]), the statistics of a study's tables ([`stats`]), the tolerant reader of
-//! the CSV files ([`read_csv`]) and their writer ([`Records`]), both through the `csv` crate. No
+//! the CSV files ([`read_csv`]) and their writer ([`Records`]), both through the `csv` crate, and
+//! the names that several programs rely on ([`files`]: the columns of `events.csv`, the
+//! checkpoint's files). No
 //! equation of the paper.
 
 #![forbid(unsafe_code)]
 
 mod ae_summary;
 mod error;
+pub mod files;
 pub mod json;
 mod model;
 mod num;

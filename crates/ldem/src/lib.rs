@@ -7,15 +7,15 @@
 //!
 //! # The library's API
 //! What a program that drives ldem needs is at the crate's root, with the modules [`deck`],
-//! [`presets`], [`format`](mod@format) and [`error`]: the deck ([`Deck`], with its `--set`
+//! [`presets`], [`material`], [`bench`], [`format`](mod@format) and [`error`]: the deck ([`Deck`], with its `--set`
 //! overrides), the ready decks ([`presets`]), the model ([`Model`], [`derived_model`], the memory
-//! checks [`check_size_shared`] and [`size_bound`]), a run ([`run()`], [`RunOptions`],
+//! checks [`check_size_shared`] and [`size_bound`]), the bars' law ([`material`]), a run ([`run()`], [`RunOptions`],
 //! [`Progress`], [`Summary`]), stepping a model by hand ([`Solver`], [`State`], what a step measures: [`StepMeasures`],
 //! [`Energies`], [`BarEvent`]), a study over
 //! seeds and parameters ([`Study`], [`run_study`]), a run over several processes ([`Transport`],
-//! [`build_for_rank`]), the step's benchmark ([`run_bench`]), the run folder's schema and readers
-//! ([`format`](mod@format)) and the errors ([`ModelError`], [`RunError`], [`StudyError`]). The
-//! other modules are public only for the crate's white-box tests. A run of the demo cut short,
+//! [`build_for_rank`]), the step's benchmark ([`run_bench`], [`bench`]), the run folder's schema and
+//! readers ([`format`](mod@format)) and the errors ([`ModelError`], [`RunError`],
+//! [`StudyError`]). The other modules are the crate's own (`pub(crate)`). A run of the demo cut short,
 //! read back from its folder:
 //!
 //! ```
@@ -43,38 +43,30 @@
 //! `run` → `study` and `bench`; `sys` (the calls into the operating
 //! system) stands below them all, [`presets`] beside them (deck texts). Unsafe code is denied
 //! but in `sys`, the solver's views (`solver/view.rs`) and its SIMD kernels (`solver/simd/`);
-//! `tests/layers.rs` checks that no two modules import each other in a cycle.
+//! `tests/layers.rs` checks that no two modules import each other in a cycle. The white-box tests,
+//! which reach into the layers, are in `src/tests/`; those of `tests/` use the API alone.
 
 #![deny(unsafe_code)]
 
-// The API is what the crate's root re-exports, with the modules `deck`, `presets`, `format` and
-// `error`; the other modules are public only for the white-box tests of `tests/` and are not
-// part of it (hidden from the docs; `tests/layers.rs` checks that the command line uses the
-// root alone).
+// The API is what the crate's root re-exports, with its public modules; `tests/layers.rs`
+// fails when a module is made public without being named there.
 
-#[doc(hidden)]
 pub mod bench;
 pub mod deck;
 pub mod error;
-#[doc(hidden)]
-pub mod geometry;
-#[doc(hidden)]
-pub mod loading;
-#[doc(hidden)]
+pub(crate) mod geometry;
+pub(crate) mod loading;
 pub mod material;
-#[doc(hidden)]
-pub mod model;
-#[doc(hidden)]
-pub mod parallel;
+pub(crate) mod model;
+pub(crate) mod parallel;
 pub mod presets;
-#[doc(hidden)]
-pub mod run;
-#[doc(hidden)]
-pub mod solver;
-#[doc(hidden)]
-pub mod study;
+pub(crate) mod run;
+pub(crate) mod solver;
+pub(crate) mod study;
 #[allow(unsafe_code)]
 mod sys;
+#[cfg(test)]
+mod tests;
 
 pub use bench::{run_bench, run_reference, BenchResult, ReferenceResult};
 pub use deck::Deck;
@@ -82,11 +74,13 @@ pub use error::{ModelError, RunError};
 pub use ldem_format as format;
 pub use ldem_format::Summary;
 pub use model::derived::derived_model;
-pub use model::{check_size_shared, size_bound, Model, BUILD_SECONDS_PER_BAR};
+pub use model::{
+    check_size_shared, size_bound, Model, BUILD_SECONDS_PER_BAR, POWER_MAX_ITERATIONS,
+};
 pub use parallel::held::build_for_rank;
 pub use parallel::ranks::Transport;
 pub use run::options::{Progress, RunOptions};
 pub use run::time_loop::run;
-pub use solver::{BarEvent, Energies, EventKind, Solver, State, StepMeasures};
+pub use solver::{BarEvent, Energies, EventKind, Solver, State, StepMeasures, BAR_CHUNK};
 pub use study::plan::{run_dir, Case, Study, StudyFile};
 pub use study::{run_study, StudyError};

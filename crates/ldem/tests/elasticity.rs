@@ -335,7 +335,7 @@ fn check_stability_bound(base: &str) {
         m.power_iterations, m.gershgorin_time_step
     );
     assert!(
-        m.power_iterations < ldem::model::POWER_MAX_ITERATIONS,
+        m.power_iterations < ldem::POWER_MAX_ITERATIONS,
         "not converged"
     );
     let energy_growth = |dt: f64| {

@@ -177,7 +177,7 @@ fn identical_with_one_and_two_threads() {
         )
         + &pulled_along_z("{ velocity = 0.05 }");
     let m = model(&text);
-    assert!(m.bars() > 2 * ldem::solver::BAR_CHUNK);
+    assert!(m.bars() > 2 * ldem::BAR_CHUNK);
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)

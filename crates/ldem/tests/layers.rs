@@ -325,37 +325,19 @@ fn the_scan_of_paths_reads_groups_and_super() {
     assert_eq!(show, want);
 }
 
-/// The library's API is its root's re-exports with the modules `deck`, `presets`, `format` and
-/// `error` (lib.rs); the command line (and the report, which does not depend on the engine)
-/// names nothing else of it: `ldem::solver::Solver` would tie it to an internal path.
+/// The library's API is its root's re-exports with the modules `bench`, `deck`, `error`,
+/// `material` and `presets` (and `format`, the re-exported `ldem-format`); every other module is
+/// `pub(crate)`, so that the compiler refuses a path into the engine's layers from the command
+/// line, the report, the tests of `tests/` and the benchmarks. A module made public is a change
+/// of the API: it fails here until this list names it.
 #[test]
-fn the_command_line_uses_the_library_through_its_api_alone() {
-    let api = ["deck", "presets", "format", "error"];
-    let crates = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let mut found = Vec::new();
-    for dir in ["ldem-cli/src", "ldem-report/src"] {
-        let mut files = Vec::new();
-        rust_files(&crates.join(dir), &mut files);
-        assert!(!files.is_empty(), "no sources under crates/{dir}");
-        for f in files {
-            let text = code(&std::fs::read_to_string(&f).expect("readable source"));
-            for (at, _) in text.match_indices("ldem::") {
-                let before = at.checked_sub(1).map(|b| text.as_bytes()[b]);
-                if before.is_some_and(|c| c.is_ascii_alphanumeric() || c == b'_' || c == b':') {
-                    continue;
-                }
-                let mut paths = Vec::new();
-                paths_at(&text.as_bytes()[at + 4..], vec!["ldem".into()], &mut paths);
-                for p in paths.into_iter().filter(|p| p.len() > 2) {
-                    if !api.contains(&p[1].as_str()) {
-                        found.push(format!("{}: {}", f.display(), p.join("::")));
-                    }
-                }
-            }
-        }
-    }
-    assert!(
-        found.is_empty(),
-        "name these through the library's root API (lib.rs re-exports): {found:#?}"
-    );
+fn only_the_api_modules_are_public() {
+    let lib = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs");
+    let text = code(&std::fs::read_to_string(&lib).expect("readable lib.rs"));
+    let public: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("pub mod "))
+        .map(|l| l.trim_end_matches(';').trim())
+        .collect();
+    assert_eq!(public, ["bench", "deck", "error", "material", "presets"]);
 }

@@ -148,7 +148,7 @@ fn a_force_platen_comes_to_rest_where_its_force_is_borne() {
 /// (the force of a history row scatters by about 8 % about the mean, so a 0.5 ms mean of its ~55
 /// rows has a standard error near 1 %: 5 % is some 4.5 of them).
 /// No fragment outruns the run's speed limit (the run completes, where nodal loads on the same
-/// plate fly apart: tests/health.rs), the kinetic energy stays below the damage energy, and the
+/// plate fly apart: src/tests/health.rs), the kinetic energy stays below the damage energy, and the
 /// energy balance (the platens' work, kinetic energy and damping included) closes within 1 %.
 #[test]
 fn force_platens_hold_their_force_while_the_plate_cracks() {
@@ -445,10 +445,15 @@ fn nodes_that_slide_under_a_strip_join_its_contact() {
 /// load-point control, is tests/snap_back.rs.
 #[test]
 fn a_servo_opens_the_notch_at_its_rate() {
-    let m = model(SERVO_BEAM, &[]);
-    let ldem::loading::platen::Drive::Servo { gain, rate, .. } = m.platens[2].drive else {
+    let deck = Deck::parse(SERVO_BEAM, &[]).expect("deck");
+    let ldem::deck::PlatenMotionDeck::Servo { servo } = &deck.platen[2].motion else {
         panic!("the load roller is servo-driven")
     };
+    let rate = servo.rate;
+    let derived = ldem::derived_model(&Model::build(&deck).expect("model"));
+    let gain = derived.platens[2]
+        .servo_gain_per_s
+        .expect("the servo's gain");
     assert_eq!(gain, 500.0, "the transit bound (8 900 1/s) is above D_f");
     let (s, h) = run_deck("servo", SERVO_BEAM, &[]);
     assert!(s.completed, "{:?}", s.instability);

@@ -159,7 +159,7 @@ fn run_folder_has_every_file_of_the_contract() {
     let ev = std::fs::read_to_string(out.join("events.csv")).unwrap();
     assert_eq!(
         ev.lines().next().unwrap(),
-        ldem::run::output::EVENTS_HEADER.join(",")
+        ldem::format::files::EVENTS_HEADER.join(",")
     );
     let ruptures = ev.lines().filter(|l| l.contains(",rupture,")).count();
     let damages = ev.lines().filter(|l| l.contains(",damage,")).count();

@@ -106,6 +106,7 @@ fn keep_all_bars(model: &mut Model) {
 /// built whole (what [`build_for_rank`] gives that rank; the tests run their ranks' models so).
 /// A run that cannot be spread so (more ranks than chunks) keeps every bar, and is refused when
 /// its solver is made (`Solver::check_ranks`); one rank keeps every bar.
+#[cfg(test)]
 pub fn hold_bars_of_rank(model: &mut Model, rank: usize, size: usize) {
     let chunks = model.cut.chunks.len();
     if size < 2 || size > chunks || rank >= size {

@@ -22,38 +22,19 @@ use crate::model::Model;
 use crate::parallel::ranks::Transport;
 use crate::run::output::io_error;
 use crate::solver::{Solver, State};
+use ldem_format::files::{
+    checkpoint_piece_path as piece_path, is_checkpoint_piece, CHECKPOINT_FILE as FILE,
+};
 use ldem_format::{ChannelPeak, EnergySummary};
 use std::borrow::Borrow;
 use std::fs::File;
 use std::io::{BufReader, Read, Write};
 use std::ops::Range;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 
 const MAGIC: &[u8; 8] = b"LDEMCKPT";
 const VERSION: u64 = 6;
-
-/// The file name in the run folder (rank 0's piece of the state and everything else).
-pub const FILE: &str = "checkpoint.bin";
-
-/// The file of rank `rank`'s piece of the state (`rank > 0`) in slot `slot` (0 or 1).
-pub fn piece_path(run_dir: &Path, rank: usize, slot: u64) -> PathBuf {
-    run_dir.join(format!("checkpoint.rank-{rank}.{slot}.bin"))
-}
-
-/// Whether `name` is the file of a piece [`piece_path`] writes (or its temporary `.tmp`).
-pub fn is_piece_name(name: &str) -> bool {
-    let stem = name
-        .strip_suffix(".bin")
-        .or_else(|| name.strip_suffix(".bin.tmp"));
-    let Some((rank, slot)) = stem
-        .and_then(|s| s.strip_prefix("checkpoint.rank-"))
-        .and_then(|s| s.split_once('.'))
-    else {
-        return false;
-    };
-    !rank.is_empty() && rank.chars().all(|c| c.is_ascii_digit()) && (slot == "0" || slot == "1")
-}
 
 /// Removes the checkpoint of `run_dir`: `checkpoint.bin` and every piece (a new run in the
 /// folder, or a run that reached its end). Nothing else.
@@ -61,7 +42,7 @@ pub fn remove(run_dir: &Path) {
     let _ = std::fs::remove_file(run_dir.join(FILE));
     if let Ok(rd) = std::fs::read_dir(run_dir) {
         for e in rd.flatten() {
-            if e.file_name().to_str().is_some_and(is_piece_name) {
+            if e.file_name().to_str().is_some_and(is_checkpoint_piece) {
                 let _ = std::fs::remove_file(e.path());
             }
         }
@@ -330,11 +311,6 @@ impl Checkpoint {
             return Err(io_error(&path, std::io::Error::other(what)));
         }
         Ok(c)
-    }
-
-    /// The path of the checkpoint of `run_dir`.
-    pub fn path(run_dir: &Path) -> PathBuf {
-        run_dir.join(FILE)
     }
 }
 

@@ -12,10 +12,11 @@ use crate::run::checkpoint::{Checkpoint, EnergyTally, EventCounts};
 use crate::run::health::HealthMonitor;
 use crate::run::output::{
     event_row, history_header, history_row, mean_displacement, resistance, CsvFile, LoadCells,
-    Snapshots, EVENTS_HEADER,
+    Snapshots,
 };
 use crate::solver::node_scan::NodeScan;
 use crate::solver::{BarEvent, EventKind, Solver, State, StepMeasures};
+use ldem_format::files::EVENTS_HEADER;
 use ldem_format::Instability;
 use ldem_format::{ChannelPeak, EnergySummary};
 use std::path::Path;

@@ -319,20 +319,6 @@ pub fn resistance(force: [f64; 3], direction: [f64; 3]) -> f64 {
     }
 }
 
-/// Columns of `events.csv`.
-pub const EVENTS_HEADER: [&str; 10] = [
-    "time_s",
-    "t_norm",
-    "bar",
-    "kind",
-    "type",
-    "x_m",
-    "y_m",
-    "z_m",
-    "critical_strain",
-    "energy_j",
-];
-
 /// The fields of one row of `events.csv`, normalising time by `t_ref`.
 pub fn event_row(e: &BarEvent, t_ref: f64) -> [String; 10] {
     let p = e.midpoint;

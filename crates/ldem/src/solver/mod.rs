@@ -59,7 +59,7 @@ use std::sync::Arc;
 use sweep::sweep_chunk;
 use view::ChunkSums;
 
-pub use crate::model::cut::{BAND_FACTOR, BAR_CHUNK, TILE};
+pub use crate::model::cut::BAR_CHUNK;
 /// Flag of [`Solver`]'s node flags: integrated after the sweep.
 const DEFERRED: u8 = 0x80;
 /// Flag of [`Solver`]'s node flags (with [`DEFERRED`]): read by every rank of a run over

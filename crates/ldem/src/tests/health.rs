@@ -2,14 +2,17 @@
 //! non-finite or absurd numbers are refused naming the key, a sensor far from its point warns
 //! or is refused, and each kind of numerical failure stops the run at once, naming the node.
 
-use ldem::run::health::HealthMonitor;
-use ldem::solver::node_scan::NodeScan;
-use ldem::{run, RunOptions};
-use ldem::{Deck, Model, ModelError};
-use ldem::{Solver, State};
+use crate::deck::Deck;
+use crate::error::ModelError;
+use crate::model::Model;
+use crate::run::health::HealthMonitor;
+use crate::run::options::RunOptions;
+use crate::run::time_loop::run;
+use crate::solver::node_scan::NodeScan;
+use crate::solver::{Solver, State};
 
-const TINY: &str = include_str!("decks/tiny_tension.toml");
-const SHEAR_PLATE: &str = include_str!("../../../examples/shear-plate.toml");
+const TINY: &str = include_str!("../../tests/decks/tiny_tension.toml");
+const SHEAR_PLATE: &str = include_str!("../../../../examples/shear-plate.toml");
 
 fn build(text: &str, set: &[&str]) -> Result<Model, ModelError> {
     let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();

@@ -3,22 +3,23 @@
 //! collectives in the same order). Tolerance: none — every file byte for byte, but for the
 //! wall times, throughput, threads and processes of `summary.json`.
 
-mod common;
-
-use ldem::parallel::ranks::{LocalRanks, Transport};
-use ldem::run::checkpoint::{self, Checkpoint};
-use ldem::run::output::Snapshots;
-use ldem::Model;
-use ldem::{run, Progress, RunOptions, Summary};
-use ldem::{Solver, State};
+use super::local_ranks::LocalRanks;
+use crate::model::Model;
+use crate::parallel::ranks::Transport;
+use crate::run::options::{Progress, RunOptions};
+use crate::run::output::Snapshots;
+use crate::run::time_loop::run;
+use crate::solver::{Solver, State};
+use ldem_format::files::{checkpoint_piece_path, CHECKPOINT_FILE};
+use ldem_format::Summary;
 use ldem_scratch::{assert_same_run_folders, Scratch};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-const TINY_DISK: &str = include_str!("decks/tiny_disk.toml");
-const PRISM: &str = include_str!("decks/prism_on_boundary.toml");
-const FORCE_PLATENS: &str = include_str!("decks/plate_force_platens.toml");
+const TINY_DISK: &str = include_str!("../../tests/decks/tiny_disk.toml");
+const PRISM: &str = include_str!("../../tests/decks/prism_on_boundary.toml");
+const FORCE_PLATENS: &str = include_str!("../../tests/decks/plate_force_platens.toml");
 
 /// Runs `model` into `out` on `ranks` ranks (one thread each; two threads on one rank).
 fn run_on(model: &Model, out: &Path, ranks: usize, resume: bool) -> Summary {
@@ -56,7 +57,7 @@ fn run_with(
     let models: Vec<Model> = (0..ranks)
         .map(|r| {
             let mut m = model.clone();
-            ldem::parallel::held::hold_bars_of_rank(&mut m, r, ranks);
+            crate::parallel::held::hold_bars_of_rank(&mut m, r, ranks);
             m
         })
         .collect();
@@ -89,7 +90,7 @@ fn run_with(
 }
 
 fn tiny_disk() -> Model {
-    common::model(TINY_DISK)
+    super::model(TINY_DISK)
 }
 
 /// Runs `model` on one process and on each of `ranks`, asserts that every run folder is the
@@ -132,7 +133,7 @@ fn bar_constants(m: &Model) -> Vec<&Vec<f64>> {
     vec![&m.ea, &m.l0, &m.inv_l0, &m.critical_strain, &m.limit_strain]
 }
 
-/// Each rank keeps the bars of its own chunks only (`ldem::parallel::held`), and every test of this file
+/// Each rank keeps the bars of its own chunks only (`crate::parallel::held`), and every test of this file
 /// runs its ranks so: their bars tile the model's in order, each array of the bars holds the
 /// whole model's values of those bars bitwise (and no room for the others'), and a rank holds
 /// 1/N of the bars within one chunk's imbalance (the chunks have about equal bars).
@@ -145,7 +146,7 @@ fn each_rank_holds_the_bars_of_its_own_chunks_only() {
         let mut next = 0;
         for (r, t) in LocalRanks::group(n).into_iter().enumerate() {
             let mut mr = m.clone();
-            ldem::parallel::held::hold_bars_of_rank(&mut mr, r, n);
+            crate::parallel::held::hold_bars_of_rank(&mut mr, r, n);
             let held = mr.held_bars();
             let solver = Solver::on_ranks(&mr, &[], Some(Arc::new(t)));
             assert_eq!(held, solver.owned_bars(), "rank {r} of {n}");
@@ -167,22 +168,22 @@ fn each_rank_holds_the_bars_of_its_own_chunks_only() {
             assert_eq!(state.max_strain.len(), held.len());
             // what model.json says of all the bars is what the whole model says
             assert_eq!(
-                ldem::model::derived::derived_model(&mr),
-                ldem::model::derived::derived_model(&m)
+                crate::model::derived::derived_model(&mr),
+                crate::model::derived::derived_model(&m)
             );
         }
         assert_eq!(next, m.bars(), "{n} ranks");
     }
 }
 
-/// What `ldem run` under mpirun builds on each rank (`ldem::parallel::held::build_for_rank`: process 0
+/// What `ldem run` under mpirun builds on each rank (`crate::parallel::held::build_for_rank`: process 0
 /// builds the whole model and sends the others their bars' constants and the time step; they
 /// build it without them) is the whole model as that rank keeps it, bitwise: every array of the
 /// nodes and of its bars, the cut, the time step and the steps, with random `E` too.
 #[test]
 fn each_rank_builds_the_model_it_keeps_with_process_0s_constants() {
     let sets = ["material.young_modulus_cv=0.2".to_string()];
-    let deck = ldem::Deck::parse(TINY_DISK, &sets).unwrap();
+    let deck = crate::deck::Deck::parse(TINY_DISK, &sets).unwrap();
     let whole = Model::build(&deck).unwrap();
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     let flat = |v: &[[f64; 3]]| bits(v.as_flattened());
@@ -191,14 +192,14 @@ fn each_rank_builds_the_model_it_keeps_with_process_0s_constants() {
             let runs: Vec<_> = (LocalRanks::group(n).into_iter())
                 .map(|r| {
                     let deck = &deck;
-                    s.spawn(move || ldem::parallel::held::build_for_rank(deck, &r).unwrap())
+                    s.spawn(move || crate::parallel::held::build_for_rank(deck, &r).unwrap())
                 })
                 .collect();
             runs.into_iter().map(|h| h.join().unwrap()).collect()
         });
         for (r, m) in built.iter().enumerate() {
             let mut kept = whole.clone();
-            ldem::parallel::held::hold_bars_of_rank(&mut kept, r, n);
+            crate::parallel::held::hold_bars_of_rank(&mut kept, r, n);
             assert!(
                 kept.held_bars().len() < whole.bars(),
                 "rank {r} of {n} keeps a part"
@@ -229,7 +230,7 @@ fn each_rank_builds_the_model_it_keeps_with_process_0s_constants() {
 #[test]
 fn ranks_that_build_their_own_models_write_the_run_folder_of_one_process() {
     let sets = ["material.young_modulus_cv=0.2".to_string()];
-    let deck = ldem::Deck::parse(TINY_DISK, &sets).unwrap();
+    let deck = crate::deck::Deck::parse(TINY_DISK, &sets).unwrap();
     let one = Scratch::new("built-1");
     run_on(&Model::build(&deck).unwrap(), one.path(), 1, false);
     for n in [2, 3] {
@@ -238,7 +239,7 @@ fn ranks_that_build_their_own_models_write_the_run_folder_of_one_process() {
             for r in LocalRanks::group(n) {
                 let (deck, out) = (&deck, dir.path());
                 s.spawn(move || {
-                    let m = ldem::parallel::held::build_for_rank(deck, &r).unwrap();
+                    let m = crate::parallel::held::build_for_rank(deck, &r).unwrap();
                     let opts = RunOptions {
                         threads: 1,
                         ranks: Some(Arc::new(r) as Arc<dyn Transport>),
@@ -286,7 +287,7 @@ fn two_ranks_of_two_threads_each_write_the_run_folder_of_one_process() {
 #[test]
 fn checkpoints_at_the_steps_of_snapshots_give_the_run_folder_of_one_process() {
     let sets = ["output.checkpoint_every=1e-9", "solver.duration=5e-6"].map(String::from);
-    let m = Model::build(&ldem::Deck::parse(TINY_DISK, &sets).unwrap()).unwrap();
+    let m = Model::build(&crate::deck::Deck::parse(TINY_DISK, &sets).unwrap()).unwrap();
     let one = Scratch::new("every-step-1");
     run_on(&m, one.path(), 1, false);
     let two = Scratch::new("every-step-2");
@@ -349,7 +350,7 @@ fn rank_0_writes_a_snapshot_without_the_others_state() {
 /// The prism of decks/prism_on_boundary.toml, checked to have rank 1 of 2 start on the plane
 /// of its sensor and of its gauge's first node set.
 fn prism_on_a_boundary() -> Model {
-    let m = common::model(PRISM);
+    let m = super::model(PRISM);
     let first = first_node_of_rank_1_of_2(&m);
     let plane = m.x0[first][0];
     let sensor = m.x0[m.sensors[0].node as usize];
@@ -380,7 +381,8 @@ fn platen_gauge_and_sensor_on_a_subdomain_boundary_read_as_on_one_process() {
 /// ranks as on one process.
 #[test]
 fn force_platens_settle_on_every_rank_as_on_one_process() {
-    let deck = ldem::Deck::parse(FORCE_PLATENS, &["solver.duration=2e-3".into()]).expect("deck");
+    let deck =
+        crate::deck::Deck::parse(FORCE_PLATENS, &["solver.duration=2e-3".into()]).expect("deck");
     let m = Model::build(&deck).expect("model");
     assert!(
         Solver::new(&m).chunks() >= 3,
@@ -405,7 +407,7 @@ fn a_seat_across_ranks_tilts_as_on_one_process() {
     let text = PRISM
         .replace("point = [0.0, 0.006, 0.0]", "point = [0.1, 0.006, 0.0]")
         .replace("name = \"top\"\n", "name = \"top\"\nrotation = \"free\"\n");
-    let m = common::model(&text);
+    let m = super::model(&text);
     assert!(m.platens[0].seat.is_some(), "the deck has its seat");
     let (mut solver, mut state) = (Solver::new(&m), State::new(&m));
     while state.time < 4e-5 {
@@ -432,8 +434,8 @@ fn a_run_on_two_ranks_resumed_on_three_after_an_interrupt_equals_one_that_never_
     );
     // each rank wrote its piece of the state: rank 0 into checkpoint.bin, rank 1 beside it,
     // in the slot of the first checkpoint
-    let piece = checkpoint::piece_path(cut.path(), 1, 1);
-    assert!(Checkpoint::path(cut.path()).is_file() && piece.is_file());
+    let piece = checkpoint_piece_path(cut.path(), 1, 1);
+    assert!(cut.path().join(CHECKPOINT_FILE).is_file() && piece.is_file());
     // a missing piece is named, and nothing is run
     let aside = cut.path().join("aside.bin");
     std::fs::rename(&piece, &aside).unwrap();
@@ -452,7 +454,7 @@ fn a_run_on_two_ranks_resumed_on_three_after_an_interrupt_equals_one_that_never_
     std::fs::rename(&aside, &piece).unwrap();
     // the piece of a next checkpoint that never got its checkpoint.bin (the run killed while
     // writing it) lies in the other slot, and the last whole checkpoint is the one resumed
-    std::fs::write(checkpoint::piece_path(cut.path(), 1, 0), b"half written").unwrap();
+    std::fs::write(checkpoint_piece_path(cut.path(), 1, 0), b"half written").unwrap();
     // the pieces tile the nodes and bars: they resume on another number of ranks too, and a
     // finished run removes them all
     let r = run_on(&m, cut.path(), 3, true);
@@ -462,7 +464,7 @@ fn a_run_on_two_ranks_resumed_on_three_after_an_interrupt_equals_one_that_never_
 
 #[test]
 fn nodes_that_slide_under_a_strip_across_a_rank_boundary_join_its_contact_as_on_one_process() {
-    let m = common::model(include_str!("decks/long_slide.toml"));
+    let m = super::model(include_str!("../../tests/decks/long_slide.toml"));
     let x = m.x0[first_node_of_rank_1_of_2(&m)][0];
     // the nodes that pass under the strip (2.524–2.536 m) start 0–66 mm before it
     assert!(
@@ -515,7 +517,7 @@ fn more_ranks_than_chunks_are_refused_before_a_file_is_written() {
         );
     }
     assert!(!dir.exists(), "nothing written");
-    let prism = common::model(include_str!("decks/tiny_tension.toml"));
+    let prism = super::model(include_str!("../../tests/decks/tiny_tension.toml"));
     assert!(prism.bars() <= 4096, "a prism of one chunk at the least");
     for e in errors_on(&prism, &dir, 2) {
         assert!(
@@ -531,10 +533,10 @@ fn more_ranks_than_chunks_are_refused_before_a_file_is_written() {
 /// the others naming process 1, its file and the cause; no `checkpoint.bin` is written.
 #[test]
 fn a_piece_that_cannot_be_written_stops_every_rank_naming_it() {
-    let deck = ldem::Deck::parse(TINY_DISK, &["output.checkpoint_every=1e-6".to_string()]);
+    let deck = crate::deck::Deck::parse(TINY_DISK, &["output.checkpoint_every=1e-6".to_string()]);
     let m = Model::build(&deck.unwrap()).unwrap();
     let scratch = Scratch::new("no-piece");
-    let blocker = checkpoint::piece_path(scratch.path(), 1, 1);
+    let blocker = checkpoint_piece_path(scratch.path(), 1, 1);
     std::fs::create_dir_all(blocker.join("keep")).unwrap();
     let errors = errors_on(&m, scratch.path(), 3);
     for (rank, e) in errors.iter().enumerate() {
@@ -543,7 +545,7 @@ fn a_piece_that_cannot_be_written_stops_every_rank_naming_it() {
             && e.contains("os error");
         assert!(named && (rank == 1 || told), "rank {rank}: {e}");
     }
-    assert!(!Checkpoint::path(scratch.path()).exists());
+    assert!(!scratch.path().join(CHECKPOINT_FILE).exists());
     assert!(
         blocker.join("keep").is_dir(),
         "the folder in the way is left alone"
@@ -555,10 +557,11 @@ fn a_piece_that_cannot_be_written_stops_every_rank_naming_it() {
 #[test]
 fn a_finer_cut_runs_on_as_many_ranks_as_it_has_chunks() {
     let auto = Solver::new(&tiny_disk()).chunks();
-    let deck = ldem::Deck::parse(TINY_DISK, &["solver.sweep_chunks=16".to_string()]).unwrap();
+    let deck =
+        crate::deck::Deck::parse(TINY_DISK, &["solver.sweep_chunks=16".to_string()]).unwrap();
     let m = Model::build(&deck).unwrap();
     assert_eq!((auto, Solver::new(&m).chunks()), (8, 16));
-    let zero = ldem::Deck::parse(TINY_DISK, &["solver.sweep_chunks=0".to_string()]);
+    let zero = crate::deck::Deck::parse(TINY_DISK, &["solver.sweep_chunks=0".to_string()]);
     let refused = zero.map(|d| Model::build(&d).map(|_| ()));
     assert!(
         matches!(&refused, Err(e) | Ok(Err(e)) if e.to_string().contains("solver.sweep_chunks")),
@@ -576,7 +579,7 @@ fn a_finer_cut_runs_on_as_many_ranks_as_it_has_chunks() {
 fn a_node_of_the_last_rank_that_runs_away_stops_the_run_as_on_one_process() {
     let pull = "load=[{ name = \"pull\", nodes = { box = [[0.0795, 0.0395, -0.001], \
                 [0.081, 0.0405, 0.001]] }, force = [2000.0, 0.0, 0.0] }]";
-    let deck = ldem::Deck::parse(TINY_DISK, &[pull.to_string()]).unwrap();
+    let deck = crate::deck::Deck::parse(TINY_DISK, &[pull.to_string()]).unwrap();
     let m = Model::build(&deck).unwrap();
     let (s, others) = on_one_and_on(&m, "runaway", &[2, 3]);
     let i = s.instability.expect("the pulled node runs away");

@@ -1,25 +1,25 @@
 //! A checkpoint read back from its file (`ldem run --resume`): the reader decodes the file as it
 //! reads it, and every way a file can be wrong gets one message that names the file. That the
 //! state read back is the state written is checked by the resume tests, bitwise
-//! (`tests/ranks.rs`, and `a_killed_run_resumes_to_the_same_files` of the command line).
+//! (`src/tests/ranks.rs`, and `a_killed_run_resumes_to_the_same_files` of the command line).
 
-mod common;
-
-use ldem::run::checkpoint::{Checkpoint, FILE};
-use ldem::run::observers::Peaks;
-use ldem::Model;
-use ldem::{run, RunOptions};
+use crate::model::Model;
+use crate::run::checkpoint::Checkpoint;
+use crate::run::observers::Peaks;
+use crate::run::options::RunOptions;
+use crate::run::time_loop::run;
+use ldem_format::files::CHECKPOINT_FILE as FILE;
 use ldem_scratch::Scratch;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-const TINY: &str = include_str!("decks/tiny_tension.toml");
+const TINY: &str = include_str!("../../tests/decks/tiny_tension.toml");
 
 /// The model of the tiny prism, with `sets` applied.
 fn tiny(sets: &[&str]) -> Model {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    Model::build(&ldem::Deck::parse(TINY, &sets).unwrap()).unwrap()
+    Model::build(&crate::deck::Deck::parse(TINY, &sets).unwrap()).unwrap()
 }
 
 /// A run of `model` into `out` interrupted before its first step, which writes a checkpoint
@@ -52,7 +52,7 @@ fn a_checkpoint_that_is_cut_short_lengthened_foreign_or_missing_is_refused_by_na
     let model = tiny(&["output.checkpoint_every=1e3"]);
     let scratch = Scratch::new("checkpoint-read");
     interrupted(&model, scratch.path());
-    let path = Checkpoint::path(scratch.path());
+    let path = scratch.path().join(FILE);
     let bytes = std::fs::read(&path).expect("the interrupted run keeps its checkpoint");
     let channels = Peaks::names(&model).len();
     let read = Checkpoint::read(&model, scratch.path(), channels).expect("it reads back");

@@ -3,12 +3,13 @@
 //! requested mean and CV, one cell holds one value, cells two apart are independent, and the
 //! model's per-bar `G_f` and `E` are the field's values (theory.md §5).
 
-use ldem::deck::Correlation;
-use ldem::geometry::lattice::Lattice;
-use ldem::geometry::random::{Stream, WeibullField};
-use ldem::{Deck, Model};
+use crate::deck::Correlation;
+use crate::deck::Deck;
+use crate::geometry::lattice::Lattice;
+use crate::geometry::random::{Stream, WeibullField};
+use crate::model::Model;
 
-const PRESET: &str = include_str!("../../../examples/brazilian-disk.toml");
+const PRESET: &str = include_str!("../../../../examples/brazilian-disk.toml");
 
 /// The preset's lattice, and its deck with `overrides`.
 fn preset(overrides: &[&str]) -> (Deck, Lattice) {
