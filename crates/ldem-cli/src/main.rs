@@ -61,7 +61,7 @@ pub fn load_model(
     announce: bool,
     ranks: Option<&dyn ldem::Transport>,
 ) -> Result<Model> {
-    let text = std::fs::read_to_string(path)
+    let text = ldem::deck::read_input(path)
         .with_context(|| format!("cannot read the deck file {}", path.display()))?;
     let deck = Deck::parse(&text, sets).with_context(|| format!("in {}", path.display()))?;
     // a lattice too large for 32-bit numbers or for this machine's memory is refused before

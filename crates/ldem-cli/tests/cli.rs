@@ -2,43 +2,12 @@
 //! `ldem check --json` works on every preset, each preset runs a few hundred steps, `--set`
 //! reaches model.json, and bad input gives one clear message and a non-zero exit, never a panic.
 
+mod common;
+
+use common::*;
 use ldem_scratch::Edit;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn ldem(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ldem"))
-        .args(args)
-        .output()
-        .expect("ldem runs")
-}
-
-fn tmp(name: &str) -> ldem_scratch::Scratch {
-    ldem_scratch::Scratch::new(&format!("cli-{name}"))
-}
-
-/// The tiny prism pulled apart that the library's run-folder tests use too.
-const TINY: &str = include_str!("../../ldem/tests/decks/tiny_tension.toml");
-
-fn write_deck(dir: &Path, text: &str) -> PathBuf {
-    let p = dir.join("deck.toml");
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-/// Fails with a non-zero exit and a message on stderr containing every `needle`, and no panic.
-fn assert_refused(out: &Output, needles: &[&str]) {
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "accepted; stderr: {err}");
-    assert_eq!(out.status.code(), Some(1), "{err}");
-    for n in needles {
-        assert!(err.contains(n), "message lacks `{n}`: {err}");
-    }
-    assert!(
-        !err.contains("panicked") && !err.contains("internal error"),
-        "{err}"
-    );
-}
+use std::path::Path;
+use std::process::Command;
 
 /// The study's run folder `run` holds the history that `ldem run DECK` makes with the study's
 /// `output.snapshots=0` and the `--set` overrides `sets`, bitwise.
@@ -57,19 +26,6 @@ fn assert_study_run_is_the_direct_run(run: &Path, deck: &Path, sets: &[&str]) {
         std::fs::read(run.join("history.csv")).unwrap(),
         std::fs::read(direct.join("history.csv")).unwrap()
     );
-}
-
-/// `ldem run DECK --out OUT --quiet` with `extra` arguments.
-fn ldem_run(deck: &Path, out: &Path, extra: &[&str]) -> Output {
-    let mut args = vec![
-        "run",
-        deck.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ];
-    args.extend_from_slice(extra);
-    ldem(&args)
 }
 
 /// A deck without sensors runs and is analysed: its bar events make the AE catalogue, its

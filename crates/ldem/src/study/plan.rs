@@ -159,7 +159,7 @@ fn deck_text(study: &StudyFile, file: &Path) -> Result<String, StudyError> {
     match (&study.deck, &study.preset) {
         (Some(d), None) => {
             let path = file.parent().unwrap_or(Path::new(".")).join(d);
-            std::fs::read_to_string(&path).map_err(|error| StudyError::Io {
+            crate::deck::read_input(&path).map_err(|error| StudyError::Io {
                 context: format!("{}: deck = {}", file.display(), path.display()),
                 error,
             })
@@ -193,14 +193,16 @@ impl Study {
     /// Reads and checks the study file `file`: its values, every case's deck with every
     /// seed's overrides.
     pub fn load(file: &Path) -> Result<Study, StudyError> {
-        let text = std::fs::read_to_string(file).map_err(|error| StudyError::Io {
+        let text = crate::deck::read_input(file).map_err(|error| StudyError::Io {
             context: format!("cannot read the study file {}", file.display()),
             error,
         })?;
         let study: StudyFile = toml::from_str(&text)
             .map_err(|e| StudyError::Invalid(format!("in {}: {e}", file.display())))?;
         check_lists(&study, file)?;
+        check_seed_keys(&study, file)?;
         let cases = cases(&study.vary);
+        check_distinct_folders(&study, &cases, file)?;
         let decks = case_decks(&study, file, &cases)?;
         let mut jobs = Vec::new();
         for (k, c) in cases.iter().enumerate() {
@@ -244,6 +246,61 @@ fn check_lists(study: &StudyFile, file: &Path) -> Result<(), StudyError> {
                 file.display(),
                 v.key,
                 v.values.len()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Refuses `solver.seed` in `set` or `[[vary]]`: each run's seed is one of `seeds`, which
+/// would replace it without a word.
+fn check_seed_keys(study: &StudyFile, file: &Path) -> Result<(), StudyError> {
+    const SEED: &str = "solver.seed";
+    let in_set = study
+        .set
+        .iter()
+        .any(|s| s.split('=').next().is_some_and(|k| k.trim() == SEED));
+    let varied = study.vary.iter().any(|v| v.keys().any(|k| k == SEED));
+    if in_set || varied {
+        let place = if in_set { "set" } else { "[[vary]]" };
+        return Err(StudyError::Invalid(format!(
+            "{}: {place} gives {SEED}, but each run's seed is one of seeds = [...]; list the \
+             seeds there (integers, one folder seed-N each)",
+            file.display()
+        )));
+    }
+    Ok(())
+}
+
+/// Refuses two runs that would share a folder: a seed listed twice, or two cases whose names
+/// (their folder, the varied values with every character but `=+.-_` and alphanumerics made
+/// `_`) are the same.
+fn check_distinct_folders(
+    study: &StudyFile,
+    cases: &[Case],
+    file: &Path,
+) -> Result<(), StudyError> {
+    for (i, s) in study.seeds.iter().enumerate() {
+        if study.seeds[..i].contains(s) {
+            return Err(StudyError::Invalid(format!(
+                "{}: seeds lists {s} twice; its runs would share the folder seed-{s}",
+                file.display()
+            )));
+        }
+    }
+    for (j, b) in cases.iter().enumerate() {
+        if let Some(a) = cases[..j].iter().find(|a| a.name == b.name) {
+            let show = |c: &Case| {
+                let v: Vec<String> = c.values.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+                v.join(", ")
+            };
+            return Err(StudyError::Invalid(format!(
+                "{}: the cases {} and {} would run in one folder, {}; give each case values \
+                 that differ in letters, digits or =+.-_",
+                file.display(),
+                show(a),
+                show(b),
+                b.name
             )));
         }
     }
