@@ -91,3 +91,46 @@ fn an_input_file_larger_than_16_mib_is_refused() {
         &["big.toml", "larger than 16 MB"],
     );
 }
+
+/// `--resume` of a folder without a checkpoint says why and what to do: for a run that ended,
+/// `ldem ae analyze` and `ldem report`; for one that stopped before its first checkpoint, the
+/// deck key `output.checkpoint_every` (the message used to name an option that does not
+/// exist).
+#[test]
+fn resume_without_a_checkpoint_says_what_to_do() {
+    let dir = tmp("nockpt");
+    let deck = write_deck(&dir, TINY);
+    let out = dir.join("out");
+    let done = ldem_run(&deck, &out, &["--no-report"]);
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    let resume = ldem(&[
+        "run",
+        "--resume",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--no-report",
+    ]);
+    assert_refused(
+        &resume,
+        &["no checkpoint", "ldem ae analyze", "ldem report"],
+    );
+    // the folder of a run killed before its first checkpoint: summary.json's placeholder
+    let path = out.join("summary.json");
+    let mut summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    summary["completed"] = false.into();
+    std::fs::write(&path, summary.to_string()).unwrap();
+    let resume = ldem(&[
+        "run",
+        "--resume",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--no-report",
+    ]);
+    assert_refused(&resume, &["no checkpoint", "output.checkpoint_every"]);
+    assert!(!String::from_utf8_lossy(&resume.stderr).contains("--checkpoint-every"));
+}

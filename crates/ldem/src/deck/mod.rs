@@ -6,9 +6,11 @@ use crate::error::ModelError;
 use serde::{Deserialize, Serialize};
 
 pub(crate) mod acquisition;
+mod diff;
 mod file;
 pub(crate) mod platen;
 mod validate;
+pub use diff::changed_keys;
 pub use file::{read_input, MAX_INPUT_BYTES};
 pub use platen::{GaugeDeck, PlatenDeck, PlatenMotionDeck, PlatenShapeDeck, ServoDeck};
 use validate::{check_name, check_node_set, check_table};

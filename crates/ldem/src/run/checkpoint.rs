@@ -6,6 +6,8 @@
 //! `ldem run --resume` goes on from it and writes, bitwise, what the run would have written
 //! had it not stopped. The file is little-endian binary behind a magic, a version and a
 //! fingerprint of the model (deck, nodes, bars, step), and is replaced whole or not at all.
+//! Each of its parts — the header, every piece of the state, the rest — ends in its CRC-32
+//! (`crc32fast`, the IEEE polynomial), so that a changed byte is refused naming the part.
 //!
 //! The state of the lattice comes in *pieces*, one per rank of the run: the positions and
 //! velocities of the nodes the rank integrates and the history of its bars
@@ -34,7 +36,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 const MAGIC: &[u8; 8] = b"LDEMCKPT";
-const VERSION: u64 = 6;
+const VERSION: u64 = 7;
 
 /// Removes the checkpoint of `run_dir`: `checkpoint.bin` and every piece (a new run in the
 /// folder, or a run that reached its end). Nothing else.
@@ -118,9 +120,7 @@ pub fn fingerprint(model: &Model) -> u64 {
             h = h.wrapping_mul(0x100000001b3);
         }
     };
-    let mut deck = model.deck.clone();
-    deck.output.checkpoint_every = 0.0;
-    eat(deck.to_toml().as_bytes());
+    eat(fingerprinted_deck(model).as_bytes());
     eat(&(model.nodes() as u64).to_le_bytes());
     eat(&(model.bars() as u64).to_le_bytes());
     eat(&model.time_step.to_bits().to_le_bytes());
@@ -128,22 +128,42 @@ pub fn fingerprint(model: &Model) -> u64 {
     h
 }
 
-/// Little-endian writer into `W`, streamed (no copy of the state is built); the first error
-/// of `W` is kept and returned by [`Out::finish`].
+/// The deck as the fingerprint reads it: as written, but for how often the run checkpoints.
+fn fingerprinted_deck(model: &Model) -> String {
+    let mut deck = model.deck.clone();
+    deck.output.checkpoint_every = 0.0;
+    deck.to_toml()
+}
+
+/// Little-endian writer into `W`, streamed (no copy of the state is built), with the CRC-32 of
+/// what it wrote since the last [`Out::seal`]; the first error of `W` is kept and returned by
+/// [`Out::finish`].
 struct Out<W: Write> {
     w: W,
+    crc: crc32fast::Hasher,
     error: Option<std::io::Error>,
 }
 
 impl<W: Write> Out<W> {
     fn new(w: W) -> Self {
-        Out { w, error: None }
+        Out {
+            w,
+            crc: crc32fast::Hasher::new(),
+            error: None,
+        }
+    }
+    /// Ends a part: writes the CRC-32 of what was written since the last seal.
+    fn seal(&mut self) {
+        let crc = std::mem::take(&mut self.crc).finalize();
+        self.u64(crc as u64);
+        self.crc = crc32fast::Hasher::new();
     }
     fn finish(self) -> std::io::Result<()> {
         self.error.map_or(Ok(()), Err)
     }
     fn bytes(&mut self, b: &[u8]) {
         if self.error.is_none() {
+            self.crc.update(b);
             self.error = self.w.write_all(b).err();
         }
     }
@@ -164,10 +184,11 @@ impl<W: Write> Out<W> {
 }
 
 /// Little-endian reader of a file, read as it is decoded (never held whole), that refuses to
-/// read past its end; the first I/O error other than the end of the file is kept for the
-/// message.
+/// read past its end, with the CRC-32 of what it read since the last [`In::sealed`]; the first
+/// I/O error other than the end of the file is kept for the message.
 struct In<R: Read> {
     r: R,
+    crc: crc32fast::Hasher,
     error: Option<std::io::Error>,
 }
 
@@ -175,7 +196,10 @@ impl<R: Read> In<R> {
     /// Exactly `out.len()` bytes into `out`.
     fn fill(&mut self, out: &mut [u8]) -> Option<()> {
         match self.r.read_exact(out) {
-            Ok(()) => Some(()),
+            Ok(()) => {
+                self.crc.update(out);
+                Some(())
+            }
             Err(e) => {
                 if e.kind() != std::io::ErrorKind::UnexpectedEof {
                     self.error.get_or_insert(e);
@@ -245,6 +269,30 @@ impl<R: Read> In<R> {
     fn vec3s_into(&mut self, out: &mut [[f64; 3]]) -> Option<()> {
         self.f64s_into(out.as_flattened_mut())
     }
+    /// Whether the part read since the last seal ends in its CRC-32 ([`Out::seal`]): `None` if
+    /// the file ends first.
+    fn sealed(&mut self) -> Option<bool> {
+        let crc = std::mem::take(&mut self.crc).finalize();
+        let stored = self.u64()?;
+        self.crc = crc32fast::Hasher::new();
+        Some(stored == crc as u64)
+    }
+    /// Reads the seal of the part `part`: the error of a damaged one (a changed byte) or of a
+    /// file that ends first.
+    fn check_seal(&mut self, path: &Path, part: &str) -> Result<(), RunError> {
+        match self.sealed() {
+            Some(true) => Ok(()),
+            Some(false) => Err(io_error(
+                path,
+                std::io::Error::other(format!(
+                    "the checkpoint is damaged: the checksum of {part} does not match what \
+                     was written (a byte changed on disk); it cannot be resumed — run the deck \
+                     again without --resume"
+                )),
+            )),
+            None => Err(self.failure(path, "the checkpoint is truncated or damaged")),
+        }
+    }
     /// The error of a file that could not be decoded: its I/O error if reading failed, else
     /// `what`.
     fn failure(&mut self, path: &Path, what: &str) -> RunError {
@@ -280,6 +328,7 @@ impl Checkpoint {
             header(&mut o, model, state.step, generation);
             o.u64(rank as u64);
             encode_piece(&mut o, model, state, own);
+            o.seal();
             o.finish()
         })
         .map_err(|e| io_error(&path, e))
@@ -290,19 +339,24 @@ impl Checkpoint {
     /// none, a piece is missing, or it is not one of this model.
     pub fn read(model: &Model, run_dir: &Path, channels: usize) -> Result<Checkpoint, RunError> {
         let path = run_dir.join(FILE);
-        let mut r = open(
-            &path,
-            "no checkpoint to resume from: the run ended, or it stopped before its first \
-             checkpoint (ldem run --checkpoint-every sets how often they are taken)",
-        )?;
-        let [step, generation] = read_header(&mut r, model).map_err(|w| r.failure(&path, w))?;
+        let mut r = open(&path, &no_checkpoint(run_dir))?;
+        let [step, generation] = read_header(&mut r, model, &path)?;
         let damaged = "the checkpoint is truncated or damaged";
         let pieces = r.u64().ok_or_else(|| r.failure(&path, damaged))?;
         let mut state = State::new(model);
         state.step = step;
-        let decoded = decode_piece(&mut r, model, &mut state, [0, 0])
-            .and_then(|at| Some((at, decode(&mut r, model, channels, state, generation)?)));
-        let (mut at, mut c) = decoded.ok_or_else(|| r.failure(&path, damaged))?;
+        let at = decode_piece(&mut r, model, &mut state, [0, 0]);
+        let mut at = at.ok_or_else(|| r.failure(&path, damaged))?;
+        r.check_seal(&path, "process 0's piece of the state")?;
+        let c = decode(&mut r, model, channels, state, generation);
+        let mut c = c.ok_or_else(|| r.failure(&path, damaged))?;
+        r.check_seal(&path, "the run's tallies (after the state)")?;
+        if !r.at_end() {
+            return Err(r.failure(
+                &path,
+                "the checkpoint is truncated or damaged: longer than what it holds",
+            ));
+        }
         for rank in 1..pieces as usize {
             at = read_piece(model, run_dir, rank, &mut c.state, at, generation)?;
         }
@@ -327,7 +381,9 @@ impl<S: Borrow<State>> Checkpoint<S> {
             header(&mut o, model, s.step, self.generation);
             o.u64(pieces as u64);
             encode_piece(&mut o, model, s, own);
+            o.seal();
             self.encode_rest(&mut o);
+            o.seal();
             o.finish()
         })
         .map_err(|e| io_error(&path, e))
@@ -434,30 +490,80 @@ fn own_piece(solver: &Solver) -> [Range<usize>; 2] {
 }
 
 /// What begins the file of a checkpoint and of each of its pieces: the magic, the version, the
-/// model's fingerprint, the step and the checkpoint's generation.
+/// model's fingerprint, the step, the checkpoint's generation and the deck the fingerprint
+/// read (its length and text: what a refused resume compares its own deck with).
 fn header(o: &mut Out<impl Write>, model: &Model, step: u64, generation: u64) {
     o.bytes(MAGIC);
     o.u64(VERSION);
     o.u64(fingerprint(model));
     o.u64(step);
     o.u64(generation);
+    let deck = fingerprinted_deck(model);
+    o.u64(deck.len() as u64);
+    o.bytes(deck.as_bytes());
+    o.seal();
 }
 
-/// Reads [`header`]: the step and the generation, or why the file is not of this model.
-fn read_header(r: &mut In<impl Read>, model: &Model) -> Result<[u64; 2], &'static str> {
+/// Reads [`header`] of `path`: the step and the generation, or why the file is not of this
+/// model.
+fn read_header(r: &mut In<impl Read>, model: &Model, path: &Path) -> Result<[u64; 2], RunError> {
     let mut magic = [0u8; 8];
     if r.fill(&mut magic).is_none() || &magic != MAGIC || r.u64() != Some(VERSION) {
-        return Err("not a checkpoint of this version of ldem");
+        return Err(r.failure(path, "not a checkpoint of this version of ldem"));
     }
-    if r.u64() != Some(fingerprint(model)) {
-        return Err(
-            "the checkpoint is of another deck or model: resume with the deck.toml of \
-                    the run folder and the same --set overrides",
-        );
+    let deck = |r: &mut In<_>| {
+        let len = r.u64().filter(|&n| n <= crate::deck::MAX_INPUT_BYTES)?;
+        let mut text = vec![0; len as usize];
+        r.fill(&mut text)?;
+        Some(String::from_utf8_lossy(&text).into_owned())
+    };
+    let (Some(print), Some(step), Some(generation)) = (r.u64(), r.u64(), r.u64()) else {
+        return Err(r.failure(path, "the checkpoint is truncated or damaged"));
+    };
+    let Some(deck) = deck(r) else {
+        return Err(r.failure(path, "the checkpoint is truncated or damaged"));
+    };
+    r.check_seal(path, "its header")?;
+    if print != fingerprint(model) {
+        return Err(r.failure(path, &of_another_deck(model, &deck)));
     }
-    match (r.u64(), r.u64()) {
-        (Some(step), Some(generation)) => Ok([step, generation]),
-        _ => Err("the checkpoint is truncated or damaged"),
+    Ok([step, generation])
+}
+
+/// Why a checkpoint of another fingerprint, taken of the deck `taken_of`, is not this
+/// model's: the keys in which this model's deck differs from it (but for
+/// `output.checkpoint_every`, which a resume may change), or, when none does, a model built
+/// otherwise from the same deck.
+fn of_another_deck(model: &Model, taken_of: &str) -> String {
+    let keys = crate::deck::changed_keys(taken_of, &fingerprinted_deck(model));
+    match keys {
+        Some(k) if !k.is_empty() => format!(
+            "the checkpoint is of another deck or model: {} differ from the deck it was \
+             taken of; resume with that deck (the run folder's deck.toml as the run wrote \
+             it) and the same --set overrides",
+            k.join(", ")
+        ),
+        _ => "the checkpoint is of another deck or model: the deck is the one it was taken \
+              of, but the model built from it differs (its nodes, bars or time step: another \
+              version of ldem?)"
+            .into(),
+    }
+}
+
+/// Why there is no checkpoint in `run_dir` to resume from, and what to do instead.
+fn no_checkpoint(run_dir: &Path) -> String {
+    let ended = ldem_format::Summary::read(run_dir).is_ok_and(|s| s.completed);
+    if ended {
+        format!(
+            "no checkpoint to resume from: the run ended (summary.json says completed); an AE \
+             analysis or report it lacks is made by `ldem ae analyze {0}` and `ldem report {0}`",
+            run_dir.display()
+        )
+    } else {
+        "no checkpoint to resume from: the run stopped before its first checkpoint (one is \
+         taken every output.checkpoint_every seconds of wall time and when the run is \
+         interrupted); run the deck again without --resume"
+            .into()
     }
 }
 
@@ -521,6 +627,7 @@ fn open(path: &Path, missing: &str) -> Result<In<BufReader<File>>, RunError> {
     })?;
     Ok(In {
         r: BufReader::new(file),
+        crc: crc32fast::Hasher::new(),
         error: None,
     })
 }
@@ -542,7 +649,7 @@ fn read_piece(
     );
     let mut r = open(&path, &missing)?;
     let bad = |what: &str| io_error(&path, std::io::Error::other(what.to_string()));
-    let [step, g] = read_header(&mut r, model).map_err(|w| r.failure(&path, w))?;
+    let [step, g] = read_header(&mut r, model, &path)?;
     let of = r.u64();
     if [step, g] != [state.step, generation] || of != Some(rank as u64) {
         return Err(bad(&format!(
@@ -552,8 +659,16 @@ fn read_piece(
             state.step
         )));
     }
-    let decoded = decode_piece(&mut r, model, state, from).filter(|_| r.at_end());
-    decoded.ok_or_else(|| r.failure(&path, "the piece of the checkpoint is truncated or damaged"))
+    let damaged = "the piece of the checkpoint is truncated or damaged";
+    let at = decode_piece(&mut r, model, state, from).ok_or_else(|| r.failure(&path, damaged))?;
+    r.check_seal(&path, &format!("process {rank}'s piece of the state"))?;
+    if !r.at_end() {
+        return Err(r.failure(
+            &path,
+            "the piece of the checkpoint is truncated or damaged: longer than what it holds",
+        ));
+    }
+    Ok(at)
 }
 
 /// The rest of `checkpoint.bin` after rank 0's piece, into a checkpoint of `state`.
@@ -616,7 +731,6 @@ fn decode(
     let rows = [r.u64()?, r.u64()?, r.u64()?];
     let snapshots = r.u64()?;
     let wall_seconds = r.f64()?;
-    r.at_end().then_some(())?;
     Some(Checkpoint {
         state,
         platen_force,

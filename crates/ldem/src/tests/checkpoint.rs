@@ -76,7 +76,49 @@ fn a_checkpoint_that_is_cut_short_lengthened_foreign_or_missing_is_refused_by_na
     let other = tiny(&["output.checkpoint_every=1e3", "material.fracture_energy=31"]);
     let e = error_of(&other, scratch.path());
     assert!(e.contains("of another deck or model"), "{e}");
+    // it names the key that changed, and only that one (the checkpoint's cadence may change)
+    assert!(e.contains("material.fracture_energy differ"), "{e}");
+    let cadence = tiny(&["output.checkpoint_every=5e2", "material.fracture_energy=31"]);
+    let e = error_of(&cadence, scratch.path());
+    assert!(e.contains(": material.fracture_energy differ"), "{e}");
     std::fs::remove_file(&path).unwrap();
     let e = error_of(&model, scratch.path());
     assert!(e.contains("no checkpoint to resume from"), "{e}");
+}
+
+/// One flipped bit anywhere in `checkpoint.bin` — in its header's fingerprint, in the positions
+/// of process 0's piece, in the wall time of the tallies after it — is refused naming the file
+/// and the part whose CRC-32 does not match (before, a bit in the state resumed without a word
+/// to other results); the file as written reads back. The offsets follow the layout of
+/// `run/checkpoint.rs`: a header of 40 bytes and its 8-byte seal, the count of pieces, process
+/// 0's node and bar ranges (32 bytes) and the length of its positions, then the positions; the
+/// tallies end 8 bytes before the file, whose last 8 bytes are their seal. The header's deck
+/// follows its 40 bytes (its length and text) before the seal.
+#[test]
+fn a_flipped_bit_in_any_part_of_the_checkpoint_is_refused_naming_the_part() {
+    let model = tiny(&["output.checkpoint_every=1e3"]);
+    let scratch = Scratch::new("checkpoint-bit");
+    interrupted(&model, scratch.path());
+    let path = scratch.path().join(FILE);
+    let bytes = std::fs::read(&path).expect("the interrupted run keeps its checkpoint");
+    let deck = 8 + u64::from_le_bytes(bytes[40..48].try_into().unwrap()) as usize;
+    let positions = 40 + deck + 8 + 8 + 32 + 8;
+    let cases = [
+        (20, "its header"),
+        (positions + 100, "process 0's piece of the state"),
+        (bytes.len() - 12, "the run's tallies"),
+    ];
+    for (at, part) in cases {
+        let mut flipped = bytes.clone();
+        flipped[at] ^= 0x10;
+        std::fs::write(&path, &flipped).unwrap();
+        let e = error_of(&model, scratch.path());
+        assert!(
+            e.contains(FILE) && e.contains("damaged") && e.contains(part),
+            "bit at byte {at}: {e}"
+        );
+    }
+    std::fs::write(&path, &bytes).unwrap();
+    let channels = Peaks::names(&model).len();
+    assert!(Checkpoint::read(&model, scratch.path(), channels).is_ok());
 }

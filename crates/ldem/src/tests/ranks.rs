@@ -452,6 +452,21 @@ fn a_run_on_two_ranks_resumed_on_three_after_an_interrupt_equals_one_that_never_
         "{msg}"
     );
     std::fs::rename(&aside, &piece).unwrap();
+    // a piece with one bit flipped in its state is refused, naming it and its process
+    let whole = std::fs::read(&piece).unwrap();
+    let mut flipped = whole.clone();
+    flipped[whole.len() / 2] ^= 0x04;
+    std::fs::write(&piece, &flipped).unwrap();
+    let msg = run(&m, cut.path(), &opts, &mut |_: &Progress| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("checkpoint.rank-1.1.bin")
+            && msg.contains("damaged")
+            && msg.contains("process 1's piece"),
+        "{msg}"
+    );
+    std::fs::write(&piece, &whole).unwrap();
     // the piece of a next checkpoint that never got its checkpoint.bin (the run killed while
     // writing it) lies in the other slot, and the last whole checkpoint is the one resumed
     std::fs::write(checkpoint_piece_path(cut.path(), 1, 0), b"half written").unwrap();
