@@ -592,6 +592,13 @@ fn locate_source(a: LocateArgs) -> Result<()> {
 /// `ldem ae analyze`: the analysis of a run folder.
 fn analyze(a: AnalyzeArgs) -> Result<()> {
     let opts = analyze_options(&a)?;
+    // the analysis owns the run folder while it writes ae/ (a folder of other files is
+    // refused by analyze_run, which finds neither sensors.csv nor events.csv in it)
+    let _lock = a
+        .run_dir
+        .is_dir()
+        .then(|| ldem::FolderLock::take(&a.run_dir, "ldem ae analyze"))
+        .transpose()?;
     let s = analyze_run(&a.run_dir, &opts)?;
     if a.json {
         print_json(&serde_json::to_value(&s)?)

@@ -132,7 +132,19 @@ pub fn run(args: ReportArgs) -> Result<()> {
             bail!("--out goes with --compare; `ldem report RUN_DIR` writes into RUN_DIR/plots and RUN_DIR/report.html");
         }
         let dir = &args.run_dirs[0];
-        if dir.join("study.csv").is_file() && !dir.join("summary.json").exists() {
+        let study = dir.join("study.csv").is_file() && !dir.join("summary.json").exists();
+        if !study && !ldem::format::files::is_run_folder(dir) {
+            bail!(
+                "{}: not a run folder (it has no summary.json or model.json) nor a study's \
+                 (no study.csv); nothing was written — give the folder of a run",
+                dir.display()
+            );
+        }
+        // the report owns the run folder while it writes report.html and plots/
+        let _lock = (!study)
+            .then(|| ldem::FolderLock::take(dir, "ldem report"))
+            .transpose()?;
+        if study {
             let title = dir
                 .canonicalize()
                 .ok()

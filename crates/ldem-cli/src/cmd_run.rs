@@ -51,8 +51,8 @@ fn prepare_out(out: &Path, overwrite: bool) -> Result<()> {
     let Ok(entries) = std::fs::read_dir(out) else {
         return Ok(()); // absent (or unreadable: the run says so when it writes)
     };
-    let empty = entries.flatten().next().is_none();
-    let ours = out.join("summary.json").is_file() || out.join("model.json").is_file();
+    let empty = (entries.flatten()).all(|e| e.file_name() == ldem::LOCK_FILE);
+    let ours = ldem::format::files::is_run_folder(out);
     if !empty && !ours && !overwrite {
         bail!(
             "--out {}: the folder is not empty and holds no ldem run (no summary.json or \
@@ -113,6 +113,14 @@ fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<
     let root = processes.is_root();
     let interrupt = interrupt_flag();
     let (deck, out) = deck_and_out(&args)?;
+    // one process owns the folder, from before the model is built (and anything in the folder
+    // is removed) to the report: process 0 for all of a run over several
+    let lock = root
+        .then(|| ldem::FolderLock::take(&out, "ldem run"))
+        .transpose()?;
+    if let Some(m) = lock.as_ref().and_then(ldem::FolderLock::taken_over_message) {
+        eprintln!("warning: {m}");
+    }
     if root {
         crate::cores::warn_of_binding(args.threads, processes);
     }
@@ -137,6 +145,7 @@ fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<
         interrupt: Some(interrupt.clone()),
         resume: args.resume.is_some(),
         ranks: processes.ranks.clone(),
+        folder_locked: true,
     };
     if !root {
         // steps its part of the model and writes nothing but its pieces of the checkpoints;

@@ -134,3 +134,176 @@ fn resume_without_a_checkpoint_says_what_to_do() {
     assert_refused(&resume, &["no checkpoint", "output.checkpoint_every"]);
     assert!(!String::from_utf8_lossy(&resume.stderr).contains("--checkpoint-every"));
 }
+
+/// The tiny prism made long enough (12 x 12 x 24 modules, about half a second) that two runs
+/// started together overlap.
+fn slow_deck(dir: &Path) -> std::path::PathBuf {
+    let text = TINY.replace("modules = [3, 3, 8]", "modules = [12, 12, 24]");
+    assert_ne!(text, TINY);
+    write_deck(dir, &text)
+}
+
+/// `ldem run DECK --out OUT --quiet --no-report`, started and not waited for.
+fn spawn_run(deck: &Path, out: &Path) -> std::process::Child {
+    std::process::Command::new(env!("CARGO_BIN_EXE_ldem"))
+        .args([
+            "run",
+            deck.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .args(["--quiet", "--no-report"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("ldem starts")
+}
+
+/// Two `ldem run` into one `--out` at once: exactly one owns the folder (its lock,
+/// `.ldem.lock`), the other exits non-zero naming the owner's pid, and the owner's folder is
+/// byte for byte that of a run alone (before, both exited 0 with their rows interleaved). The
+/// lock is gone when the run ends.
+#[test]
+fn two_runs_into_one_folder_at_once_one_owns_it() {
+    let dir = tmp("twoatonce");
+    let deck = slow_deck(dir.path());
+    let alone = dir.join("alone");
+    let solo = ldem_run(&deck, &alone, &["--no-report"]);
+    assert!(
+        solo.status.success(),
+        "{}",
+        String::from_utf8_lossy(&solo.stderr)
+    );
+    let out = dir.join("shared");
+    let (a, b) = (spawn_run(&deck, &out), spawn_run(&deck, &out));
+    let pids = [a.id(), b.id()];
+    let outs = [a.wait_with_output().unwrap(), b.wait_with_output().unwrap()];
+    let won: Vec<usize> = (0..2).filter(|&i| outs[i].status.success()).collect();
+    assert_eq!(won.len(), 1, "exactly one run owns the folder");
+    let (winner, loser) = (won[0], 1 - won[0]);
+    assert_refused(
+        &outs[loser],
+        &["in use by", &format!("pid {}", pids[winner]), ".ldem.lock"],
+    );
+    assert!(!out.join(ldem::LOCK_FILE).exists(), "the lock is let go");
+    ldem_scratch::assert_same_run_folders(&alone, &out);
+}
+
+/// A lock file left by a process that was killed (its pid and host in it, no process holding
+/// it) is taken over with a warning naming that owner, and the run goes on.
+#[test]
+fn a_stale_lock_is_taken_over_with_a_warning() {
+    let dir = tmp("stale");
+    let deck = write_deck(dir.path(), TINY);
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let owner = "pid 4194300 on host gone (ldem run)";
+    std::fs::write(out.join(ldem::LOCK_FILE), format!("{owner}\n")).unwrap();
+    let run = ldem(&[
+        "run",
+        deck.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-report",
+    ]);
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{err}");
+    assert!(
+        err.contains("took over the lock of") && err.contains(owner),
+        "{err}"
+    );
+    assert!(!out.join(ldem::LOCK_FILE).exists());
+}
+
+/// `--out` naming a file says that it is a file, not a folder (it said "File exists (os error
+/// 17)"), and leaves it as it was.
+#[test]
+fn an_out_that_is_a_file_is_refused_as_such() {
+    let dir = tmp("outfile");
+    let deck = write_deck(dir.path(), TINY);
+    let file = dir.join("results.txt");
+    std::fs::write(&file, "mine").unwrap();
+    assert_refused(
+        &ldem_run(&deck, &file, &[]),
+        &["results.txt", "is a file, not a folder"],
+    );
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine");
+}
+
+/// `ldem report DIR` on a folder that is not a run folder is refused before anything in it is
+/// touched: the user's `report.html` and `plots/load_displacement.png` stay (before, the first
+/// was overwritten and the second deleted).
+#[test]
+fn report_refuses_a_folder_that_is_not_a_run_folder_and_touches_nothing() {
+    let dir = tmp("foreignreport");
+    let foreign = dir.join("mine");
+    std::fs::create_dir_all(foreign.join("plots")).unwrap();
+    std::fs::write(foreign.join("report.html"), "my report").unwrap();
+    std::fs::write(foreign.join("plots/load_displacement.png"), "my figure").unwrap();
+    let r = ldem(&["report", foreign.to_str().unwrap()]);
+    assert_refused(&r, &["mine", "not a run folder", "nothing was written"]);
+    assert_eq!(
+        std::fs::read_to_string(foreign.join("report.html")).unwrap(),
+        "my report"
+    );
+    assert_eq!(
+        std::fs::read_to_string(foreign.join("plots/load_displacement.png")).unwrap(),
+        "my figure"
+    );
+}
+
+/// A study stopped after a run reached its end but before its AE analysis (here: its
+/// `ae/ae_summary.json` removed, as a kill between the two leaves it) has that analysis made
+/// when it is run again, the run itself not redone, and `study.csv` gets a finite
+/// `b_catalogue` (it was NaN: the run was taken as finished).
+#[test]
+fn a_study_stopped_before_an_analysis_makes_it_when_run_again() {
+    let dir = tmp("studyae");
+    write_deck(dir.path(), TINY);
+    let study = dir.join("s.toml");
+    std::fs::write(
+        &study,
+        "deck = \"deck.toml\"\nset = [\"output.snapshots=0\"]\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let args = [
+        "study",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let first = ldem(&args);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let run = out.join("base/seed-1");
+    let history = std::fs::read(run.join("history.csv")).unwrap();
+    let modified = std::fs::metadata(run.join("history.csv"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    std::fs::remove_file(run.join("ae/ae_summary.json")).unwrap();
+    let again = ldem(&args);
+    let said = String::from_utf8_lossy(&again.stderr).to_string()
+        + &String::from_utf8_lossy(&again.stdout);
+    assert!(again.status.success(), "{said}");
+    assert!(said.contains("its AE analysis made now"), "{said}");
+    assert!(run.join("ae/ae_summary.json").is_file());
+    assert_eq!(std::fs::read(run.join("history.csv")).unwrap(), history);
+    let now = std::fs::metadata(run.join("history.csv"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    assert_eq!(now, modified, "the run was not redone");
+    let table = std::fs::read_to_string(out.join("study.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = table.lines().map(|l| l.split(',').collect()).collect();
+    let b = rows[0]
+        .iter()
+        .position(|c| *c == "b_catalogue")
+        .expect("b_catalogue column");
+    let value: f64 = rows[1][b].parse().unwrap();
+    assert!(value.is_finite(), "b_catalogue {value}");
+}

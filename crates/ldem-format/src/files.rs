@@ -40,3 +40,10 @@ pub fn is_checkpoint_piece(name: &str) -> bool {
     };
     !rank.is_empty() && rank.chars().all(|c| c.is_ascii_digit()) && (slot == "0" || slot == "1")
 }
+
+/// Whether `dir` holds a run of ldem: its `summary.json` or its `model.json`, which a run
+/// writes before its first step. The commands that write into a run folder (a new run, a
+/// report, an AE analysis) refuse a folder of other files.
+pub fn is_run_folder(dir: &Path) -> bool {
+    dir.join("summary.json").is_file() || dir.join("model.json").is_file()
+}

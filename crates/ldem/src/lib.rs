@@ -10,7 +10,7 @@
 //! [`presets`], [`material`], [`bench`], [`format`](mod@format) and [`error`]: the deck ([`Deck`], with its `--set`
 //! overrides), the ready decks ([`presets`]), the model ([`Model`], [`derived_model`], the memory
 //! checks [`check_size_shared`] and [`size_bound`]), the bars' law ([`material`]), a run ([`run()`], [`RunOptions`],
-//! [`Progress`], [`Summary`]), stepping a model by hand ([`Solver`], [`State`], what a step measures: [`StepMeasures`],
+//! [`Progress`], [`Summary`], the run folder's lock [`FolderLock`]), stepping a model by hand ([`Solver`], [`State`], what a step measures: [`StepMeasures`],
 //! [`Energies`], [`BarEvent`]), a study over
 //! seeds and parameters ([`Study`], [`run_study`]), a run over several processes ([`Transport`],
 //! [`build_for_rank`]), the step's benchmark ([`run_bench`], [`bench`]), the run folder's schema and
@@ -79,6 +79,7 @@ pub use model::{
 };
 pub use parallel::held::build_for_rank;
 pub use parallel::ranks::Transport;
+pub use run::lock::{FolderLock, LOCK_FILE};
 pub use run::options::{Progress, RunOptions};
 pub use run::time_loop::run;
 pub use solver::{BarEvent, Energies, EventKind, Solver, State, StepMeasures, BAR_CHUNK};

@@ -8,6 +8,7 @@ pub mod checkpoint;
 pub(crate) mod control;
 pub(crate) mod follow;
 pub mod health;
+pub(crate) mod lock;
 pub mod observers;
 pub(crate) mod options;
 pub mod output;

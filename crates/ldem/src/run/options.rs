@@ -22,6 +22,10 @@ pub struct RunOptions {
     /// The ranks of a run over several processes (`mpirun`), none for one process: rank 0
     /// writes the run folder, the others step their part of the model (`crate::run::follow`).
     pub ranks: Option<Arc<dyn Transport>>,
+    /// The caller holds the run folder's lock (`FolderLock::take`, taken before the model is
+    /// built, as `ldem run` does); otherwise the run takes it itself (rank 0 for all of the
+    /// ranks) and lets it go when it returns.
+    pub folder_locked: bool,
 }
 
 /// What the progress callback is told, about twice a second.

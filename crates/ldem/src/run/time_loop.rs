@@ -8,6 +8,7 @@ use crate::model::derived::derived_model;
 use crate::model::Model;
 use crate::run::checkpoint::Checkpoint;
 use crate::run::control::Control;
+use crate::run::lock::FolderLock;
 use crate::run::observers::{Failure, Observers, Peaks};
 use crate::run::options::{solver_of, Progress, RunOptions};
 use crate::run::output::{io_error, renormalise_events};
@@ -34,18 +35,27 @@ pub fn run(
         Some(r) if r.rank() != 0 => {
             pool.install(|| crate::run::follow::follow(model, out, options))
         }
-        _ => pool.install(|| run_in_pool(model, out, options, threads, progress)),
+        _ => {
+            let lock = (!options.folder_locked)
+                .then(|| FolderLock::take(out, "a run"))
+                .transpose()?;
+            let took_over = lock.as_ref().and_then(FolderLock::taken_over_message);
+            let run = || run_in_pool(model, out, options, threads, took_over, progress);
+            pool.install(run)
+        }
     }
 }
 
 /// Makes the run folder ready: for a new run, creates it and removes what an earlier run wrote
 /// there under ldem's names; writes `deck.toml`, `model.json` and the placeholder
-/// `summary.json`, which it returns.
+/// `summary.json` (its warnings the model's and `took_over`, the lock taken over), which it
+/// returns.
 fn open_folder(
     model: &Model,
     out: &Path,
     options: &RunOptions,
     threads: usize,
+    took_over: Option<String>,
 ) -> Result<Summary, RunError> {
     if !options.resume {
         std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
@@ -75,7 +85,7 @@ fn open_folder(
         stopped_by: "interrupt".into(),
         t_norm_reference: "duration".into(),
         t_norm_reference_s: deck.solver.duration,
-        warnings: model.warnings.clone(),
+        warnings: model.warnings.iter().cloned().chain(took_over).collect(),
         ..Default::default()
     };
     write_summary(&summary, out)?;
@@ -89,6 +99,7 @@ fn run_in_pool(
     out: &Path,
     options: &RunOptions,
     threads: usize,
+    took_over: Option<String>,
     progress: &mut (dyn FnMut(&Progress) + Send),
 ) -> Result<Summary, RunError> {
     let channels = Peaks::names(model).len();
@@ -98,7 +109,7 @@ fn run_in_pool(
         None
     };
     let solver = solver_of(model, resumed.as_ref(), options)?;
-    let mut summary = open_folder(model, out, options, threads)?;
+    let mut summary = open_folder(model, out, options, threads, took_over)?;
     let obs = Observers::open(model, out, resumed.as_ref())?;
     let mut run = TimeLoop::new(model, out, options, solver, obs, resumed);
     let stop = run.steps(&mut summary, progress)?;

@@ -4,6 +4,7 @@
 
 use crate::deck::Deck;
 use crate::model::Model;
+use crate::run::lock::FolderLock;
 use crate::run::options::RunOptions;
 use crate::run::time_loop::run;
 use crate::study::plan::{run_dir, run_sets, Case, Study, StudyFile};
@@ -14,10 +15,16 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-/// Whether the run folder holds a run that reached its end.
+/// Whether the run folder holds a run that reached its end and everything the study reads of
+/// it: `summary.json` and the AE analysis's `ae/ae_summary.json`, which it writes last.
 pub fn finished(dir: &Path) -> bool {
+    ran_to_its_end(dir) && dir.join("ae/ae_summary.json").is_file()
+}
+
+/// Whether the run folder's run reached its end (its AE analysis may be missing).
+fn ran_to_its_end(dir: &Path) -> bool {
     ldem_format::Summary::read(dir)
-        .is_ok_and(|s| s.completed && !dir.join("checkpoint.bin").exists())
+        .is_ok_and(|s| s.completed && !dir.join(ldem_format::files::CHECKPOINT_FILE).exists())
 }
 
 /// Runs the jobs not yet finished, `jobs_at_once` at a time sharing `cores`, telling `say` a
@@ -81,8 +88,9 @@ pub fn run_all(
     Ok(())
 }
 
-/// One run of the study (resumed when it has a checkpoint), with its AE analysis for the
-/// b-values; returns a line saying how it ended.
+/// One run of the study (resumed when it has a checkpoint, skipped when it reached its end
+/// before), with its AE analysis for the b-values, the folder locked throughout; returns a line
+/// saying how it ended.
 fn one_run(
     study: &StudyFile,
     deck: &str,
@@ -92,16 +100,29 @@ fn one_run(
     threads: usize,
     interrupt: &Arc<AtomicBool>,
 ) -> Result<String, Box<dyn std::error::Error>> {
+    let _lock = FolderLock::take(dir, "a run of ldem study")?;
+    let analyse = |dir: &Path| {
+        ldem_ae::analyze::analyze_run(dir, &ldem_ae::analyze::AnalyzeOptions::default())
+    };
+    if ran_to_its_end(dir) {
+        // a study stopped between the run and its analysis: the analysis alone is left
+        let s = ldem_format::Summary::read(dir)?;
+        return Ok(match analyse(dir) {
+            Ok(_) => format!("{} before; its AE analysis made now", s.stopped_by),
+            Err(e) => format!("{} before; its AE analysis failed: {e}", s.stopped_by),
+        });
+    }
     let model = Model::build(&Deck::parse(deck, &run_sets(study, case, seed))?)?;
     let opts = RunOptions {
         threads,
         interrupt: Some(interrupt.clone()),
-        resume: dir.join("checkpoint.bin").exists(),
+        resume: dir.join(ldem_format::files::CHECKPOINT_FILE).exists(),
         ranks: None,
+        folder_locked: true,
     };
     let s = run(&model, dir, &opts, &mut |_| {})?;
     if s.completed {
-        let _ = ldem_ae::analyze::analyze_run(dir, &ldem_ae::analyze::AnalyzeOptions::default());
+        let _ = analyse(dir);
     }
     let peak = s
         .channels
