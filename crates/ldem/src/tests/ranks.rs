@@ -74,6 +74,7 @@ fn run_with(
                         resume,
                         interrupt: Some(flag),
                         ranks: Some(Arc::new(r) as Arc<dyn Transport>),
+                        folder_locked: false,
                     };
                     let mut report = |p: &Progress| {
                         if let Some(f) = progress.as_mut() {
