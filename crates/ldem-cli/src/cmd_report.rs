@@ -211,8 +211,12 @@ mod tests {
     }
 
     #[test]
-    fn an_empty_folder_fails_because_nothing_is_drawn() {
+    fn an_empty_folder_is_refused_and_a_run_folder_without_history_draws_nothing() {
         let d = ldem_scratch::Scratch::new("cli-report");
+        let c = Cli::parse_from(["ldem".to_string(), d.display().to_string()]);
+        let e = run(c.args).unwrap_err();
+        assert!(e.to_string().contains("not a run folder"), "{e}");
+        std::fs::write(d.join("model.json"), "{}").unwrap();
         let c = Cli::parse_from(["ldem".to_string(), d.display().to_string()]);
         let e = run(c.args).unwrap_err();
         assert!(

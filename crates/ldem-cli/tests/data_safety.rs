@@ -307,3 +307,95 @@ fn a_study_stopped_before_an_analysis_makes_it_when_run_again() {
     let value: f64 = rows[1][b].parse().unwrap();
     assert!(value.is_finite(), "b_catalogue {value}");
 }
+
+/// A run whose files cannot grow past a limit (`ulimit -f`, the file-size limit a full disk
+/// stands in for, with SIGXFSZ ignored so that the write fails with EFBIG) stops with exit 1
+/// and a message naming the file; every CSV file ends on a whole row, each row of as many
+/// fields as its header (before, they ended mid-row), and summary.json says
+/// `stopped_by: "io_error"` with the error (it stayed the placeholder).
+#[test]
+fn a_write_that_fails_leaves_whole_rows_and_says_so_in_the_summary() {
+    let dir = tmp("fsize");
+    let deck = slow_deck(dir.path());
+    let out = dir.join("out");
+    // 64 KiB: deck.toml, model.json and summary.json fit; events.csv (about 860 kB) does not
+    let script = format!(
+        "trap '' XFSZ; ulimit -f 64; exec {} run {} --out {} --quiet --no-report \
+         --set output.snapshots=0",
+        env!("CARGO_BIN_EXE_ldem"),
+        deck.display(),
+        out.display()
+    );
+    let run = std::process::Command::new("bash")
+        .args(["-c", &script])
+        .output()
+        .expect("bash runs");
+    assert_refused(&run, &["events.csv"]);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["stopped_by"], "io_error", "{summary}");
+    assert_eq!(summary["completed"], false);
+    let error = summary["error"].as_str().expect("the error");
+    assert!(error.contains("events.csv"), "{error}");
+    for name in ["events.csv", "history.csv", "sensors.csv"] {
+        let text = std::fs::read_to_string(out.join(name)).unwrap();
+        assert!(text.ends_with('\n'), "{name} ends mid-row");
+        let mut lines = text.lines();
+        let fields = lines.next().expect("a header").split(',').count();
+        for (i, l) in lines.enumerate() {
+            assert_eq!(l.split(',').count(), fields, "{name} row {}: {l}", i + 1);
+        }
+    }
+    let events = std::fs::metadata(out.join("events.csv")).unwrap().len();
+    assert!(
+        events <= 64 * 1024 && events > 1024,
+        "{events} bytes of events.csv"
+    );
+}
+
+/// A run folder whose `history.csv` holds its header only and whose `sensors.csv` holds NaN is
+/// reported with a problem each (before, without a word: a load curve of 0 N); an empty
+/// `sensors.csv` is said to be empty by the AE analysis (it said "the deck has none" of a deck
+/// with a sensor).
+#[test]
+fn report_and_analysis_say_what_is_wrong_with_the_files_they_read() {
+    let dir = tmp("badfiles");
+    let deck = write_deck(dir.path(), TINY);
+    let out = dir.join("out");
+    let done = ldem_run(&deck, &out, &["--no-report"]);
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    std::fs::write(
+        out.join("history.csv"),
+        history.lines().next().unwrap().to_string() + "\n",
+    )
+    .unwrap();
+    let sensors = std::fs::read_to_string(out.join("sensors.csv")).unwrap();
+    let nan: Vec<String> = sensors
+        .lines()
+        .enumerate()
+        .map(|(i, l)| match i {
+            0 => l.to_string(),
+            _ => format!("{},NaN", l.split(',').next().unwrap()),
+        })
+        .collect();
+    std::fs::write(out.join("sensors.csv"), nan.join("\n") + "\n").unwrap();
+    let report = ldem(&["report", out.to_str().unwrap()]);
+    let said = String::from_utf8_lossy(&report.stdout);
+    assert!(said.contains("history.csv holds its header only"), "{said}");
+    assert!(said.contains("channel S1 is not finite"), "{said}");
+    std::fs::write(out.join("sensors.csv"), "").unwrap();
+    let ae = ldem(&["ae", "analyze", out.to_str().unwrap()]);
+    assert!(
+        ae.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ae.stderr)
+    );
+    let summary = std::fs::read_to_string(out.join("ae/ae_summary.json")).unwrap();
+    assert!(summary.contains("the file is empty"), "{summary}");
+    assert!(!summary.contains("the deck has none"), "{summary}");
+}

@@ -90,11 +90,20 @@ pub struct Summary {
     pub energy: EnergySummary,
     /// Peaks per boundary and load.
     pub channels: BTreeMap<String, ChannelPeak>,
-    /// `duration`, `failure`, `interrupt` or `instability`.
+    /// `duration`, `failure`, `interrupt`, `instability` or `io_error`.
     pub stopped_by: String,
     /// What went wrong, when the run stopped by `instability`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub instability: Option<Instability>,
+    /// The error that stopped the run, when it stopped by `io_error` (a file of the run folder
+    /// that could not be written: a full disk, a file-size limit), naming the file.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    /// What of the run folder is still to be made after the run: `"ae"` (made by `ldem ae
+    /// analyze RUN_DIR`) and `"report"` (by `ldem report RUN_DIR`), listed while they are
+    /// being made and left when they were interrupted; absent when nothing is missing.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub unfinished: Vec<String>,
     /// Warnings about the model (a sensor far from where it was asked for, …).
     pub warnings: Vec<String>,
     /// Time of failure (the load fell below `failure_load_fraction` of its peak), s.
@@ -141,5 +150,26 @@ impl Summary {
     /// Reads `dir/summary.json`, refusing a newer major format version.
     pub fn read(dir: &Path) -> Result<Summary, FormatError> {
         crate::json::read(&dir.join("summary.json"), "summary.json")
+    }
+
+    /// Writes `dir/summary.json` whole or not at all (to a temporary file renamed over it), so
+    /// that a crash or a full disk leaves the previous summary whole.
+    pub fn write(&self, dir: &Path) -> std::io::Result<()> {
+        let text = serde_json::to_string_pretty(self).map_err(std::io::Error::other)?;
+        ldem_vtk::replace::replace(&dir.join("summary.json"), text.as_bytes())
+    }
+
+    /// Marks `part` (`"ae"`, `"report"`) of the run folder `dir` as made: drops it from
+    /// `unfinished` of its `summary.json`, which is rewritten only if it listed it.
+    pub fn mark_made(dir: &Path, part: &str) -> Result<(), FormatError> {
+        let mut s = Summary::read(dir)?;
+        if s.unfinished.iter().any(|u| u == part) {
+            s.unfinished.retain(|u| u != part);
+            s.write(dir).map_err(|error| FormatError::Io {
+                path: dir.join("summary.json").display().to_string(),
+                error,
+            })?;
+        }
+        Ok(())
     }
 }

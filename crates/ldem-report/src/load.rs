@@ -457,6 +457,8 @@ pub fn load_run(dir: &Path, channel: Option<&str>, against: Option<&str>) -> Run
     let events = e.table.as_ref().map(events_from);
     let mut s = read_csv(dir, "sensors.csv", &[], &["time_s"]);
     problems.append(&mut s.problems);
+    problems.extend(empty_history(h.table.as_ref()));
+    problems.extend(non_finite_sensors(s.table.as_ref()));
     let snapshots_asked = deck.as_deref().is_none_or(deck_asks_snapshots);
     let snapshots = match snapshots_asked {
         true => read_snapshots(dir, &mut problems),
@@ -483,6 +485,35 @@ pub fn load_run(dir: &Path, channel: Option<&str>, against: Option<&str>) -> Run
     run.t_ref = reference_time(&run);
     run.problems = problems;
     run
+}
+
+/// The problem of a `history.csv` that holds its header only: no row was recorded, so the
+/// load and energy figures are empty.
+fn empty_history(h: Option<&Table>) -> Option<String> {
+    (h?.rows == 0).then(|| {
+        "history.csv holds its header only, no row: the run stopped before its first history \
+         row (or the file was cut); the load and energy figures are empty"
+            .into()
+    })
+}
+
+/// The problems of `sensors.csv`'s channels that hold a value that is not finite (NaN or
+/// infinite: a run that went wrong, or a file edited), each named with the count.
+fn non_finite_sensors(s: Option<&Table>) -> Vec<String> {
+    let Some(s) = s else { return Vec::new() };
+    (s.names.iter().zip(&s.cols).skip(1))
+        .filter_map(|(name, col)| {
+            let bad = col.iter().filter(|v| !v.is_finite()).count();
+            (bad > 0).then(|| {
+                format!(
+                    "sensors.csv: channel {name} is not finite (NaN or infinite) in {bad} of its \
+                     {} rows (a run that went wrong, or an edited file): its AE-signal figure \
+                     cannot show them",
+                    s.rows
+                )
+            })
+        })
+        .collect()
 }
 
 /// The run's name: its deck's title, else its folder's name.

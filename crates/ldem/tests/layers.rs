@@ -95,7 +95,10 @@ fn paths_at(s: &[u8], prefix: ModPath, out: &mut Vec<ModPath>) {
             i += 2;
             continue;
         }
-        out.push(path);
+        // an empty item (after a group's trailing comma) names nothing
+        if i > start {
+            out.push(path);
+        }
         return;
     }
 }
@@ -315,7 +318,7 @@ fn no_module_names_another_through_a_reexport() {
 #[test]
 fn the_scan_of_paths_reads_groups_and_super() {
     let text =
-        "use crate::{a::{b, c::D}, e};\nuse super::f::G; // crate::h\nlet x = crate::i::j(1);";
+        "use crate::{a::{b, c::D,}, e};\nuse super::f::G; // crate::h\nlet x = crate::i::j(1);";
     let m: ModPath = vec!["k".into(), "l".into()];
     let names = named_paths(&m, text);
     let show: BTreeSet<String> = names.iter().map(|p| p.join("::")).collect();

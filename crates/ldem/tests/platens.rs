@@ -676,3 +676,42 @@ fn held_press(text: &str, set: &[String]) -> (f64, f64, f64) {
     let f = solver.measures.platen_force[0][2].abs();
     (moment / fz, f, (t[0] * t[0] + t[1] * t[1]).sqrt())
 }
+
+/// A platen 15 mm off the prism (1.5 module lengths) that travels 9 µm in the run, one that
+/// touches it but moves away, and a `[[lattice.cut]]` wholly outside the body are each warned
+/// of when the model is built (before, all were accepted without a word and the run's peak was
+/// 0 N); the far platen's run ends with summary.json naming it as never having touched the
+/// body. The platen of the press deck as it is gets none of these warnings.
+#[test]
+fn a_platen_that_cannot_load_the_body_and_a_cut_outside_it_are_warned_of() {
+    let quick = ["solver.duration=3e-4".to_string()];
+    let far = PRESS.edited("0.03, 0.03, 0.12]", "0.03, 0.03, 0.135]");
+    let m = model(&far, &quick);
+    let said = m.warnings.join("\n");
+    assert!(
+        said.contains("platen top starts 1.5000e-2 m from the body")
+            && said.contains("never reaches the body"),
+        "{said}"
+    );
+    let (s, _) = run_deck("far", &far, &quick);
+    assert!(
+        s.warnings
+            .iter()
+            .any(|w| w.contains("platen top never touched the body")),
+        "{:?}",
+        s.warnings
+    );
+    let away = PRESS.edited(
+        "motion = { table = [[0.0, 0.0], [3e-3, 1e-5], [5e-3, 1e-5], [7e-3, -1e-5], [9e-3, -1e-5]] }",
+        "motion = { velocity = -1e-3 }",
+    );
+    let said = model(&away, &quick).warnings.join("\n");
+    assert!(
+        said.contains("platen top moves away from the body"),
+        "{said}"
+    );
+    let outside = format!("{PRESS}\n[[lattice.cut]]\nbox = [[1.0, 1.0, 1.0], [1.1, 1.1, 1.1]]\n");
+    let said = model(&outside, &quick).warnings.join("\n");
+    assert!(said.contains("lattice.cut[0] removes no bar"), "{said}");
+    assert_eq!(model(PRESS, &quick).warnings, Vec::<String>::new());
+}

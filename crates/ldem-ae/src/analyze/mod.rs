@@ -187,6 +187,13 @@ impl Inputs {
         let waves = if !sensors_path.is_file() {
             missing.push("sensors.csv".to_string());
             None
+        } else if std::fs::metadata(&sensors_path).is_ok_and(|m| m.len() == 0) {
+            missing.push(
+                "the sensors of sensors.csv (the file is empty, not even its header row: the \
+                 run stopped before writing it, or it was emptied)"
+                    .to_string(),
+            );
+            None
         } else if io::waveform_channel_count(&sensors_path)? == 0 {
             // the deck has no [[sensor]]: the bar events are still clustered
             missing.push("the sensors of sensors.csv (the deck has none)".to_string());

@@ -3,7 +3,8 @@
 //! tells the user they changed. No equation.
 
 /// The keys whose values differ between the decks `a` and `b` (TOML texts, the run folder's
-/// `deck.toml` and the deck of a resume), in the order of `a`'s keys and then `b`'s new ones.
+/// `deck.toml` and the deck of a resume), table by table in the order of their keys (sorted),
+/// those only in `b` after the others of their table.
 /// `None` when either is not TOML.
 pub fn changed_keys(a: &str, b: &str) -> Option<Vec<String>> {
     let (a, b): (toml::Table, toml::Table) = (toml::from_str(a).ok()?, toml::from_str(b).ok()?);
@@ -58,8 +59,8 @@ mod tests {
         assert_eq!(
             changed_keys(a, b).unwrap(),
             [
-                "material.fracture_energy",
                 "material.density",
+                "material.fracture_energy",
                 "material.young_modulus",
                 "platen[1].name"
             ]

@@ -67,6 +67,9 @@ pub struct Lattice {
     pub modules: usize,
     /// Rotation from lattice axes to space.
     pub rotation: [[f64; 3]; 3],
+    /// The `[[lattice.cut]]`s (by index) that removed no bar: their box lies outside the body
+    /// (or only where earlier cuts had removed the bars), which the model warns of.
+    pub empty_cuts: Vec<usize>,
 }
 
 /// Rotation matrix about `axis` by `deg` degrees.
@@ -310,13 +313,16 @@ impl Lattice {
             area_quarters: Vec::new(),
             modules: 0,
             rotation: grid.rot,
+            empty_cuts: Vec::new(),
         };
         let corner_id = lat.add_corner_nodes(&grid);
         let centre_id = lat.add_centre_nodes(&grid);
         lat.add_edge_bars(&grid, &corner_id);
         lat.add_centre_bars(&grid, &centre_id, &corner_id);
-        for cut in &deck.cut {
-            lat.remove_bars_crossing(&cut.bounds);
+        for (i, cut) in deck.cut.iter().enumerate() {
+            if lat.remove_bars_crossing(&cut.bounds) == 0 {
+                lat.empty_cuts.push(i);
+            }
         }
         lat.remove_nodes_without_bars();
         lat
@@ -481,8 +487,9 @@ impl Lattice {
         }
     }
 
-    /// Removes every bar whose segment passes through the interior of the box (a notch).
-    pub fn remove_bars_crossing(&mut self, bx: &[[f64; 3]; 2]) {
+    /// Removes every bar whose segment passes through the interior of the box (a notch);
+    /// returns how many it removed.
+    pub fn remove_bars_crossing(&mut self, bx: &[[f64; 3]; 2]) -> usize {
         let tol = GEOMETRY_TOLERANCE * self.module_length;
         let keep: Vec<bool> = self
             .bars
@@ -499,6 +506,7 @@ impl Lattice {
         retain_flagged(&mut self.bars, &keep);
         retain_flagged(&mut self.bar_type, &keep);
         retain_flagged(&mut self.area_quarters, &keep);
+        keep.iter().filter(|&&k| !k).count()
     }
 
     /// Number of nodes.

@@ -8,6 +8,7 @@
 pub(crate) mod boundary;
 pub(crate) mod gauge;
 pub mod platen;
+pub(crate) mod platen_travel;
 pub(crate) mod seat;
 pub(crate) mod surface;
 pub(crate) mod time_function;

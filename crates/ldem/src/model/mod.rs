@@ -535,6 +535,17 @@ impl Model {
             .map(|i| Platen::build(i, deck, &lattice, &x0, &mass, &gauge_names))
             .collect::<Result<Vec<_>, _>>()?;
         warnings.extend(crate::loading::platen::crowding_warning(&platens, &x0));
+        let (duration, l) = (deck.solver.duration, deck.lattice.module_length);
+        warnings.extend(crate::loading::platen_travel::travel_warnings(
+            &platens, duration, l,
+        ));
+        warnings.extend(lattice.empty_cuts.iter().map(|i| {
+            format!(
+                "lattice.cut[{i}] removes no bar: its box {:?} lies outside the body (or only \
+                 where an earlier cut removed the bars)",
+                deck.lattice.cut[*i].bounds
+            )
+        }));
         let bar_nodes = std::mem::take(&mut lattice.bars);
         // what only the build reads of the nodes, spent: freed before the stable-step estimate,
         // the peak of the build's memory

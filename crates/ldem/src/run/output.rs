@@ -13,7 +13,7 @@ use ldem_format::Records;
 use ldem_vtk::{Field, FieldData, Lines, Producer, Push, PvdWriter, Values};
 use std::cell::{Cell, RefCell};
 use std::fs::File;
-use std::io::Write;
+use std::io::{ErrorKind, Write};
 use std::path::{Path, PathBuf};
 
 /// An I/O error on `path`.
@@ -26,11 +26,14 @@ pub fn io_error(path: &Path, error: std::io::Error) -> RunError {
 
 /// A CSV file written row by row through [`ldem_format::Records`]. Rows gather in a buffer of
 /// whole records that goes to the file at a flush or when it passes [`CSV_BUFFER`], in one
-/// write: the file always ends on a complete row, also when the run is killed.
+/// write: the file always ends on a complete row, also when the run is killed, and when a
+/// write fails (a full disk, a file-size limit) the file is cut back to its last whole row.
 pub struct CsvFile {
     path: PathBuf,
     out: File,
     buffer: Records,
+    /// Bytes of the file known written, all of them whole rows.
+    written: u64,
     /// Data rows written (the header not counted).
     pub rows: u64,
 }
@@ -52,11 +55,13 @@ impl CsvFile {
         let mut c = CsvFile {
             out: f,
             buffer: Records::new(),
+            written: 0,
             path,
             rows: 0,
         };
         c.text(header)?;
         c.rows = 0;
+        c.flush()?;
         Ok(c)
     }
 
@@ -84,6 +89,7 @@ impl CsvFile {
         Ok(CsvFile {
             out: f,
             buffer: Records::new(),
+            written: keep as u64,
             path,
             rows,
         })
@@ -111,14 +117,37 @@ impl CsvFile {
         Ok(())
     }
 
-    /// Writes the gathered rows to the file, whole.
+    /// Writes the gathered rows to the file, whole: on an error, the rows that reached the
+    /// file whole stay and the part of a row after them is cut off.
     pub fn flush(&mut self) -> Result<(), RunError> {
         if self.buffer.is_empty() {
             return Ok(());
         }
-        self.out
-            .write_all(&self.buffer.take())
-            .map_err(|e| io_error(&self.path, e))
+        let bytes = self.buffer.take();
+        let mut done = 0;
+        while done < bytes.len() {
+            match self.out.write(&bytes[done..]) {
+                Ok(0) => return Err(self.cut_back(&bytes[..done], ErrorKind::WriteZero.into())),
+                Ok(n) => done += n,
+                Err(e) if e.kind() == ErrorKind::Interrupted => {}
+                Err(e) => return Err(self.cut_back(&bytes[..done], e)),
+            }
+        }
+        self.written += bytes.len() as u64;
+        Ok(())
+    }
+
+    /// After a write of `partial` that failed with `error`: the file cut back to the end of the
+    /// last whole row in `partial`, and the error.
+    fn cut_back(&mut self, partial: &[u8], error: std::io::Error) -> RunError {
+        let whole = partial
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |i| i + 1);
+        self.written += whole as u64;
+        let _ = self.out.set_len(self.written);
+        let _ = std::io::Seek::seek(&mut self.out, std::io::SeekFrom::End(0));
+        io_error(&self.path, error)
     }
 }
 

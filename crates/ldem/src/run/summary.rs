@@ -34,7 +34,5 @@ impl Stop {
 /// Writes `summary.json` atomically: to a temporary file, then renamed over it, so that a
 /// crash or a full disk leaves the previous summary whole, never a half-written one.
 pub(crate) fn write_summary(summary: &Summary, dir: &Path) -> Result<(), RunError> {
-    let path = dir.join("summary.json");
-    let text = serde_json::to_string_pretty(summary).unwrap_or_default();
-    ldem_vtk::replace::replace(&path, text.as_bytes()).map_err(|e| io_error(&path, e))
+    (summary.write(dir)).map_err(|e| io_error(&dir.join("summary.json"), e))
 }

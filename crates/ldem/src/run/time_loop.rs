@@ -110,9 +110,34 @@ fn run_in_pool(
     };
     let solver = solver_of(model, resumed.as_ref(), options)?;
     let mut summary = open_folder(model, out, options, threads, took_over)?;
+    let ran = step_and_close(model, out, options, solver, resumed, &mut summary, progress);
+    if let Err(e @ RunError::Io { .. }) = &ran {
+        // a file that could not be written stops the run: the summary says which, and why
+        summary.stopped_by = "io_error".into();
+        summary.error = Some(e.to_string());
+        summary.completed = false;
+        let _ = write_summary(&summary, out);
+    }
+    ran.map(|_| summary)
+}
+
+/// The time loop of a run whose folder is open, from the start or from `resumed`, and the
+/// folder closed; on an error, `summary` holds the steps made.
+fn step_and_close(
+    model: &Model,
+    out: &Path,
+    options: &RunOptions,
+    solver: Solver,
+    resumed: Option<Checkpoint>,
+    summary: &mut Summary,
+    progress: &mut (dyn FnMut(&Progress) + Send),
+) -> Result<(), RunError> {
     let obs = Observers::open(model, out, resumed.as_ref())?;
     let mut run = TimeLoop::new(model, out, options, solver, obs, resumed);
-    let stop = run.steps(&mut summary, progress)?;
+    let stop = run.steps(summary, progress).inspect_err(|_| {
+        summary.steps = run.state.step;
+        summary.simulated_time_s = run.state.time;
+    })?;
     // the other ranks send their parts of the last snapshot (close_folder) and stop
     Control::stop(stop, run.obs.snapshots.writer.is_some()).send(&options.ranks);
     let flushed = run.obs.flush();
@@ -126,9 +151,24 @@ fn run_in_pool(
         obs,
         ..
     } = run;
-    let closed = close_folder(model, out, &state, &mut solver, obs, &mut summary, stop);
-    flushed.and(closed)?;
-    Ok(summary)
+    let closed = close_folder(model, out, &state, &mut solver, obs, summary, stop);
+    flushed.and(closed)
+}
+
+/// The warnings of the platens that never touched the body: their load cell read 0 N at every
+/// history row of the run.
+fn untouched_platens(model: &Model, summary: &Summary) -> Vec<String> {
+    let untouched = |name: &String| summary.channels.get(name).map(|c| c.peak_force_n) == Some(0.0);
+    (model.platens.iter())
+        .filter(|p| untouched(&p.name))
+        .map(|p| {
+            format!(
+                "platen {} never touched the body in the run: its force stayed 0 N to the end \
+                 ({:.4e} s)",
+                p.name, summary.simulated_time_s
+            )
+        })
+        .collect()
 }
 
 /// What the time loop of rank 0 (or of one process) carries from step to step.
@@ -332,6 +372,7 @@ fn close_folder(
         0.0
     };
     summary.channels = obs.peaks.names.into_iter().zip(obs.peaks.peaks).collect();
+    summary.warnings.extend(untouched_platens(model, summary));
     summary.contact_nodes_added = model
         .platens
         .iter()
