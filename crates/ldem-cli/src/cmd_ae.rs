@@ -600,6 +600,9 @@ fn analyze(a: AnalyzeArgs) -> Result<()> {
         .then(|| ldem::FolderLock::take(&a.run_dir, "ldem ae analyze"))
         .transpose()?;
     let s = analyze_run(&a.run_dir, &opts)?;
+    if ldem::format::files::is_run_folder(&a.run_dir) {
+        crate::cmd_run::mark_made(&a.run_dir, "ae");
+    }
     if a.json {
         print_json(&serde_json::to_value(&s)?)
     } else {

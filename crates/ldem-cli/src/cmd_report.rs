@@ -152,7 +152,11 @@ pub fn run(args: ReportArgs) -> Result<()> {
                 .unwrap_or_else(|| dir.display().to_string());
             ldem_report::study_report(dir, &title, &opts)?
         } else {
-            ldem_report::report(dir, &opts)?
+            let drawn = ldem_report::report(dir, &opts)?;
+            if !drawn.figures.is_empty() {
+                crate::cmd_run::mark_made(dir, "report");
+            }
+            drawn
         }
     };
     print_outcome(&out);

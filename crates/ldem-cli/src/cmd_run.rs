@@ -7,8 +7,6 @@ use indicatif::{ProgressBar, ProgressStyle};
 use ldem::{run, Progress, RunOptions, Summary};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 use std::time::Instant;
 
 /// Arguments of `ldem run`.
@@ -111,7 +109,7 @@ pub fn execute(args: RunArgs) -> Result<i32> {
 
 fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<i32> {
     let root = processes.is_root();
-    let interrupt = interrupt_flag();
+    let interrupt = crate::interrupt::Interrupt::install();
     let (deck, out) = deck_and_out(&args)?;
     // one process owns the folder, from before the model is built (and anything in the folder
     // is removed) to the report: process 0 for all of a run over several
@@ -136,13 +134,13 @@ fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<
     )?;
     // (over several processes the signal may reach them on either side of this test: the run
     // loop of process 0 then stops at its first step, for all of them)
-    if processes.ranks.is_none() && interrupt.load(Ordering::Relaxed) {
+    if processes.ranks.is_none() && interrupt.came() {
         eprintln!("interrupted while the model was being built: nothing was written");
         return Ok(130);
     }
     let opts = RunOptions {
         threads: args.threads,
-        interrupt: Some(interrupt.clone()),
+        interrupt: Some(interrupt.flag.clone()),
         resume: args.resume.is_some(),
         ranks: processes.ranks.clone(),
         folder_locked: true,
@@ -180,21 +178,11 @@ fn execute_on(args: RunArgs, processes: &crate::processes::Processes) -> Result<
     if let Some(i) = &summary.instability {
         eprintln!("error: the run stopped ({}): {}", i.kind, i.message);
     }
-    let report_failed = !args.no_report && !analyse_and_report(&out, args.quiet);
+    let report_failed = !args.no_report && !analyse_and_report(&out, &interrupt, args.quiet);
     if !args.quiet {
         eprintln!("run folder: {}", out.display());
     }
     Ok(exit_status(&summary, report_failed))
-}
-
-/// The flag that Ctrl-C, SIGTERM (kill, batch schedulers) and SIGHUP set, to stop the run
-/// cleanly; set before the model is built, so that a signal then exits with 130 too.
-fn interrupt_flag() -> Arc<AtomicBool> {
-    let interrupt = Arc::new(AtomicBool::new(false));
-    let flag = interrupt.clone();
-    // A second signal while the folder is being closed is ignored by the same handler.
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
-    interrupt
 }
 
 /// The deck and the run folder: those of the folder resumed, or the deck given and its folder.
@@ -299,11 +287,25 @@ fn print_outcome(summary: &Summary) {
 }
 
 /// The AE analysis of the run's sensors and bar events (RUN_DIR/ae/), whose figures the
-/// report shows, and the report; false when the report could not be drawn.
-fn analyse_and_report(out: &Path, quiet: bool) -> bool {
+/// report shows, and the report; false when the report could not be drawn. `summary.json`
+/// lists each in `unfinished` until it is made, and a signal meanwhile ends the process
+/// (`crate::interrupt`).
+fn analyse_and_report(out: &Path, interrupt: &crate::interrupt::Interrupt, quiet: bool) -> bool {
+    let listed = ldem::format::Summary::read(out).and_then(|mut s| {
+        s.unfinished = vec!["ae".into(), "report".into()];
+        (s.write(out)).map_err(|e| ldem::format::FormatError::Io {
+            path: out.join("summary.json").display().to_string(),
+            error: e,
+        })
+    });
+    if let Err(e) = listed {
+        eprintln!("warning: {e}");
+    }
+    interrupt.finishing(out);
     // `ldem ae analyze RUN_DIR` redoes the analysis with other options
     match ldem_ae::analyze::analyze_run(out, &ldem_ae::analyze::AnalyzeOptions::default()) {
         Ok(ae) => {
+            mark_made(out, "ae");
             if !quiet {
                 eprintln!("AE analysis written to {}", out.join("ae").display());
                 for w in &ae.warnings {
@@ -328,7 +330,15 @@ fn analyse_and_report(out: &Path, quiet: bool) -> bool {
         );
         return false;
     }
+    mark_made(out, "report");
     true
+}
+
+/// Drops `part` from `unfinished` of the run folder's `summary.json`, warning when it cannot.
+pub fn mark_made(out: &Path, part: &str) {
+    if let Err(e) = ldem::format::Summary::mark_made(out, part) {
+        eprintln!("warning: {e}");
+    }
 }
 
 /// The exit status of a run that ended as `summary` says.

@@ -10,6 +10,7 @@ mod cmd_report;
 mod cmd_run;
 mod cmd_study;
 mod cores;
+mod interrupt;
 mod processes;
 #[allow(unsafe_code)]
 mod sys;

@@ -399,3 +399,82 @@ fn report_and_analysis_say_what_is_wrong_with_the_files_they_read() {
     assert!(summary.contains("the file is empty"), "{summary}");
     assert!(!summary.contains("the deck has none"), "{summary}");
 }
+
+/// SIGINT while the AE analysis and the report of a run are made (the run's files whole,
+/// `summary.json` listing both in `unfinished`) ends `ldem run` with exit 130, the summary
+/// still listing what was not made, and no lock left behind (before, the signal was ignored and
+/// the exit was 0); `ldem ae analyze` and `ldem report` then make each and drop it from the
+/// list, and the summary is that of a run never interrupted.
+#[test]
+fn sigint_during_the_analysis_or_report_stops_with_130_and_lists_what_is_unfinished() {
+    let dir = tmp("sigintae");
+    let text = TINY
+        .replace("modules = [3, 3, 8]", "modules = [12, 12, 24]")
+        .replace("snapshots = 4", "snapshots = 20");
+    let deck = write_deck(dir.path(), &text);
+    let whole = dir.join("whole");
+    let w = ldem_run(&deck, &whole, &[]);
+    assert!(w.status.success(), "{}", String::from_utf8_lossy(&w.stderr));
+    let out = dir.join("out");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_ldem"))
+        .args([
+            "run",
+            deck.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let summary = out.join("summary.json");
+    let start = std::time::Instant::now();
+    while !std::fs::read_to_string(&summary).is_ok_and(|s| s.contains("unfinished")) {
+        assert!(
+            start.elapsed().as_secs() < 60,
+            "the run never reached its analysis"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let kill = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130));
+    let listed: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let unfinished: Vec<&str> = listed["unfinished"]
+        .as_array()
+        .expect("unfinished listed")
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert!(unfinished.contains(&"report"), "{unfinished:?}");
+    assert!(!out.join(ldem::LOCK_FILE).exists());
+    let ae = ldem(&["ae", "analyze", out.to_str().unwrap()]);
+    assert!(
+        ae.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ae.stderr)
+    );
+    let report = ldem(&["report", out.to_str().unwrap()]);
+    assert!(
+        report.status.success(),
+        "{}",
+        String::from_utf8_lossy(&report.stderr)
+    );
+    let after = std::fs::read_to_string(&summary).unwrap();
+    assert!(!after.contains("unfinished"), "{after}");
+    let strip = |dir: &Path| {
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
+                .unwrap();
+        for k in ["wall_seconds", "bar_updates_per_second"] {
+            v.as_object_mut().unwrap().remove(k);
+        }
+        v
+    };
+    assert_eq!(strip(&out), strip(&whole));
+}
