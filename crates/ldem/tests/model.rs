@@ -3,6 +3,8 @@
 
 mod common;
 use common::*;
+use ldem::{Deck, Model};
+use ldem_scratch::Edit;
 
 /// Nodes inside an `unperturbed` region keep their ideal positions exactly; every other node
 /// is perturbed as it would be without the region (same random draws); bars whose midpoint lies
@@ -44,4 +46,36 @@ fn unperturbed_region_keeps_the_ideal_lattice() {
         }
     }
     assert!(doubled > 0);
+}
+
+/// The size bound of a disk (radius 75 mm, modules of 3.75 mm, 3 layers) cut from a block of
+/// 1000 x 1000 x 3 modules is that of the disk, not of the block: at least the model's nodes
+/// and bars, and at most 1.5 times its bars (it counts 14 bars a module and 3 a corner, which
+/// the modules on the disk's rim do not all have; the block's bound would be 250 times the
+/// disk's). The disk keeps π·r²/L² = 1 257 modules a layer, within 1 % of the 1 264 whose
+/// centres fall inside it.
+#[test]
+fn the_size_bound_of_a_shape_is_that_of_the_shape_not_its_block() {
+    let text = block([1000, 1000, 3], 3.75e-3).edited(
+        "modules = [1000, 1000, 3]",
+        "modules = [1000, 1000, 3]\nshape = { cylinder = { axis = \"z\", center = [0.075, 0.075], radius = 0.075 } }",
+    ) + "[solver]\nduration = 1e-5\n";
+    let deck = Deck::parse(&text, &[]).expect("deck");
+    let [nodes, bars] = ldem::size_bound(&deck);
+    let m = Model::build(&deck).expect("model");
+    assert!(
+        nodes >= m.nodes() as u128 && bars >= m.bars() as u128,
+        "{nodes} {bars}"
+    );
+    assert!(
+        (bars as f64) < 1.5 * m.bars() as f64,
+        "{bars} against {} bars",
+        m.bars()
+    );
+    let per_layer = std::f64::consts::PI * 0.075f64.powi(2) / 3.75e-3f64.powi(2);
+    let modules = ldem::derived_model(&m).modules as f64;
+    assert!(
+        (modules / 3.0 / per_layer - 1.0).abs() < 0.01,
+        "{modules} modules"
+    );
 }

@@ -173,6 +173,36 @@ struct Grid {
     kept: Vec<bool>,
 }
 
+/// The most modules [`kept_size`] counts one by one (a grid of flags a byte each): beyond, the
+/// size of a shape is bounded by its whole block.
+pub const COUNTED_MODULES: u128 = 100_000_000;
+
+/// The modules and corners that the shape of `deck` keeps of its block (a disk cut from a
+/// square block keeps π/4 of it), before the cuts, which remove only bars: `None` for a grid of
+/// more than [`COUNTED_MODULES`], or one without a shape (the whole block).
+pub fn kept_size(deck: &LatticeDeck) -> Option<[u128; 2]> {
+    let n = deck.modules.map(|n| n as u128);
+    let whole = deck.shape.is_none() && deck.rotation_deg == 0.0;
+    if whole || n[0] * n[1] * n[2] > COUNTED_MODULES {
+        return None;
+    }
+    let grid = Grid::new(deck);
+    let d = grid.dims;
+    // the corners of the kept modules, marked in a bit set of the grid's corners
+    let mut marked = vec![0u64; (grid.corner_dims().iter().product::<usize>()).div_ceil(64)];
+    let mut modules = 0u128;
+    for (m, _) in grid.kept.iter().enumerate().filter(|(_, &k)| k) {
+        modules += 1;
+        let (i, j, k) = (m / (d[1] * d[2]), (m / d[2]) % d[1], m % d[2]);
+        for c in 0..8 {
+            let at = grid.corner(i + (c & 1), j + ((c >> 1) & 1), k + (c >> 2));
+            marked[at / 64] |= 1 << (at % 64);
+        }
+    }
+    let corners = marked.iter().map(|w| w.count_ones() as u128).sum();
+    Some([modules, corners])
+}
+
 impl Grid {
     fn new(deck: &LatticeDeck) -> Grid {
         let l = deck.module_length;

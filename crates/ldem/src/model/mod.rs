@@ -178,9 +178,8 @@ fn available_memory() -> Option<u128> {
 }
 
 /// Refuses, before anything is allocated, a lattice whose nodes or bars cannot be numbered in
-/// 32 bits or whose build would need more memory than the machine has free: the counts of the
-/// whole block of modules (an upper bound for any shape cut from it) in integer arithmetic that
-/// cannot overflow.
+/// 32 bits or whose build would need more memory than the machine has free: the counts of
+/// [`size_bound`] in integer arithmetic that cannot overflow.
 pub fn check_size(deck: &Deck) -> Result<(), ModelError> {
     check_size_shared(deck, [1, 1])
 }
@@ -236,11 +235,15 @@ fn too_large_for(what: &str, free: u128, [sharing, part, need]: [u128; 3]) -> Mo
     ModelError::invalid("lattice.modules", message)
 }
 
-/// The most nodes and bars the lattice of `deck` can have: those of the whole box of its modules
-/// (a shape or a cut keeps fewer).
+/// The most nodes and bars the lattice of `deck` can have: a node per kept corner and module
+/// centre, and per module at most its 8 centre bars, 3 centre-to-centre bars and 3 edges per
+/// corner. The modules and corners are those its shape keeps (counted on the grid, so that a
+/// disk cut from a large block is sized as the disk), or the whole block's when the grid is
+/// too large to count (`geometry::lattice::COUNTED_MODULES`); cuts only remove bars.
 pub fn size_bound(deck: &Deck) -> [u128; 2] {
     let [nx, ny, nz] = deck.lattice.modules.map(|n| n as u128);
-    let (modules, corners) = (nx * ny * nz, (nx + 1) * (ny + 1) * (nz + 1));
+    let block = [nx * ny * nz, (nx + 1) * (ny + 1) * (nz + 1)];
+    let [modules, corners] = crate::geometry::lattice::kept_size(&deck.lattice).unwrap_or(block);
     [corners + modules, 14 * modules + 3 * corners]
 }
 
