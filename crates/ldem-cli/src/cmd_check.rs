@@ -327,16 +327,26 @@ fn print_random_field(r: &RandomFieldInfo) {
     );
     println!(
         "{:<20} {:>13} {:>13} {:>13} {:>13}",
-        "realised over bars", "mean", "CV", "min", "max"
+        "field over the bars", "mean", "CV", "min", "max"
     );
-    for (label, v) in [
-        ("G_f (N/m)", r.fracture_energy_n_per_m),
-        ("eps_p", r.critical_strain),
-        ("E (Pa)", r.young_modulus_pa),
-    ] {
+    let row = |label: &str, v: &ldem::format::Realised| {
         println!(
             "{label:<20} {:>13.6e} {:>13.4} {:>13.6e} {:>13.6e}",
             v.mean, v.cv, v.min, v.max
         );
+    };
+    row("G_f (N/m)", &r.fracture_energy_n_per_m);
+    row("eps_p", &r.critical_strain);
+    row("E (Pa)", &r.young_modulus_pa);
+    for g in &r.regions {
+        println!(
+            "material.region[{}]: {} bars, eps_p x {} (G_f x {}), with the factor:",
+            g.region,
+            g.bars,
+            js(g.critical_strain_factor),
+            js(g.critical_strain_factor.powi(2))
+        );
+        row("  G_f (N/m)", &g.fracture_energy_n_per_m);
+        row("  eps_p", &g.critical_strain);
     }
 }

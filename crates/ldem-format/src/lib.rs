@@ -28,7 +28,7 @@ pub use ae_summary::{
 pub use error::FormatError;
 pub use model::{
     BarTypeInfo, BoundaryInfo, DerivedModel, MaterialInfo, NodeSetInfo, PlatenInfo,
-    RandomFieldInfo, Realised, RequestedField, SensorInfo,
+    RandomFieldInfo, Realised, RegionField, RequestedField, SensorInfo,
 };
 pub use records::{record, Records};
 pub use summary::{ChannelPeak, EnergySummary, Instability, Summary};

@@ -241,12 +241,33 @@ pub struct RandomFieldInfo {
     pub correlation_length_m: f64,
     /// What the deck asked for.
     pub requested: RequestedField,
-    /// `G_f` per bar, N/m.
+    /// `G_f` per bar as the field drew it (before a region's factor), N/m.
     pub fracture_energy_n_per_m: Realised,
-    /// `ε_p` per bar.
+    /// `ε_p` per bar as the field gives it (before a region's factor).
     pub critical_strain: Realised,
     /// `E` per bar, Pa.
     pub young_modulus_pa: Realised,
+    /// The bars of each `[[material.region]]` with a critical-strain factor, apart: their
+    /// values with the factor (absent without such regions).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub regions: Vec<RegionField>,
+}
+
+/// The bars of one `[[material.region]]` whose factor scales `ε_p` (and, squared, `G_f`).
+#[derive(Clone, Debug, Serialize, Deserialize, Default, PartialEq)]
+#[serde(default)]
+pub struct RegionField {
+    /// Its index among the deck's `[[material.region]]`s.
+    pub region: usize,
+    /// Its factor on `ε_p`.
+    #[serde(deserialize_with = "crate::num::nan_if_null")]
+    pub critical_strain_factor: f64,
+    /// Bars whose midpoint lies in it.
+    pub bars: usize,
+    /// Their `G_f`, the factor's square included, N/m (null fields when it holds no bar).
+    pub fracture_energy_n_per_m: Realised,
+    /// Their `ε_p`, the factor included.
+    pub critical_strain: Realised,
 }
 
 /// The random fields the deck asked for.

@@ -79,3 +79,35 @@ fn the_size_bound_of_a_shape_is_that_of_the_shape_not_its_block() {
         "{modules} modules"
     );
 }
+
+/// `model.json`'s `random_field` describes the field as the deck asked for it, apart from the
+/// regions that scale `ε_p`: with a field of one value (CV 0) and a region doubling `ε_p`, the
+/// field's `G_f` is that value on every bar (mean as asked, CV 0 to rounding) although the
+/// region's bars have four times it, and `random_field.regions` lists those bars — as many as
+/// the bars whose `ε_p` is twice that of the same model without the region — with `G_f` 4×
+/// the value. (Before, the region's bars were pooled in: a mean above and a CV beside the
+/// deck's.)
+#[test]
+fn the_realised_field_is_the_fields_alone_and_each_region_is_apart() {
+    let base = block([6, 6, 4], 0.01) + "fracture_energy_cv = 0.0\n";
+    let region = "[[material.region]]\nbox = [[0.0, 0.0, 0.0], [0.03, 0.06, 0.04]]\ncritical_strain_factor = 2.0\n";
+    let solver = "[solver]\nduration = 1e-3\n";
+    let plain = model(&format!("{base}{solver}"));
+    let with = model(&format!("{base}{region}{solver}"));
+    let gf = with.deck.material.fracture_energy;
+    let field = ldem::derived_model(&with).random_field;
+    let g = field.fracture_energy_n_per_m;
+    assert!((g.mean / gf - 1.0).abs() < 1e-12 && g.cv < 1e-12, "{g:?}");
+    let doubled = (0..with.bars())
+        .filter(|&b| (with.critical_strain[b] / plain.critical_strain[b] - 2.0).abs() < 1e-12)
+        .count();
+    assert_eq!(field.regions.len(), 1);
+    let r = &field.regions[0];
+    assert_eq!((r.region, r.bars), (0, doubled));
+    assert!(doubled > 0);
+    let scaled = r.fracture_energy_n_per_m;
+    assert!(
+        (scaled.mean / (4.0 * gf) - 1.0).abs() < 1e-12 && scaled.cv < 1e-12,
+        "{scaled:?}"
+    );
+}

@@ -5,26 +5,29 @@
 
 use crate::deck::PlatenMotionDeck;
 use crate::geometry::lattice::BarType;
+use crate::geometry::lattice::{in_box, GEOMETRY_TOLERANCE};
 use crate::loading::platen::Drive;
 use crate::model::Model;
 use ldem_format::{
     BarTypeInfo, BoundaryInfo, DerivedModel, MaterialInfo, NodeSetInfo, PlatenInfo,
-    RandomFieldInfo, Realised, RequestedField, SensorInfo, FORMAT_VERSION,
+    RandomFieldInfo, Realised, RegionField, RequestedField, SensorInfo, FORMAT_VERSION,
 };
 
 /// What `model.json` says of all the bars of a model: the normal bars' count and the random
 /// fields as realised over the bars. Computed while the model holds every bar (a process of a
 /// run over several keeps it before it frees the others' bars: [`Model::all_bars`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct AllBars {
     /// Normal bars.
     pub bars_normal: usize,
-    /// `G_f` per bar, N/m.
+    /// `G_f` per bar as the field drew it (a region's factor taken out), N/m.
     pub fracture_energy: Realised,
-    /// `ε_p` per bar.
+    /// `ε_p` per bar as the field gives it (a region's factor taken out).
     pub critical_strain: Realised,
     /// `E` per bar, Pa.
     pub young_modulus: Realised,
+    /// The bars of each region with a critical-strain factor, with it.
+    pub regions: Vec<RegionField>,
 }
 
 /// [`AllBars`] of a model that holds every bar.
@@ -35,19 +38,60 @@ pub fn all_bars(model: &Model) -> AllBars {
         "a model that holds every bar"
     );
     let bars = 0..model.bars();
+    let regions = &model.deck.material.region;
+    let tol = GEOMETRY_TOLERANCE * model.deck.lattice.module_length;
+    // whether bar b's midpoint (ideal positions, as the build tested it) lies in region r
+    let inside = |b: usize, r: &crate::deck::RegionDeck| {
+        let [na, nb] = model.bar_nodes[b].map(|n| model.lattice.positions[n as usize]);
+        in_box(
+            std::array::from_fn(|c| 0.5 * (na[c] + nb[c])),
+            &r.bounds,
+            tol,
+        )
+    };
+    // the factors the build multiplied into each bar's ε_p (Model::build's bar constants)
+    let factor = |b: usize| -> f64 {
+        (regions.iter())
+            .filter(|r| inside(b, r))
+            .map(|r| r.critical_strain_factor)
+            .product()
+    };
+    let scaled: Vec<RegionField> = (regions.iter().enumerate())
+        .filter(|(_, r)| r.critical_strain_factor != 1.0)
+        .map(|(i, r)| {
+            let of = || bars.clone().filter(|&b| inside(b, r));
+            RegionField {
+                region: i,
+                critical_strain_factor: r.critical_strain_factor,
+                bars: of().count(),
+                fracture_energy_n_per_m: realised(of().map(|b| model.bar_fracture_energy(b))),
+                critical_strain: realised(of().map(|b| model.critical_strain[b])),
+            }
+        })
+        .collect();
     AllBars {
         bars_normal: (bars.clone())
             .filter(|&b| model.bar_type(b) == BarType::Normal)
             .count(),
-        fracture_energy: Realised::of(bars.clone().map(|b| model.bar_fracture_energy(b))),
-        critical_strain: Realised::of(model.critical_strain.iter().copied()),
+        fracture_energy: Realised::of(bars.clone().map(|b| {
+            let f = factor(b);
+            model.bar_fracture_energy(b) / (f * f)
+        })),
+        critical_strain: Realised::of(bars.clone().map(|b| model.critical_strain[b] / factor(b))),
         young_modulus: Realised::of(bars.map(|b| model.bar_young_modulus(b))),
+        regions: scaled,
     }
+}
+
+/// [`Realised`] of values that are not counted beforehand.
+fn realised(v: impl Iterator<Item = f64>) -> Realised {
+    let v: Vec<f64> = v.collect();
+    Realised::of(v.into_iter())
 }
 
 /// The derived model (`model.json`, keys of docs/files.md).
 pub fn derived_model(model: &Model) -> DerivedModel {
-    let all = model.all_bars.unwrap_or_else(|| all_bars(model));
+    let all = model.all_bars.clone().unwrap_or_else(|| all_bars(model));
     let deck = &model.deck;
     let (e, rho) = (deck.material.young_modulus, deck.material.density);
     let m = &model.material;
@@ -186,8 +230,9 @@ fn material(model: &Model) -> MaterialInfo {
     }
 }
 
-/// The random fields as asked for and as realised over the model's bars (a region's
-/// critical-strain factor scales `ε_p` and, squared, `G_f` of its bars, and so shows here).
+/// The random fields as asked for and as realised over the model's bars, a region's
+/// critical-strain factor taken out (it scales `ε_p` and, squared, `G_f` of its bars); the
+/// regions' bars apart, with it.
 fn random_field(model: &Model, all: &AllBars) -> RandomFieldInfo {
     let m = &model.deck.material;
     RandomFieldInfo {
@@ -204,5 +249,6 @@ fn random_field(model: &Model, all: &AllBars) -> RandomFieldInfo {
         fracture_energy_n_per_m: all.fracture_energy,
         critical_strain: all.critical_strain,
         young_modulus_pa: all.young_modulus,
+        regions: all.regions.clone(),
     }
 }
