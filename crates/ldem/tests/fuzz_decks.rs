@@ -118,3 +118,69 @@ fn random_decks_are_refused_or_built_without_panic() {
     println!("{built} decks built, {refused} refused");
     assert!(built > 0 && refused > 0);
 }
+
+/// Pieces of study files: each key with values of the right and the wrong kind (a seed of 1.5,
+/// one listed twice, `solver.seed` in `set`, a value listed twice in `[[vary]]`, a `with` list of
+/// another length, a preset that does not exist).
+const STUDY_LINES: [&str; 24] = [
+    "title = \"fuzz\"",
+    "title = 3",
+    "deck = \"deck.toml\"",
+    "deck = \"missing.toml\"",
+    "preset = \"demo\"",
+    "preset = \"nothing\"",
+    "seeds = [1, 2]",
+    "seeds = [1, 1]",
+    "seeds = []",
+    "seeds = [1.5]",
+    "seeds = [-1]",
+    "seeds = \"1\"",
+    "set = [\"solver.duration=1e-5\"]",
+    "set = [\"solver.seed=5\"]",
+    "set = [\"material.young_modulus=nan\"]",
+    "set = [\"nonsense\"]",
+    "set = 1",
+    "[[vary]]\nkey = \"material.fracture_energy\"\nvalues = [30.0, 60.0]",
+    "[[vary]]\nkey = \"material.fracture_energy\"\nvalues = [80.0, 80.0]",
+    "[[vary]]\nkey = \"solver.seed\"\nvalues = [1.5, 2.0]",
+    "[[vary]]\nkey = \"title\"\nvalues = [\"a/b\", \"a_b\"]",
+    "[[vary]]\nkey = \"material.density\"\nvalues = []",
+    "[[vary]]\nkey = \"lattice.modules\"\nvalues = [[3, 3, 8], [4, 4, 8]]\nwith = { \"lattice.module_length\" = [0.01] }",
+    "[[vary]]\nkey = \"preset\"\nvalues = [\"demo\", \"none\"]",
+];
+
+/// 200 study files of one to four random lines each beside the tiny deck (a fixed seed, so a
+/// failure reproduces): each is refused with a message or loads, never panics, and none takes
+/// a second to check (`Study::load` parses every run's deck).
+#[test]
+fn random_study_files_are_refused_or_loaded_without_panic() {
+    let dir = ldem_scratch::Scratch::new("fuzz-study");
+    std::fs::write(dir.join("deck.toml"), TINY).unwrap();
+    let file = dir.join("study.toml");
+    let mut rng = Pcg64::seed_from_u64(2027);
+    let (mut loaded, mut refused) = (0, 0);
+    for i in 0..200 {
+        let n = rng.gen_range(1..=4);
+        let mut lines: Vec<&str> = (0..n)
+            .map(|_| STUDY_LINES[rng.gen_range(0..STUDY_LINES.len())])
+            .collect();
+        // top-level keys before the tables, as TOML wants them
+        lines.sort_by_key(|l| l.starts_with("[[vary]]"));
+        let text = lines.join("\n") + "\n";
+        std::fs::write(&file, &text).unwrap();
+        let start = Instant::now();
+        let result = std::panic::catch_unwind(|| ldem::Study::load(&file).map(|s| s.jobs.len()));
+        let took = start.elapsed();
+        match result {
+            Ok(Ok(_)) => loaded += 1,
+            Ok(Err(e)) => {
+                assert!(!e.to_string().is_empty(), "study {i}:\n{text}\nan empty message");
+                refused += 1;
+            }
+            Err(_) => panic!("study {i} panicked:\n{text}"),
+        }
+        assert!(took < Duration::from_secs(1), "study {i} took {took:?}:\n{text}");
+    }
+    println!("{loaded} study files loaded, {refused} refused");
+    assert!(loaded > 0 && refused > 0);
+}
