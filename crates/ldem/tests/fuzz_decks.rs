@@ -174,12 +174,18 @@ fn random_study_files_are_refused_or_loaded_without_panic() {
         match result {
             Ok(Ok(_)) => loaded += 1,
             Ok(Err(e)) => {
-                assert!(!e.to_string().is_empty(), "study {i}:\n{text}\nan empty message");
+                assert!(
+                    !e.to_string().is_empty(),
+                    "study {i}:\n{text}\nan empty message"
+                );
                 refused += 1;
             }
             Err(_) => panic!("study {i} panicked:\n{text}"),
         }
-        assert!(took < Duration::from_secs(1), "study {i} took {took:?}:\n{text}");
+        assert!(
+            took < Duration::from_secs(1),
+            "study {i} took {took:?}:\n{text}"
+        );
     }
     println!("{loaded} study files loaded, {refused} refused");
     assert!(loaded > 0 && refused > 0);
