@@ -21,7 +21,7 @@ fn assert_study_run_is_the_direct_run(run: &Path, deck: &Path, sets: &[&str]) {
     let mut extra = vec!["--no-report", "--set", "output.snapshots=0"];
     sets.iter().for_each(|s| extra.extend(["--set", s]));
     let d = ldem_run(deck, &direct, &extra);
-    assert!(d.status.success(), "{}", String::from_utf8_lossy(&d.stderr));
+    assert_ok(&d);
     assert_eq!(
         std::fs::read(run.join("history.csv")).unwrap(),
         std::fs::read(direct.join("history.csv")).unwrap()
@@ -65,7 +65,7 @@ fn tiny_deck_runs_and_writes_its_run_folder() {
     let deck = write_deck(&dir, TINY);
     let out = dir.join("run");
     let r = ldem_run(&deck, &out, &["--threads", "2"]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_ok(&r);
     for f in [
         "deck.toml",
         "model.json",
@@ -99,11 +99,7 @@ fn tiny_deck_runs_and_writes_its_run_folder() {
         "no hit on S1: {hits}"
     );
     let again = ldem(&["ae", "analyze", out.to_str().unwrap()]);
-    assert!(
-        again.status.success(),
-        "{}",
-        String::from_utf8_lossy(&again.stderr)
-    );
+    assert_ok(&again);
     // the acquisition options in the documented A,B form, and one value too few refused
     let run = out.to_str().unwrap();
     let chain = ldem(&[
@@ -117,11 +113,7 @@ fn tiny_deck_runs_and_writes_its_run_folder() {
         "--float",
         "3",
     ]);
-    assert!(
-        chain.status.success(),
-        "{}",
-        String::from_utf8_lossy(&chain.stderr)
-    );
+    assert_ok(&chain);
     let summary = std::fs::read_to_string(out.join("ae/ae_summary.json")).unwrap();
     assert!(
         summary.contains("100000") && summary.contains("floating"),
@@ -152,7 +144,7 @@ fn set_changes_what_model_json_reports() {
         "--set",
         "lattice.modules=[3, 3, 4]",
     ]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_ok(&r);
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("model.json")).unwrap()).unwrap();
     assert_eq!(m["material"]["young_modulus_pa"].as_f64(), Some(20e9));
@@ -398,21 +390,13 @@ fn run_keeps_the_users_files() {
     };
     assert_refused(&run(&[]), &["not empty", "--overwrite"]);
     let first = run(&["--overwrite"]);
-    assert!(
-        first.status.success(),
-        "{}",
-        String::from_utf8_lossy(&first.stderr)
-    );
+    assert_ok(&first);
     let count = |sub: &str| std::fs::read_dir(out.join(sub)).map_or(0, |d| d.count());
     assert_eq!(count("snapshots"), 5);
     std::fs::write(out.join("snapshots/mine.vtu"), "mine").unwrap();
     std::fs::write(out.join("ae/mine.csv"), "mine").unwrap();
     let second = run(&["--set", "output.snapshots=2", "--no-report"]);
-    assert!(
-        second.status.success(),
-        "{}",
-        String::from_utf8_lossy(&second.stderr)
-    );
+    assert_ok(&second);
     assert_eq!(
         count("snapshots"),
         3 + 1,
@@ -452,7 +436,7 @@ fn compare_does_not_overwrite_a_compared_run() {
             "--quiet",
             "--no-report",
         ]);
-        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        assert_ok(&r);
     }
     let (sa, sb) = (a.to_str().unwrap(), b.to_str().unwrap());
     assert_refused(
@@ -467,11 +451,7 @@ fn compare_does_not_overwrite_a_compared_run() {
         "--out",
         dir.join("cmp").to_str().unwrap(),
     ]);
-    assert!(
-        ok.status.success(),
-        "{}",
-        String::from_utf8_lossy(&ok.stderr)
-    );
+    assert_ok(&ok);
 }
 
 /// A run whose report cannot be written (its `plots` is a file, as a full disk would fail it)
@@ -544,7 +524,7 @@ fn a_killed_run_resumes_to_the_same_files() {
         .args(run_args(&whole, &["--threads", "2"]))
         .output()
         .unwrap();
-    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    assert_ok(&a);
     for (signal, threads) in [("KILL", "1"), ("TERM", "2"), ("INT", "1")] {
         let cut = dir.join(format!("cut-{signal}"));
         let mut child = Command::new(env!("CARGO_BIN_EXE_ldem"))
@@ -572,7 +552,7 @@ fn a_killed_run_resumes_to_the_same_files() {
             "--quiet",
             "--no-report",
         ]);
-        assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
+        assert_ok(&b);
         same_run_folders(&whole, &cut, signal);
         resumed_wall_counts_every_run(&cut, signal);
     }
@@ -657,11 +637,7 @@ fn a_study_runs_every_case_and_seed_once() {
         out.to_str().unwrap(),
     ];
     let first = ldem(&args);
-    assert!(
-        first.status.success(),
-        "{}",
-        String::from_utf8_lossy(&first.stderr)
-    );
+    assert_ok(&first);
     assert_study_run_is_the_direct_run(
         &out.join("fracture_energy=60.0/seed-2"),
         &dir.join("deck.toml"),
@@ -735,7 +711,7 @@ fn a_study_varies_the_preset() {
         out.to_str().unwrap(),
     ];
     let r = ldem(&args);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_ok(&r);
     let deck = dir.join("disk.toml");
     let p = ldem(&["preset", "brazilian-disk"]);
     std::fs::write(&deck, &p.stdout).unwrap();
@@ -764,7 +740,7 @@ fn a_sensor_keeps_its_own_acquisition_chain() {
     let deck = write_deck(&dir, &text);
     let out = dir.join("run");
     let r = ldem_run(&deck, &out, &[]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_ok(&r);
     let sensors = |path: &Path| -> Vec<serde_json::Value> {
         let s: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
@@ -787,11 +763,7 @@ fn a_sensor_keeps_its_own_acquisition_chain() {
     );
     assert_eq!(ae[0]["threshold_source"], "automatic");
     let again = ldem(&["ae", "analyze", out.to_str().unwrap(), "--band", "1e5,1e6"]);
-    assert!(
-        again.status.success(),
-        "{}",
-        String::from_utf8_lossy(&again.stderr)
-    );
+    assert_ok(&again);
     let ae = sensors(&out.join("ae/ae_summary.json"));
     for s in &ae {
         assert!(
@@ -867,11 +839,7 @@ fn commands_of_one_process_refuse_to_start_under_mpirun() {
         .env("OMPI_COMM_WORLD_SIZE", "1")
         .output()
         .expect("ldem runs");
-    assert!(
-        one.status.success(),
-        "{}",
-        String::from_utf8_lossy(&one.stderr)
-    );
+    assert_ok(&one);
 }
 
 /// Every study file of `examples/studies/` is valid: `ldem study --check` parses and
@@ -951,11 +919,7 @@ fn check_names_a_platens_seat_and_its_inertia() {
     let deck = write_deck(&dir, &press);
     let out = ldem(&["check", deck.to_str().unwrap()]);
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_ok(&out);
     let line = text
         .lines()
         .find(|l| l.contains("on a spherical seat"))
@@ -983,11 +947,7 @@ fn check_prints_a_servos_gain_and_integral_time() {
         let mut args = vec!["check", deck.to_str().unwrap()];
         args.extend_from_slice(extra);
         let out = ldem(&args);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        assert_ok(&out);
         let text = String::from_utf8_lossy(&out.stdout).to_string();
         let load = text.lines().find(|l| l.starts_with("platen   load"));
         load.unwrap_or_else(|| panic!("no load platen: {text}"))

@@ -52,11 +52,7 @@ fn a_study_whose_runs_share_a_folder_is_refused() {
         &dir,
         &format!("{head}seeds = [1, 2]\n[[vary]]\nkey = \"title\"\nvalues = [\"a\", \"b\"]\n"),
     );
-    assert!(
-        fine.status.success(),
-        "{}",
-        String::from_utf8_lossy(&fine.stderr)
-    );
+    assert_ok(&fine);
 }
 
 /// `solver.seed` in a study's `set` or `[[vary]]` (where 1.5 was never validated) is refused
@@ -102,11 +98,7 @@ fn resume_without_a_checkpoint_says_what_to_do() {
     let deck = write_deck(&dir, TINY);
     let out = dir.join("out");
     let done = ldem_run(&deck, &out, &["--no-report"]);
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
+    assert_ok(&done);
     let resume = ldem(&[
         "run",
         "--resume",
@@ -169,11 +161,7 @@ fn two_runs_into_one_folder_at_once_one_owns_it() {
     let deck = slow_deck(dir.path());
     let alone = dir.join("alone");
     let solo = ldem_run(&deck, &alone, &["--no-report"]);
-    assert!(
-        solo.status.success(),
-        "{}",
-        String::from_utf8_lossy(&solo.stderr)
-    );
+    assert_ok(&solo);
     let out = dir.join("shared");
     let (a, b) = (spawn_run(&deck, &out), spawn_run(&deck, &out));
     let pids = [a.id(), b.id()];
@@ -274,11 +262,7 @@ fn a_study_stopped_before_an_analysis_makes_it_when_run_again() {
         out.to_str().unwrap(),
     ];
     let first = ldem(&args);
-    assert!(
-        first.status.success(),
-        "{}",
-        String::from_utf8_lossy(&first.stderr)
-    );
+    assert_ok(&first);
     let run = out.join("base/seed-1");
     let history = std::fs::read(run.join("history.csv")).unwrap();
     let modified = std::fs::metadata(run.join("history.csv"))
@@ -363,11 +347,7 @@ fn report_and_analysis_say_what_is_wrong_with_the_files_they_read() {
     let deck = write_deck(dir.path(), TINY);
     let out = dir.join("out");
     let done = ldem_run(&deck, &out, &["--no-report"]);
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
+    assert_ok(&done);
     let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
     std::fs::write(
         out.join("history.csv"),
@@ -390,11 +370,7 @@ fn report_and_analysis_say_what_is_wrong_with_the_files_they_read() {
     assert!(said.contains("channel S1 is not finite"), "{said}");
     std::fs::write(out.join("sensors.csv"), "").unwrap();
     let ae = ldem(&["ae", "analyze", out.to_str().unwrap()]);
-    assert!(
-        ae.status.success(),
-        "{}",
-        String::from_utf8_lossy(&ae.stderr)
-    );
+    assert_ok(&ae);
     let summary = std::fs::read_to_string(out.join("ae/ae_summary.json")).unwrap();
     assert!(summary.contains("the file is empty"), "{summary}");
     assert!(!summary.contains("the deck has none"), "{summary}");
@@ -414,7 +390,7 @@ fn sigint_during_the_analysis_or_report_stops_with_130_and_lists_what_is_unfinis
     let deck = write_deck(dir.path(), &text);
     let whole = dir.join("whole");
     let w = ldem_run(&deck, &whole, &[]);
-    assert!(w.status.success(), "{}", String::from_utf8_lossy(&w.stderr));
+    assert_ok(&w);
     let out = dir.join("out");
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_ldem"))
         .args([
@@ -454,17 +430,9 @@ fn sigint_during_the_analysis_or_report_stops_with_130_and_lists_what_is_unfinis
     assert!(unfinished.contains(&"report"), "{unfinished:?}");
     assert!(!out.join(ldem::LOCK_FILE).exists());
     let ae = ldem(&["ae", "analyze", out.to_str().unwrap()]);
-    assert!(
-        ae.status.success(),
-        "{}",
-        String::from_utf8_lossy(&ae.stderr)
-    );
+    assert_ok(&ae);
     let report = ldem(&["report", out.to_str().unwrap()]);
-    assert!(
-        report.status.success(),
-        "{}",
-        String::from_utf8_lossy(&report.stderr)
-    );
+    assert_ok(&report);
     let after = std::fs::read_to_string(&summary).unwrap();
     assert!(!after.contains("unfinished"), "{after}");
     let strip = |dir: &Path| {

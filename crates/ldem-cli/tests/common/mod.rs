@@ -55,3 +55,12 @@ pub fn ldem_run(deck: &Path, out: &Path, extra: &[&str]) -> Output {
     args.extend_from_slice(extra);
     ldem(&args)
 }
+
+/// Succeeded (exit 0), or fails showing its standard error.
+pub fn assert_ok(out: &Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
