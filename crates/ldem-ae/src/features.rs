@@ -57,6 +57,25 @@ pub struct HitFeatures {
 }
 
 impl HitFeatures {
+    /// The features by the keys of `ldem ae features --json` (and of the Python package's
+    /// `ldem.ae.features`): amplitude, dB, first crossing, rise time, duration, counts, energy,
+    /// signal strength, RMS, RA and AF.
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "amplitude": self.amplitude,
+            "amplitude_db": self.amplitude_db,
+            "first_crossing_index": self.first_crossing_index,
+            "rise_time_s": self.rise_time_s,
+            "duration_s": self.duration_s,
+            "counts": self.counts,
+            "energy_eu": self.energy_eu(),
+            "signal_strength_nvs": self.signal_strength_nvs(),
+            "rms": self.rms,
+            "ra_s_per_v": self.ra,
+            "af_hz": self.af_hz,
+        })
+    }
+
     /// Energy in eu (1 eu = 1e-14 V²s), meaningful when the samples are volts.
     pub fn energy_eu(&self) -> f64 {
         self.energy / EU_V2S

@@ -276,22 +276,6 @@ fn load(wave: &Path) -> Result<WaveformSet> {
     Ok(read_waveform_csv(wave)?)
 }
 
-fn features_json(f: &HitFeatures) -> Value {
-    json!({
-        "amplitude": f.amplitude,
-        "amplitude_db": f.amplitude_db,
-        "first_crossing_index": f.first_crossing_index,
-        "rise_time_s": f.rise_time_s,
-        "duration_s": f.duration_s,
-        "counts": f.counts,
-        "energy_eu": f.energy_eu(),
-        "signal_strength_nvs": f.signal_strength_nvs(),
-        "rms": f.rms,
-        "ra_s_per_v": f.ra,
-        "af_hz": f.af_hz,
-    })
-}
-
 /// The two values of an option given as `A,B`.
 fn pair(option: &str, what: &str, v: &[f64]) -> Result<[f64; 2]> {
     match v {
@@ -333,7 +317,7 @@ fn features(a: FeaturesArgs) -> Result<()> {
     let f = hit_features(&ch.samples, w.sample_rate_hz, threshold)
         .with_context(|| format!("{}: channel `{}`", wave.display(), ch.name))?;
     if json {
-        let mut v = features_json(&f);
+        let mut v = HitFeatures::to_json(&f);
         v["channel"] = json!(ch.name);
         v["sample_rate_hz"] = json!(w.sample_rate_hz);
         v["threshold"] = json!(threshold);
@@ -433,7 +417,7 @@ fn hits(a: HitsArgs) -> Result<()> {
             .iter()
             .enumerate()
             .map(|(i, h)| {
-                let mut v = features_json(&h.features);
+                let mut v = HitFeatures::to_json(&h.features);
                 v["hit"] = json!(i + 1);
                 v["start_index"] = json!(h.start_index);
                 v["end_index"] = json!(h.end_index);

@@ -446,7 +446,12 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
 /// Reads a run folder. Never fails: what cannot be read becomes a problem.
 pub fn load_run(dir: &Path, channel: Option<&str>, against: Option<&str>) -> Run {
     let mut problems = Vec::new();
-    let summary = read_json(dir, "summary.json", &mut problems);
+    // `unfinished` is the folder's bookkeeping while the report itself is being drawn (it
+    // lists "report"), not a result of the run: left out of the report's table
+    let summary = read_json(dir, "summary.json", &mut problems).map(|mut v| {
+        v.as_object_mut().map(|o| o.remove("unfinished"));
+        v
+    });
     let model = read_json(dir, "model.json", &mut problems);
     let deck = std::fs::read_to_string(dir.join("deck.toml")).ok();
     let label = run_label(dir, deck.as_deref(), &mut problems);

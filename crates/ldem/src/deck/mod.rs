@@ -627,7 +627,29 @@ impl Deck {
         for o in overrides {
             apply_override(&mut table, o)?;
         }
-        Self::from_table(table)
+        Self::from_table(table).map_err(|e| match e {
+            // a value of the wrong type: the message names the TOML line, and here the
+            // override that gave it
+            ModelError::Parse(m) => match Self::culprit(text, overrides) {
+                Some(o) => ModelError::Parse(format!("--set {o}: {m}")),
+                None => ModelError::Parse(m),
+            },
+            other => other,
+        })
+    }
+
+    /// The first of `overrides` after which the deck `text` no longer parses (none when the
+    /// deck alone does not).
+    fn culprit<'a>(text: &str, overrides: &'a [String]) -> Option<&'a str> {
+        let mut table = parse_table(text).ok()?;
+        Self::from_table(table.clone()).ok()?;
+        for o in overrides {
+            apply_override(&mut table, o).ok()?;
+            if let Err(ModelError::Parse(_)) = Self::from_table(table.clone()) {
+                return Some(o);
+            }
+        }
+        None
     }
 
     /// Interprets a TOML table as a deck (unknown keys refused) and range-checks it. The table
