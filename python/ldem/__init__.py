@@ -239,10 +239,14 @@ class _ProgressLine:
     """A progress line on standard error, rewritten in place."""
 
     def __call__(self, step: int, steps: int, time_s: float) -> None:
-        end = "\n" if step >= steps else ""
         done = 100.0 * step / max(steps, 1)
         line = f"\rstep {step}/{steps} ({done:.1f} %), t = {time_s:.4e} s"
-        print(line, end=end, file=sys.stderr, flush=True)
+        print(line, end="", file=sys.stderr, flush=True)
+
+    def finish(self, summary: Dict[str, Any]) -> None:
+        """Ends the line with how the run ended."""
+        steps, how = summary["steps"], summary["stopped_by"]
+        print(f"\r{steps} steps, stopped by {how}, in {summary['wall_seconds']:.1f} s", file=sys.stderr)
 
 
 class _Tqdm:
@@ -256,7 +260,13 @@ class _Tqdm:
         if self._bar is None:
             self._bar = self._tqdm(total=steps, unit="step")
         self._bar.update(step - self._bar.n)
-        if step >= steps:
+
+    def finish(self, summary: Dict[str, Any]) -> None:
+        """Closes the bar at the step the run ended (its failure may come before its last)."""
+        if self._bar is not None:
+            self._bar.total = summary["steps"]
+            self._bar.update(summary["steps"] - self._bar.n)
+            self._bar.set_postfix_str(summary["stopped_by"])
             self._bar.close()
 
 
@@ -293,12 +303,18 @@ def run(
             raise RunError("resume=True needs out=, the run folder to go on from")
         assert deck is not None
         out = Path("runs") / deck.name
-    _ldem.run(
-        None if deck is None else deck._inner,
-        os.fspath(out),
-        threads=threads or 0,
-        resume=resume,
-        progress=_progress_callback(progress),
-        report=report,
-    )
+    shown = _progress_callback(progress)
+    try:
+        _ldem.run(
+            None if deck is None else deck._inner,
+            os.fspath(out),
+            threads=threads or 0,
+            resume=resume,
+            progress=shown,
+            report=report,
+        )
+    finally:
+        finish = getattr(shown, "finish", None)
+        if finish is not None and (Path(out) / "summary.json").is_file():
+            finish(RunFolder(out).summary)
     return RunFolder(out)

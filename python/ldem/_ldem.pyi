@@ -1,16 +1,28 @@
 """Stubs of the native module ``ldem._ldem`` (crates/ldem-py): the types of what the package
 wraps. Use the package ``ldem``, not this module."""
 
-from typing import Any, Callable, Dict, List, Optional, Tuple
+from typing import Any, Callable, Dict, List, Optional, Tuple, final
 
 import numpy as np
 import numpy.typing as npt
 
+__all__ = [
+    "Deck",
+    "DeckError",
+    "RunError",
+    "__version__",
+    "features_json",
+    "read_json",
+    "read_table",
+    "report",
+    "run",
+]
 __version__: str
 
 class DeckError(ValueError): ...
 class RunError(RuntimeError): ...
 
+@final
 class Deck:
     @staticmethod
     def from_toml(text: str) -> Deck: ...

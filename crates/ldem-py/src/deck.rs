@@ -42,9 +42,7 @@ impl PyDeck {
     #[staticmethod]
     fn from_file(path: PathBuf) -> PyResult<PyDeck> {
         let text = ldem::deck::read_input(&path).map_err(|e| io_error(&path, e))?;
-        PyDeck::from_toml(text).map_err(|e| {
-            Python::attach(|py| deck_error_in(py, &path, e))
-        })
+        PyDeck::from_toml(text).map_err(|e| Python::attach(|py| deck_error_in(py, &path, e)))
     }
 
     /// The deck of the preset `name` (`ldem preset list`).

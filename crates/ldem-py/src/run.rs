@@ -33,7 +33,9 @@ pub fn run(
         (false, None) => return Err(crate::errors::DeckError::new_err("give a deck to run")),
     };
     ldem::check_size_shared(&deck, [1, 1]).map_err(deck_error)?;
-    let model = py.detach(|| ldem::Model::build(&deck)).map_err(deck_error)?;
+    let model = py
+        .detach(|| ldem::Model::build(&deck))
+        .map_err(deck_error)?;
     if !resume {
         clear_results(&out)?;
     }
@@ -48,7 +50,10 @@ pub fn run(
     let raised: Mutex<Option<PyErr>> = Mutex::new(None);
     let keep = |e: PyErr| {
         interrupt.store(true, Ordering::Relaxed);
-        raised.lock().unwrap_or_else(|e| e.into_inner()).get_or_insert(e);
+        raised
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .get_or_insert(e);
     };
     let mut tick = |p: &ldem::Progress| {
         if let Some(f) = &progress {
@@ -74,7 +79,11 @@ pub fn run(
     });
     let summary = match summary {
         Ok(s) => s.map_err(run_error)?,
-        Err(_) => return Err(crate::errors::RunError::new_err("the run's thread panicked")),
+        Err(_) => {
+            return Err(crate::errors::RunError::new_err(
+                "the run's thread panicked",
+            ))
+        }
     };
     if let Some(e) = raised.into_inner().unwrap_or_else(|e| e.into_inner()) {
         return Err(e);
@@ -93,9 +102,7 @@ fn folder_deck(out: &Path) -> PyResult<ldem::Deck> {
 /// figures and AE files of an earlier run by their names.
 fn clear_results(out: &Path) -> PyResult<()> {
     let entries = std::fs::read_dir(out).map_err(|e| crate::errors::io_error(out, e))?;
-    let others = entries
-        .flatten()
-        .any(|e| e.file_name() != ldem::LOCK_FILE);
+    let others = entries.flatten().any(|e| e.file_name() != ldem::LOCK_FILE);
     if others && !ldem::format::files::is_run_folder(out) {
         return Err(crate::errors::RunError::new_err(format!(
             "{}: the folder is not empty and holds no ldem run (no summary.json or \
