@@ -35,9 +35,9 @@ def vallenae_features(x: np.ndarray, fs: float, threshold: float) -> Dict[str, f
     first = vf.first_threshold_crossing(x, threshold)
     return {
         "amplitude": float(vf.peak_amplitude(x)),
-        "rise_time_s": float(vf.rise_time(x, threshold, fs, first)),
-        "energy_eu": float(vf.energy(x, fs)),
-        "signal_strength_nvs": float(vf.signal_strength(x, fs)),
+        "rise_time_s": float(vf.rise_time(x, threshold, int(fs), first)),
+        "energy_eu": float(vf.energy(x, int(fs))),
+        "signal_strength_nvs": float(vf.signal_strength(x, int(fs))),
         "counts": float(vf.counts(x, threshold)),
         "rms": float(vf.rms(x)),
     }

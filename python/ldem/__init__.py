@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import sys
 from pathlib import Path
 from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Union
@@ -31,7 +32,19 @@ from . import ae
 from ._ldem import DeckError, RunError
 
 __version__: str = _ldem.__version__
-__all__ = ["Deck", "DeckError", "RunError", "RunFolder", "Table", "run", "ae", "__version__"]
+__all__ = [
+    "Deck",
+    "DeckError",
+    "RunError",
+    "RunFolder",
+    "Snapshot",
+    "StudyFolder",
+    "Table",
+    "run",
+    "study",
+    "ae",
+    "__version__",
+]
 
 PathLike = Union[str, "os.PathLike[str]"]
 Progress = Union[bool, Callable[[int, int, float], Any], None]
@@ -137,6 +150,28 @@ class Table(Mapping[str, np.ndarray]):
         return f"Table({self.rows} rows: {', '.join(self.columns)})"
 
 
+class Snapshot:
+    """One snapshot of a run (``snapshots/snapshot_NNNN.vtu``): the lattice at one time.
+
+    ``points`` are the nodes' positions (n × 3, m), ``bars`` the node indices of each bar
+    (m × 2), ``point_data`` and ``cell_data`` the arrays by name (``displacement`` n × 3,
+    ``damage``, ``state``, ``max_strain``…: ``docs/files.md``), as float64."""
+
+    def __init__(self, time_s: float, path: Path) -> None:
+        #: The simulated time of the snapshot, s.
+        self.time_s = time_s
+        #: Its file.
+        self.path = path
+        points, bars, point_data, cell_data = _ldem.read_vtu(os.fspath(path))
+        self.points: np.ndarray = points
+        self.bars: np.ndarray = bars
+        self.point_data: Dict[str, np.ndarray] = dict(point_data)
+        self.cell_data: Dict[str, np.ndarray] = dict(cell_data)
+
+    def __repr__(self) -> str:
+        return f"Snapshot(t = {self.time_s:.4e} s, {len(self.points)} points, {len(self.bars)} bars)"
+
+
 class RunFolder:
     """A run folder (``docs/files.md``), written by :func:`run` or by ``ldem run``, also one that
     was cut short. Each file is read when first asked for, through ldem's own readers."""
@@ -194,6 +229,19 @@ class RunFolder:
         """``ae/catalogue_events.csv``: the bar events grouped into AE events."""
         return self._table("ae/catalogue_events.csv")
 
+    @property
+    def snapshots(self) -> List[float]:
+        """The times of the snapshots (``snapshots.pvd``), s; empty without snapshots."""
+        if not (self.path / "snapshots.pvd").is_file():
+            return []
+        return [t for t, _ in _ldem.read_pvd(os.fspath(self.path))]
+
+    def snapshot(self, i: int) -> Snapshot:
+        """Snapshot ``i`` (in the order of :attr:`snapshots`; ``-1`` the last) as arrays."""
+        entries = _ldem.read_pvd(os.fspath(self.path))
+        time_s, file = entries[i]
+        return Snapshot(time_s, self.path / file)
+
     def report(self) -> List[str]:
         """Draws the report again (``ldem report``): ``report.html`` and ``plots/``; returns the
         names of the figures drawn. The problems met are printed on standard error."""
@@ -204,6 +252,86 @@ class RunFolder:
 
     def __repr__(self) -> str:
         return f"RunFolder({os.fspath(self.path)!r})"
+
+
+def _numbers_where_they_are(columns: Dict[str, Any]) -> Dict[str, Any]:
+    """The text columns of a study's table, each as floats where every field is a number."""
+    out: Dict[str, Any] = {}
+    for name, words in columns.items():
+        try:
+            out[name] = np.array([float(w) for w in words])
+        except ValueError:
+            out[name] = words
+    return out
+
+
+class StudyFolder:
+    """The folder of a study (``ldem study``; ``docs/files.md``, "Studies"): ``table`` is
+    ``study.csv`` (a row per run), ``summary`` is ``summary.csv`` (per case and metric the mean,
+    standard deviation, CV and 95 % interval), and each run is a :class:`RunFolder`."""
+
+    def __init__(self, path: PathLike) -> None:
+        self.path = Path(path)
+        if not (self.path / "study.csv").is_file():
+            raise FileNotFoundError(f"{self.path}: no study.csv (not a study's folder, or not run yet)")
+
+    def _table(self, name: str) -> Table:
+        columns, problems = _ldem.read_table(os.fspath(self.path), name, ["*"])
+        return Table(_numbers_where_they_are(columns), problems)
+
+    @property
+    def table(self) -> Table:
+        """``study.csv``: the case, its varied values, the seed and each run's results."""
+        return self._table("study.csv")
+
+    @property
+    def summary(self) -> Table:
+        """``summary.csv``: per case and metric, ``n``, ``mean``, ``std``, ``cv``, ``ci95_low``,
+        ``ci95_high``."""
+        return self._table("summary.csv")
+
+    def run(self, case: str, seed: int) -> RunFolder:
+        """The run folder of ``case`` (its name in ``study.csv``) and ``seed``."""
+        return RunFolder(self.path / case / f"seed-{seed}")
+
+    def __repr__(self) -> str:
+        return f"StudyFolder({os.fspath(self.path)!r})"
+
+
+def study(
+    study_file_or_dict: Union[PathLike, Mapping[str, Any]],
+    out: Optional[PathLike] = None,
+    jobs: int = 1,
+    cores: Optional[int] = None,
+    report: bool = True,
+    progress: bool = True,
+) -> StudyFolder:
+    """Runs a study as ``ldem study`` does and returns its folder: a study file (TOML, the user
+    guide's "Run a study"), or the same keys as a dict (``{"deck": "beam.toml", "seeds": [1, 2],
+    "vary": [{"key": "material.fracture_energy", "values": [60.0, 90.0]}]}``; a relative
+    ``deck`` is taken from the working folder; the dict is kept as ``OUT/study.toml``).
+
+    ``out`` defaults to ``runs/<study file name>`` (``runs/<title>`` for a dict). ``jobs`` runs
+    go at a time, sharing ``cores`` (all by default). Runs already finished are skipped, and a
+    stopped run is resumed. ``progress`` prints a line per run on standard error; Ctrl-C stops
+    the runs at their checkpoints and is raised after them. Refused study files raise
+    :class:`DeckError`; failed runs, :class:`RunError` once all have ended.
+    """
+    if isinstance(study_file_or_dict, Mapping):
+        keys = dict(study_file_or_dict)
+        if "deck" in keys:
+            keys["deck"] = os.fspath(Path(keys["deck"]).resolve())
+        name = re.sub(r"[^A-Za-z0-9=+.-]", "_", str(keys.get("title", "study")))
+        out_dir = Path(out) if out is not None else Path("runs") / name
+        out_dir.mkdir(parents=True, exist_ok=True)
+        file = out_dir / "study.toml"
+        file.write_text(_ldem.toml_text(keys))
+    else:
+        file = Path(study_file_or_dict)
+        out_dir = Path(out) if out is not None else Path("runs") / file.stem
+    say = (lambda line: print(line, file=sys.stderr)) if progress else None
+    _ldem.study(os.fspath(file), os.fspath(out_dir), jobs=jobs, cores=cores or 0, report=report, say=say)
+    return StudyFolder(out_dir)
 
 
 def _deck_of(deck_or_path: Union[Deck, PathLike]) -> Deck:

@@ -11,11 +11,17 @@ __all__ = [
     "DeckError",
     "RunError",
     "__version__",
+    "bvalue_json",
     "features_json",
+    "pick",
     "read_json",
+    "read_pvd",
     "read_table",
+    "read_vtu",
     "report",
     "run",
+    "study",
+    "toml_text",
 ]
 __version__: str
 
@@ -45,9 +51,28 @@ def run(
     progress: Optional[Callable[[int, int, float], Any]] = None,
     report: bool = True,
 ) -> str: ...
+def study(
+    file: str,
+    out: str,
+    jobs: int = 1,
+    cores: int = 0,
+    report: bool = True,
+    say: Optional[Callable[[str], Any]] = None,
+) -> int: ...
+def toml_text(keys: Dict[str, Any]) -> str: ...
 def read_json(dir: str, name: str) -> str: ...
 def read_table(
     dir: str, name: str, text: List[str] = ...
 ) -> Tuple[Dict[str, Any], List[str]]: ...
 def report(dir: str) -> Tuple[List[str], List[str]]: ...
+def read_pvd(dir: str) -> List[Tuple[float, str]]: ...
+def read_vtu(
+    path: str,
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint32], Dict[str, npt.NDArray[np.float64]], Dict[str, npt.NDArray[np.float64]]]: ...
 def features_json(signal: npt.NDArray[np.float64], samplerate: float, threshold: float) -> str: ...
+def bvalue_json(
+    magnitudes: npt.NDArray[np.float64], method: str, mc: Optional[float], delta_m: float
+) -> str: ...
+def pick(
+    signal: npt.NDArray[np.float64], method: str, alpha: float, window: int
+) -> Tuple[int, npt.NDArray[np.float64]]: ...

@@ -49,3 +49,46 @@ def test_features_of_the_vallen_waveforms_match_vallenae_and_the_command_line() 
     assert ldem.ae.features(x[::2], 2.5e6, 1e-4) == ldem.ae.features(x[::2].copy(), 2.5e6, 1e-4)
     with pytest.raises(ValueError, match="threshold"):
         ldem.ae.features(x, 5e6, 1.0)
+
+
+def test_the_pickers_give_the_arrivals_of_ldem_ae_pick_and_vallenae() -> None:
+    """Each picker on the first 5 000 samples of each Vallen waveform: the index that
+    expected.json records of vallenae's pickers (``pickers_first_5000``) and the one the command
+    line prints."""
+    expected: Dict[str, Any] = json.loads((VALLEN / "expected.json").read_text())["waveforms"]
+    methods = {
+        "aic": ("aic", {}),
+        "energy_ratio_L100": ("energy-ratio", {"window": 100}),
+        "modified_energy_ratio_L100": ("modified-energy-ratio", {"window": 100}),
+        "hinkley_alpha5": ("hinkley", {"alpha": 5.0}),
+        "hinkley_alpha10": ("hinkley", {"alpha": 10.0}),
+    }
+    for name, e in expected.items():
+        x = waveform(VALLEN / name)[:5000]
+        for key, (method, options) in methods.items():
+            index, function = ldem.ae.pick(x, method, **options)  # type: ignore[arg-type]
+            assert index == e["pickers_first_5000"][key], (name, key)
+            assert len(function) == len(x)
+        args = ["ae", "pick", str(VALLEN / name), "--method", "aic", "--samples", "5000", "--json"]
+        assert json.loads(cli(*args).stdout)["index"] == ldem.ae.pick(x, "aic")[0]
+    with pytest.raises(ValueError, match="one of"):
+        ldem.ae.pick(x, "nonsense")
+
+
+def test_the_b_value_of_a_gutenberg_richter_sample_and_of_the_command_line(tmp_path: Path) -> None:
+    """20 000 magnitudes drawn from a Gutenberg–Richter law with b = 1 above 1.95 (exponential
+    with rate b·ln 10), so that the bin of 2.0 by 0.1 is whole: every method with m_c = 2.0
+    within 5 % of b = 1 (the Shi–Bolt standard error is b/√n = 0.7 %; a least-squares fit of
+    the tail scatters more), and ldem.ae.bvalue gives what ``ldem ae bvalue --json`` prints for
+    the same file."""
+    rng = np.random.default_rng(7)
+    m = 1.95 + rng.exponential(1.0 / np.log(10.0), 20_000)
+    for method in ("aki", "utsu", "tinti-mulargia", "least-squares"):
+        b = ldem.ae.bvalue(m, method, mc=2.0, delta_m=0.1)
+        assert b["b"] == pytest.approx(1.0, rel=0.05), method
+    path = tmp_path / "m.csv"
+    path.write_text("magnitude\n" + "\n".join(repr(float(v)) for v in m) + "\n")
+    out = json.loads(cli("ae", "bvalue", str(path), "--column", "magnitude", "--method", "tinti", "--json").stdout)
+    assert ldem.ae.bvalue(m, "tinti-mulargia") == out
+    with pytest.raises(ValueError, match="one of"):
+        ldem.ae.bvalue(m, "nonsense")

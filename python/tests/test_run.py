@@ -49,6 +49,30 @@ def test_a_run_from_python_writes_the_folder_of_ldem_run(tmp_path: Path) -> None
             else:
                 assert list(got) == values, (name, col)
     assert rf.events.rows == rf.summary["damage_events"] + rf.summary["rupture_events"]
+    # every snapshot's arrays as the VTU holds them, read here with the standard library
+    assert len(rf.snapshots) >= 2 and rf.snapshots == sorted(rf.snapshots)
+    for i in (0, -1):
+        snap = rf.snapshot(i)
+        arrays = vtu_arrays(snap.path)
+        assert np.array_equal(snap.points, arrays["Points"].reshape(-1, 3))
+        assert np.array_equal(snap.bars, arrays["connectivity"].reshape(-1, 2))
+        for name, values in {**snap.point_data, **snap.cell_data}.items():
+            assert np.array_equal(values.reshape(-1), arrays[name].astype(np.float64), equal_nan=True), name
+
+
+def vtu_arrays(path: Path) -> Dict[str, np.ndarray]:
+    """Every DataArray of a VTU written by ldem (inline binary: base64 of a UInt64 byte count
+    and the little-endian values), by name, decoded with xml.etree, base64 and NumPy."""
+    import base64
+    import xml.etree.ElementTree as ET
+
+    kinds = {"Float64": "<f8", "Float32": "<f4", "Int32": "<i4", "Int64": "<i8", "UInt8": "<u1"}
+    out: Dict[str, np.ndarray] = {}
+    for a in ET.parse(path).iter("DataArray"):
+        raw = base64.b64decode((a.text or "").strip())
+        size = int.from_bytes(raw[:8], "little")
+        out[a.get("Name") or "Points"] = np.frombuffer(raw[8 : 8 + size], dtype=kinds[a.get("type", "")])
+    return out
 
 
 def test_a_keyboard_interrupt_stops_the_run_and_resume_completes_it(tmp_path: Path) -> None:

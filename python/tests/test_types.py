@@ -5,16 +5,19 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 from conftest import ROOT
 
 
-def mypy(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", *args], capture_output=True, text=True, cwd=ROOT / "python")
+def mypy(*args: str, cwd: Path = ROOT / "python") -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", *args], capture_output=True, text=True, cwd=cwd)
 
 
 def test_the_stubs_match_the_native_module() -> None:
-    done = mypy("mypy.stubtest", "ldem._ldem")
+    # from the repository's root, so that the package imported is the one installed
+    config = str(ROOT / "python" / "pyproject.toml")
+    done = mypy("mypy.stubtest", "--mypy-config-file", config, "ldem._ldem", cwd=ROOT)
     assert done.returncode == 0, done.stdout + done.stderr
 
 

@@ -82,6 +82,50 @@ pub struct BValue {
     pub delta_m: f64,
 }
 
+/// The b-value of the magnitudes `m` by `method`, as `ldem ae bvalue` estimates it: binned by
+/// `delta_m` (none for 0), with the completeness magnitude `mc` or, when none is given, that of
+/// the maximum curvature of the binned magnitudes (which needs `delta_m > 0`); Aki's continuous
+/// estimator then cuts at the lower edge of that bin. Returns the estimate and how `m_c` was
+/// found (`"given"` or `"maximum curvature"`).
+pub fn b_of(
+    m: &[f64],
+    method: BMethod,
+    mc: Option<f64>,
+    delta_m: f64,
+) -> Result<(BValue, &'static str), AeError> {
+    if !(delta_m.is_finite() && delta_m >= 0.0) {
+        return Err(AeError::param("delta_m", delta_m, "must be a number >= 0"));
+    }
+    let binned = if delta_m > 0.0 {
+        bin_magnitudes(m, delta_m)?
+    } else {
+        m.to_vec()
+    };
+    let (mc_used, how) = match mc {
+        Some(v) => (v, "given"),
+        None if delta_m <= 0.0 => {
+            let why = "none is given with delta_m = 0: the maximum curvature bins the magnitudes";
+            return Err(AeError::param("mc", "none", why));
+        }
+        None => (
+            mc_max_curvature(&binned, delta_m, 0.0)?,
+            "maximum curvature",
+        ),
+    };
+    let v = match method {
+        BMethod::Aki => b_aki(
+            m,
+            if mc.is_some() {
+                mc_used
+            } else {
+                mc_used - delta_m / 2.0
+            },
+        )?,
+        other => estimate_b(&binned, mc_used, delta_m, other)?,
+    };
+    Ok((v, how))
+}
+
 /// AE magnitude of an amplitude in dB: `A_dB / 20`.
 pub fn magnitude_from_db(amplitude_db: f64) -> f64 {
     amplitude_db / 20.0

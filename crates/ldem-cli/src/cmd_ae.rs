@@ -470,45 +470,13 @@ fn bvalue(a: BvalueArgs) -> Result<()> {
         raw
     };
     let dm = delta_m.unwrap_or(if db { 0.05 } else { 0.1 });
-    if !(dm.is_finite() && dm >= 0.0) {
-        bail!("--delta-m must be a number >= 0 (got {dm})");
-    }
     let method = match method {
         BMethodArg::Aki => BMethod::Aki,
         BMethodArg::Utsu => BMethod::Utsu,
         BMethodArg::Tinti => BMethod::TintiMulargia,
         BMethodArg::Lsq => BMethod::LeastSquares,
     };
-    let binned = if dm > 0.0 {
-        bvalue::bin_magnitudes(&m, dm)?
-    } else {
-        m.clone()
-    };
-    let (mc_used, mc_how) = match mc {
-        Some(v) => (v, "given"),
-        None => {
-            if dm <= 0.0 {
-                bail!("--mc is needed when --delta-m is 0 (the maximum curvature bins the magnitudes)");
-            }
-            (
-                bvalue::mc_max_curvature(&binned, dm, 0.0)?,
-                "maximum curvature",
-            )
-        }
-    };
-    let v = match method {
-        // Aki's continuous estimator on the magnitudes as given; with an m_c from the
-        // maximum curvature, the cut is the lower edge of that bin.
-        BMethod::Aki => bvalue::b_aki(
-            &m,
-            if mc.is_some() {
-                mc_used
-            } else {
-                mc_used - dm / 2.0
-            },
-        )?,
-        other => bvalue::estimate_b(&binned, mc_used, dm, other)?,
-    };
+    let (v, mc_how) = bvalue::b_of(&m, method, mc, dm)?;
     if json {
         print_json(&json!({
             "b": v.b,

@@ -105,6 +105,17 @@ impl PyDeck {
     }
 }
 
+/// The TOML text of a dict of TOML values (a study file given as a dict).
+#[pyfunction]
+pub fn toml_text(keys: &Bound<'_, PyDict>) -> PyResult<String> {
+    match toml_value(keys.as_any())? {
+        toml::Value::Table(t) => {
+            Ok(toml::to_string(&t).map_err(|e| PyTypeError::new_err(e.to_string()))?)
+        }
+        _ => Err(PyTypeError::new_err("a dict of str keys")),
+    }
+}
+
 /// A refusal of the deck of the file `path`, naming it.
 fn deck_error_in(py: Python<'_>, path: &std::path::Path, e: PyErr) -> PyErr {
     let message = e.value(py).to_string();

@@ -9,6 +9,8 @@ mod deck;
 mod errors;
 mod folder;
 mod run;
+mod study;
+mod watch;
 
 use pyo3::prelude::*;
 
@@ -21,6 +23,8 @@ fn _ldem(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RunError", py.get_type::<errors::RunError>())?;
     m.add_class::<deck::PyDeck>()?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
+    m.add_function(wrap_pyfunction!(study::study, m)?)?;
+    m.add_function(wrap_pyfunction!(deck::toml_text, m)?)?;
     folder::register(m)?;
     ae::register(m)?;
     Ok(())

@@ -1,16 +1,17 @@
 //! `ldem.run`: a deck run into its folder as `ldem run` runs it — the folder locked from
 //! before the model is built, the stale results of an earlier run removed, the run, its AE
-//! analysis and its report — on a thread of its own, the GIL released while it steps. The
-//! progress callback is called about twice a second, Ctrl-C taken every 20 ms: a
-//! KeyboardInterrupt (from Python's SIGINT handler or raised by the callback) stops the run as
-//! Ctrl-C stops `ldem run`, and is raised once the folder is closed.
+//! analysis and its report — on a thread of its own (`crate::watch`), the GIL released while it
+//! steps. The progress callback is called about twice a second: a KeyboardInterrupt (Ctrl-C, or
+//! raised by the callback) stops the run as Ctrl-C stops `ldem run`, and is raised once the
+//! folder is closed.
 
 use crate::deck::PyDeck;
 use crate::errors::{deck_error, run_error};
+use crate::watch::Raised;
 use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 
 /// Runs `deck` (or, with `resume`, the folder's own `deck.toml`) into `out` on `threads`
 /// worker threads (0: all cores); `progress(step, steps, time_s)` is called about twice a
@@ -47,47 +48,20 @@ pub fn run(
         ranks: None,
         folder_locked: true,
     };
-    let raised: Mutex<Option<PyErr>> = Mutex::new(None);
-    let keep = |e: PyErr| {
-        interrupt.store(true, Ordering::Relaxed);
-        raised
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .get_or_insert(e);
-    };
+    let raised = Raised::new(&interrupt);
     let mut tick = |p: &ldem::Progress| {
         if let Some(f) = &progress {
-            Python::attach(|py| f.call1(py, (p.step, p.steps, p.time)).map(|_| ()))
-                .unwrap_or_else(keep);
+            raised.call(|py| f.call1(py, (p.step, p.steps, p.time)).map(|_| ()));
         }
     };
-    // the run steps on a thread of its own; this one, Python's, waits for it with the GIL let
-    // go, and takes Ctrl-C between waits (Python sees its signals on its main thread only)
-    let summary = std::thread::scope(|s| {
-        let stepping = s.spawn(|| {
-            let summary = ldem::run(&model, &out, &opts, &mut tick)?;
-            if report {
-                analyse_and_report(&out);
-            }
-            Ok::<_, ldem::RunError>(summary)
-        });
-        while !stepping.is_finished() {
-            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(20)));
-            py.check_signals().unwrap_or_else(keep);
+    let summary = raised.run(py, || {
+        let summary = ldem::run(&model, &out, &opts, &mut tick)?;
+        if report {
+            analyse_and_report(&out);
         }
-        stepping.join()
-    });
-    let summary = match summary {
-        Ok(s) => s.map_err(run_error)?,
-        Err(_) => {
-            return Err(crate::errors::RunError::new_err(
-                "the run's thread panicked",
-            ))
-        }
-    };
-    if let Some(e) = raised.into_inner().unwrap_or_else(|e| e.into_inner()) {
-        return Err(e);
-    }
+        Ok::<_, ldem::RunError>(summary)
+    })?;
+    let summary = summary.map_err(run_error)?;
     Ok(serde_json::to_string_pretty(&summary).unwrap_or_default())
 }
 
