@@ -7,12 +7,18 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "DEFAULT_FLOATING",
+    "DEFAULT_HDT_S",
+    "DEFAULT_HLT_S",
+    "DEFAULT_MAX_DURATION_S",
     "Deck",
     "DeckError",
     "RunError",
     "__version__",
     "bvalue_json",
     "features_json",
+    "hits",
+    "locate_json",
     "pick",
     "read_json",
     "read_pvd",
@@ -24,6 +30,10 @@ __all__ = [
     "toml_text",
 ]
 __version__: str
+DEFAULT_HDT_S: float
+DEFAULT_HLT_S: float
+DEFAULT_MAX_DURATION_S: float
+DEFAULT_FLOATING: Tuple[float, float]
 
 class DeckError(ValueError): ...
 class RunError(RuntimeError): ...
@@ -72,6 +82,20 @@ def read_vtu(
 def features_json(signal: npt.NDArray[np.float64], samplerate: float, threshold: float) -> str: ...
 def bvalue_json(
     magnitudes: npt.NDArray[np.float64], method: str, mc: Optional[float], delta_m: float
+) -> str: ...
+def hits(
+    signal: npt.NDArray[np.float64],
+    samplerate: float,
+    threshold: float,
+    hdt: float,
+    hlt: float,
+    max_duration: float,
+    pdt: Optional[float],
+    floating: Optional[Tuple[float, float]],
+    t0: float,
+) -> Dict[str, Any]: ...
+def locate_json(
+    sensors: npt.NDArray[np.float64], arrivals: npt.NDArray[np.float64], speed: float
 ) -> str: ...
 def pick(
     signal: npt.NDArray[np.float64], method: str, alpha: float, window: int

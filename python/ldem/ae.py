@@ -5,14 +5,17 @@ arrival pickers, with the definitions of ``ldem ae features`` and ``ldem ae pick
 from __future__ import annotations
 
 import json
-from typing import Any, Dict, Optional, Tuple
+from typing import TYPE_CHECKING, Any, Dict, Optional, Tuple, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _ldem
 
-__all__ = ["bvalue", "features", "pick"]
+if TYPE_CHECKING:
+    from . import Table
+
+__all__ = ["bvalue", "features", "hits", "locate", "pick"]
 
 
 def _waveform(signal: ArrayLike) -> NDArray[np.float64]:
@@ -59,4 +62,52 @@ def bvalue(
     an amplitude in dB is ``amplitude_db / 20``."""
     m = np.ascontiguousarray(magnitudes, dtype=np.float64).reshape(-1)
     result: Dict[str, Any] = json.loads(_ldem.bvalue_json(m, method, mc, float(delta_m)))
+    return result
+
+
+def hits(
+    signal: ArrayLike,
+    samplerate: float,
+    threshold: float,
+    hdt: float = _ldem.DEFAULT_HDT_S,
+    hlt: float = _ldem.DEFAULT_HLT_S,
+    max_duration: float = _ldem.DEFAULT_MAX_DURATION_S,
+    pdt: Optional[float] = None,
+    floating: Union[bool, Tuple[float, float]] = True,
+    t0: float = 0.0,
+) -> "Table":
+    """The hits of a continuous ``signal`` (sampled at ``samplerate`` Hz, its first sample at
+    ``t0`` s) above ``threshold``, as ``ldem ae hits`` finds them: the hit definition, lockout
+    and maximum times ``hdt``, ``hlt`` and ``max_duration`` (s), the peak definition time
+    ``pdt`` (none: each hit's largest peak), and a floating threshold, ``(factor, window_s)``
+    (``True``: the analysis's default, 3 × the mean \|x\| over the last millisecond; ``False``: a
+    fixed threshold). Returns a :class:`ldem.Table`, a row per hit: ``hit``, ``start_index``,
+    ``end_index``, ``time_s``, ``threshold``, the features of :func:`features` and
+    ``ended_by`` (``hdt``, ``max_duration`` or ``end_of_signal``)."""
+    from . import Table
+
+    shape: Optional[Tuple[float, float]]
+    if floating is True:
+        shape = _ldem.DEFAULT_FLOATING
+    elif floating is False:
+        shape = None
+    else:
+        shape = (float(floating[0]), float(floating[1]))
+    columns = _ldem.hits(
+        _waveform(signal), float(samplerate), float(threshold), float(hdt), float(hlt),
+        float(max_duration), pdt, shape, float(t0),
+    )
+    return Table(columns)
+
+
+def locate(sensors: ArrayLike, arrivals: ArrayLike, speed: float) -> Dict[str, float]:
+    """The source of the arrival times ``arrivals`` (s, one per sensor) at ``sensors`` (one row
+    of 2 or 3 coordinates per sensor, m) for the wave speed ``speed`` (m/s), as ``ldem ae
+    locate`` finds it (least squares over position and origin time): ``x_m``, ``y_m``
+    (``z_m`` in 3-D), ``origin_time_s`` and ``residual_s``, the RMS of the time residuals."""
+    s = np.ascontiguousarray(sensors, dtype=np.float64)
+    if s.ndim != 2:
+        raise ValueError(f"sensors: one row per sensor, a 2-D array, not {s.ndim}-D")
+    t = np.ascontiguousarray(arrivals, dtype=np.float64).reshape(-1)
+    result: Dict[str, float] = json.loads(_ldem.locate_json(s, t, float(speed)))
     return result

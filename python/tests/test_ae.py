@@ -92,3 +92,45 @@ def test_the_b_value_of_a_gutenberg_richter_sample_and_of_the_command_line(tmp_p
     assert ldem.ae.bvalue(m, "tinti-mulargia") == out
     with pytest.raises(ValueError, match="one of"):
         ldem.ae.bvalue(m, "nonsense")
+
+
+def test_the_hits_of_a_waveform_are_those_of_ldem_ae_hits() -> None:
+    """The hits of a Vallen waveform with the default timing and floating threshold, and with a
+    fixed one: those ``ldem ae hits --json`` prints, feature by feature to the last bit (the
+    time of each to 1e-12 s: the command line takes it from the file's time column)."""
+    name = VALLEN / "steel_plate_trai1.csv"
+    x = waveform(name)
+    for extra, floating in (([], True), (["--no-float"], False)):
+        out = json.loads(cli("ae", "hits", str(name), "--threshold", "1e-3", "--json", *extra).stdout)
+        table = ldem.ae.hits(x, 5e6, 1e-3, floating=floating, t0=-1e-4)
+        assert table.rows == len(out) > 0
+        for i, want in enumerate(out):
+            for key, value in want.items():
+                if key == "time_s":
+                    assert abs(table[key][i] - value) < 1e-12
+                elif key == "ended_by":
+                    assert table[key][i] == value
+                else:
+                    assert table[key][i] == value, (i, key)
+
+
+def test_locate_finds_a_known_source_as_ldem_ae_locate_does(tmp_path: Path) -> None:
+    """Arrivals computed from a source at (0.12, 0.31) m, origin 1 ms, at four sensors of a
+    0.5 m square and 4 000 m/s: the source to 1e-9 m and 1e-12 s (exact arrivals: only the
+    solver's convergence limits it), the same in 3-D, and the numbers of ``ldem ae locate``."""
+    sensors = np.array([[0.0, 0.0], [0.5, 0.0], [0.5, 0.5], [0.0, 0.5]])
+    source, origin, speed = np.array([0.12, 0.31]), 1e-3, 4000.0
+    times = origin + np.linalg.norm(sensors - source, axis=1) / speed
+    found = ldem.ae.locate(sensors, times, speed)
+    assert abs(found["x_m"] - 0.12) < 1e-9 and abs(found["y_m"] - 0.31) < 1e-9
+    assert abs(found["origin_time_s"] - origin) < 1e-12
+    path = tmp_path / "arrivals.csv"
+    rows = [f"{x!r},{y!r},{t!r}" for (x, y), t in zip(sensors.tolist(), times.tolist())]
+    path.write_text("x_m,y_m,time_s\n" + "\n".join(rows) + "\n")
+    assert json.loads(cli("ae", "locate", str(path), "--speed", "4000", "--json").stdout) == found
+    cube = np.array([[0, 0, 0], [0.5, 0, 0], [0, 0.5, 0], [0, 0, 0.5], [0.5, 0.5, 0.5]], dtype=float)
+    at = np.array([0.2, 0.1, 0.3])
+    found3 = ldem.ae.locate(cube, origin + np.linalg.norm(cube - at, axis=1) / speed, speed)
+    assert max(abs(found3[k] - v) for k, v in zip(("x_m", "y_m", "z_m"), at)) < 1e-9
+    with pytest.raises(ValueError, match="2 or 3"):
+        ldem.ae.locate(np.zeros((4, 4)), times, speed)

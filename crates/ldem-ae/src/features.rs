@@ -26,7 +26,7 @@ use crate::AeError;
 pub const EU_V2S: f64 = 1e-14;
 
 /// The features of one hit. "unit" is the unit of the samples (V or m/s²).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
 pub struct HitFeatures {
     /// Peak amplitude `max |x|`, unit.
     pub amplitude: f64,
