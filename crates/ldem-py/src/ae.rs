@@ -20,6 +20,20 @@ fn samples<'a>(signal: &'a PyReadonlyArray1<'_, f64>, owned: &'a mut Vec<f64>) -
     }
 }
 
+/// The method named `method` among `methods`, or a `ValueError` listing them.
+fn named<T: Copy>(method: &str, methods: &[(&str, T)]) -> PyResult<T> {
+    match methods.iter().find(|(n, _)| *n == method) {
+        Some((_, m)) => Ok(*m),
+        None => {
+            let names: Vec<String> = methods.iter().map(|(n, _)| format!("{n:?}")).collect();
+            Err(PyValueError::new_err(format!(
+                "method {method:?}: one of {}",
+                names.join(", ")
+            )))
+        }
+    }
+}
+
 /// The features of `signal` (its unit, sampled at `samplerate` Hz) taken as one hit above
 /// `threshold` (its unit), as JSON text.
 #[pyfunction]
@@ -49,18 +63,15 @@ fn pick<'py>(
     window: usize,
 ) -> PyResult<(usize, Bound<'py, PyArray1<f64>>)> {
     use ldem_ae::pickers::PickerMethod as M;
-    let m = match method {
-        "hinkley" => M::Hinkley,
-        "aic" => M::Aic,
-        "energy-ratio" => M::EnergyRatio,
-        "modified-energy-ratio" => M::ModifiedEnergyRatio,
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "method {other:?}: one of \"hinkley\", \"aic\", \"energy-ratio\", \
-                 \"modified-energy-ratio\""
-            )))
-        }
-    };
+    let m = named(
+        method,
+        &[
+            ("hinkley", M::Hinkley),
+            ("aic", M::Aic),
+            ("energy-ratio", M::EnergyRatio),
+            ("modified-energy-ratio", M::ModifiedEnergyRatio),
+        ],
+    )?;
     let mut owned = Vec::new();
     let x = samples(&signal, &mut owned);
     let p = py
@@ -81,18 +92,15 @@ fn bvalue_json(
     delta_m: f64,
 ) -> PyResult<String> {
     use ldem_ae::bvalue::BMethod as B;
-    let m = match method {
-        "aki" => B::Aki,
-        "utsu" => B::Utsu,
-        "tinti-mulargia" => B::TintiMulargia,
-        "least-squares" => B::LeastSquares,
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "method {other:?}: one of \"aki\", \"utsu\", \"tinti-mulargia\", \
-                 \"least-squares\""
-            )))
-        }
-    };
+    let m = named(
+        method,
+        &[
+            ("aki", B::Aki),
+            ("utsu", B::Utsu),
+            ("tinti-mulargia", B::TintiMulargia),
+            ("least-squares", B::LeastSquares),
+        ],
+    )?;
     let mut owned = Vec::new();
     let x = samples(&magnitudes, &mut owned);
     let (v, how) = ldem_ae::bvalue::b_of(x, m, mc, delta_m)
