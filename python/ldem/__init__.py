@@ -305,9 +305,10 @@ def study(
     cores: Optional[int] = None,
     report: bool = True,
     progress: bool = True,
-) -> StudyFolder:
-    """Runs a study as ``ldem study`` does and returns its folder: a study file (TOML, the user
-    guide's "Run a study"), or the same keys as a dict (``{"deck": "beam.toml", "seeds": [1, 2],
+) -> Table:
+    """Runs a study as ``ldem study`` does and returns its table, ``study.csv`` (a row per run;
+    ``StudyFolder(out)`` reads the rest): a study file (TOML, the user guide's "Run a study"),
+    or the same keys as a dict (``{"deck": "beam.toml", "seeds": [1, 2],
     "vary": [{"key": "material.fracture_energy", "values": [60.0, 90.0]}]}``; a relative
     ``deck`` is taken from the working folder; the dict is kept as ``OUT/study.toml``).
 
@@ -331,7 +332,7 @@ def study(
         out_dir = Path(out) if out is not None else Path("runs") / file.stem
     say = (lambda line: print(line, file=sys.stderr)) if progress else None
     _ldem.study(os.fspath(file), os.fspath(out_dir), jobs=jobs, cores=cores or 0, report=report, say=say)
-    return StudyFolder(out_dir)
+    return StudyFolder(out_dir).table
 
 
 def _deck_of(deck_or_path: Union[Deck, PathLike]) -> Deck:

@@ -128,3 +128,30 @@ def test_a_folder_in_use_is_refused_naming_its_owner(tmp_path: Path) -> None:
         f.flush()
         with pytest.raises(ldem.RunError, match="in use by pid 1 on host elsewhere"):
             ldem.run(DEMO, out=out, set=[SHORT])
+
+
+def test_sigint_stops_a_run_in_a_script_as_ctrl_c_stops_ldem_run(tmp_path: Path) -> None:
+    """A script whose run gets SIGINT (Ctrl-C) while it steps: it ends with KeyboardInterrupt,
+    and the folder says the run was interrupted and keeps its checkpoint, to be resumed."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out, started = tmp_path / "run", tmp_path / "started"
+    script = (
+        "import pathlib, ldem\n"
+        f"started = pathlib.Path({str(started)!r})\n"
+        f"ldem.run({str(DEMO)!r}, out={str(out)!r}, report=False, threads=1,\n"
+        "         progress=lambda step, steps, t: started.touch())\n"
+    )
+    child = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while not started.exists():
+        assert time.time() < deadline and child.poll() is None, "the run never reported progress"
+        time.sleep(0.01)
+    child.send_signal(signal.SIGINT)
+    _, err = child.communicate(timeout=60)
+    assert child.returncode != 0 and "KeyboardInterrupt" in err, err
+    summary = ldem.RunFolder(out).summary
+    assert summary["stopped_by"] == "interrupt" and (out / "checkpoint.bin").is_file()

@@ -18,19 +18,21 @@ def test_a_study_writes_the_tables_of_ldem_study(tmp_path: Path) -> None:
     file = tmp_path / "s.toml"
     file.write_text(STUDY)
     cli("study", str(file), "--out", str(tmp_path / "by-cli"), "--no-report")
-    folder = ldem.study(file, out=tmp_path / "by-python", report=False, progress=False)
+    table = ldem.study(file, out=tmp_path / "by-python", report=False, progress=False)
+    folder = ldem.StudyFolder(tmp_path / "by-python")
     for name in ("study.csv", "summary.csv"):
         assert (tmp_path / "by-cli" / name).read_bytes() == (folder.path / name).read_bytes(), name
-    table = folder.table
+    assert table.columns == folder.table.columns
     assert list(table["case"]) == ["base", "base"] and list(table["seed"]) == [1.0, 2.0]
     peaks = [folder.run("base", s).summary["channels"]["top"]["peak_force_n"] for s in (1, 2)]
     summary = folder.summary
     row = [i for i, m in enumerate(summary["metric"]) if m == "top_peak_force_n"][0]
-    assert summary["mean"][row] == np.float64(np.mean(peaks)) or abs(summary["mean"][row] - np.mean(peaks)) <= 1e-9 * abs(np.mean(peaks))
-    as_dict = ldem.study(
+    # summary.csv prints the mean with its shortest exact form
+    assert abs(summary["mean"][row] - np.mean(peaks)) <= 1e-12 * abs(np.mean(peaks))
+    ldem.study(
         {"deck": str(DEMO), "seeds": [1, 2], "set": ["solver.duration=4e-4", "output.snapshots=0"], "title": "from a dict"},
         out=tmp_path / "by-dict",
         report=False,
         progress=False,
     )
-    assert (as_dict.path / "study.csv").read_bytes() == (folder.path / "study.csv").read_bytes()
+    assert (tmp_path / "by-dict" / "study.csv").read_bytes() == (folder.path / "study.csv").read_bytes()
