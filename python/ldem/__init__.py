@@ -23,9 +23,12 @@ import os
 import re
 import sys
 from pathlib import Path
-from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Union
+from typing import TYPE_CHECKING, Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import pandas
 
 from . import _ldem
 from . import ae
@@ -47,8 +50,10 @@ __all__ = [
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]
-Progress = Union[bool, Callable[[int, int, float], Any], None]
-Overrides = Union[Mapping[str, Any], Sequence[str], None]
+#: A value of a deck key: what a TOML value is in Python.
+DeckValue = Union[bool, int, float, str, Sequence["DeckValue"], Mapping[str, "DeckValue"]]
+Progress = Union[bool, Callable[[int, int, float], object], None]
+Overrides = Union[Mapping[str, DeckValue], Sequence[str], None]
 
 
 class Deck:
@@ -79,7 +84,7 @@ class Deck:
         """The deck of the TOML text ``text``."""
         return cls(_ldem.Deck.from_toml(text))
 
-    def set(self, key: str, value: Any) -> "Deck":
+    def set(self, key: str, value: DeckValue) -> "Deck":
         """Sets ``key`` (``material.fracture_energy``, ``platen.0.motion``…) to ``value``, a
         number, string, bool, list or dict, as ``--set KEY=VALUE`` does; returns the deck."""
         self._inner.set(key, value)
@@ -140,7 +145,7 @@ class Table(Mapping[str, np.ndarray]):
     def __len__(self) -> int:
         return len(self._columns)
 
-    def to_pandas(self) -> Any:
+    def to_pandas(self) -> "pandas.DataFrame":
         """The table as a ``pandas.DataFrame`` (pandas must be installed)."""
         import pandas
 
@@ -299,7 +304,7 @@ class StudyFolder:
 
 
 def study(
-    study_file_or_dict: Union[PathLike, Mapping[str, Any]],
+    study_file_or_dict: Union[PathLike, Mapping[str, DeckValue]],
     out: Optional[PathLike] = None,
     jobs: int = 1,
     cores: Optional[int] = None,
@@ -319,9 +324,9 @@ def study(
     :class:`DeckError`; failed runs, :class:`RunError` once all have ended.
     """
     if isinstance(study_file_or_dict, Mapping):
-        keys = dict(study_file_or_dict)
-        if "deck" in keys:
-            keys["deck"] = os.fspath(Path(keys["deck"]).resolve())
+        keys: Dict[str, object] = dict(study_file_or_dict)
+        if isinstance(keys.get("deck"), str):
+            keys["deck"] = os.fspath(Path(str(keys["deck"])).resolve())
         name = re.sub(r"[^A-Za-z0-9=+.-]", "_", str(keys.get("title", "study")))
         out_dir = Path(out) if out is not None else Path("runs") / name
         out_dir.mkdir(parents=True, exist_ok=True)
@@ -352,7 +357,7 @@ def _apply(deck: Deck, overrides: Overrides) -> None:
         deck._inner.set_override(assignment)
 
 
-def _progress_callback(progress: Progress) -> Optional[Callable[[int, int, float], Any]]:
+def _progress_callback(progress: Progress) -> Optional[Callable[[int, int, float], object]]:
     if progress is None or progress is False:
         return None
     if callable(progress):
