@@ -36,5 +36,6 @@ pub mod io;
 pub mod locate;
 pub mod pickers;
 pub mod rafa;
+pub mod vallen;
 
 pub use error::AeError;

@@ -32,6 +32,8 @@ pub enum AeCommand {
     Locate(LocateArgs),
     /// Analyse a run folder: writes RUN_DIR/ae/
     Analyze(AnalyzeArgs),
+    /// The hits of a Vallen .pridb or the transient records of a .tradb (CSV, or JSON)
+    Read(crate::cmd_ae_read::ReadArgs),
 }
 
 /// The arguments of `ldem ae features`.
@@ -301,6 +303,7 @@ pub fn run(cmd: AeCommand) -> Result<()> {
         AeCommand::Bvalue(a) => bvalue(a),
         AeCommand::Locate(a) => locate_source(a),
         AeCommand::Analyze(a) => analyze(a),
+        AeCommand::Read(a) => crate::cmd_ae_read::run(a),
     }
 }
 
