@@ -21,8 +21,10 @@ __all__ = [
     "locate_json",
     "pick",
     "read_json",
+    "read_pridb_json",
     "read_pvd",
     "read_table",
+    "read_tradb",
     "read_vtu",
     "report",
     "run",
@@ -97,6 +99,10 @@ def hits(
 def locate_json(
     sensors: npt.NDArray[np.float64], arrivals: npt.NDArray[np.float64], speed: float
 ) -> str: ...
+def read_pridb_json(path: str) -> str: ...
+def read_tradb(
+    path: str, trai: Optional[int] = None, samples: bool = True
+) -> List[Tuple[str, npt.NDArray[np.float64]]]: ...
 def pick(
     signal: npt.NDArray[np.float64], method: str, alpha: float, window: int
 ) -> Tuple[int, npt.NDArray[np.float64]]: ...

@@ -5,7 +5,8 @@ arrival pickers, with the definitions of ``ldem ae features`` and ``ldem ae pick
 from __future__ import annotations
 
 import json
-from typing import TYPE_CHECKING, Any, Dict, Optional, Tuple, Union
+import os
+from typing import TYPE_CHECKING, Any, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -15,7 +16,7 @@ from . import _ldem
 if TYPE_CHECKING:
     from . import Table
 
-__all__ = ["bvalue", "features", "hits", "locate", "pick"]
+__all__ = ["bvalue", "features", "hits", "locate", "pick", "read"]
 
 
 def _waveform(signal: ArrayLike) -> NDArray[np.float64]:
@@ -111,3 +112,23 @@ def locate(sensors: ArrayLike, arrivals: ArrayLike, speed: float) -> Dict[str, f
     t = np.ascontiguousarray(arrivals, dtype=np.float64).reshape(-1)
     result: Dict[str, float] = json.loads(_ldem.locate_json(s, t, float(speed)))
     return result
+
+
+def read(path: Union[str, "os.PathLike[str]"], trai: Optional[int] = None, samples: bool = True) -> Dict[str, Any]:
+    """A Vallen file as ``ldem ae read --json`` prints it: for a ``.pridb``
+    ``{"kind": "pridb", "hits": [...]}`` (each hit's fields in SI units); for a ``.tradb``
+    ``{"kind": "tradb", "records": [...]}`` in TRAI order (only ``trai``'s when given), each
+    record with its ``samples_v`` as a NumPy array of volts unless ``samples`` is false."""
+    p = os.fspath(path)
+    if p.endswith(".pridb"):
+        result: Dict[str, Any] = json.loads(_ldem.read_pridb_json(p))
+        return result
+    if p.endswith(".tradb"):
+        records: List[Dict[str, Any]] = []
+        for text, volts in _ldem.read_tradb(p, trai, samples):
+            record: Dict[str, Any] = json.loads(text)
+            if samples:
+                record["samples_v"] = volts
+            records.append(record)
+        return {"kind": "tradb", "records": records}
+    raise ValueError(f"{p}: give a Vallen .pridb (hits) or .tradb (transient records)")

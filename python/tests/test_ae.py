@@ -134,3 +134,17 @@ def test_locate_finds_a_known_source_as_ldem_ae_locate_does(tmp_path: Path) -> N
     assert max(abs(found3[k] - v) for k, v in zip(("x_m", "y_m", "z_m"), at)) < 1e-9
     with pytest.raises(ValueError, match="2 or 3"):
         ldem.ae.locate(np.zeros((4, 4)), times, speed)
+
+
+def test_read_gives_the_vallen_files_as_ldem_ae_read_does() -> None:
+    """``ldem.ae.read`` of the steel-plate ``.pridb`` and ``.tradb``: the JSON of ``ldem ae read
+    --json``, the samples as arrays equal to those it prints (the same doubles)."""
+    pridb = ldem.ae.read(VALLEN / "sample.pridb")
+    assert pridb == json.loads(cli("ae", "read", str(VALLEN / "sample.pridb"), "--json").stdout)
+    tradb = ldem.ae.read(VALLEN / "sample.tradb", trai=2)
+    out = json.loads(cli("ae", "read", str(VALLEN / "sample.tradb"), "--json", "--trai", "2", "--samples").stdout)
+    (ours,), (theirs,) = tradb["records"], out["records"]
+    assert np.array_equal(ours.pop("samples_v"), np.array(theirs.pop("samples_v")))
+    assert ours == theirs
+    with pytest.raises(ValueError, match="DataFormat|give a Vallen"):
+        ldem.ae.read(VALLEN / "expected.json")

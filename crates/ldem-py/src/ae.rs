@@ -217,6 +217,42 @@ fn locate_json(
     Ok(json.to_string())
 }
 
+/// The hits of a Vallen `.pridb` as JSON text (the keys of `ldem ae read --json`).
+#[pyfunction]
+fn read_pridb_json(py: Python<'_>, path: std::path::PathBuf) -> PyResult<String> {
+    let hits = py
+        .detach(|| ldem_ae::vallen::pridb::read_hits(&path))
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(serde_json::json!({"kind": "pridb", "hits": hits}).to_string())
+}
+
+/// The records of a Vallen `.tradb` (only that of `trai` when given): each record's fields as
+/// JSON text and, with `samples`, its samples in volts as an array.
+#[pyfunction]
+#[pyo3(signature = (path, trai = None, samples = true))]
+fn read_tradb<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+    trai: Option<i64>,
+    samples: bool,
+) -> PyResult<Vec<(String, Bound<'py, PyArray1<f64>>)>> {
+    let mut out = Vec::new();
+    let read = py.detach(|| {
+        let mut kept = Vec::new();
+        ldem_ae::vallen::tradb::for_each_record(&path, samples, |r, x| {
+            if trai.is_none_or(|t| t == r.trai) {
+                kept.push((serde_json::json!(r).to_string(), x));
+            }
+            Ok(())
+        })
+        .map(|_| kept)
+    });
+    for (text, x) in read.map_err(|e| PyValueError::new_err(e.to_string()))? {
+        out.push((text, x.into_pyarray(py)));
+    }
+    Ok(out)
+}
+
 /// Adds the functions of this file to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(features_json, m)?)?;
@@ -224,6 +260,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bvalue_json, m)?)?;
     m.add_function(wrap_pyfunction!(hits, m)?)?;
     m.add_function(wrap_pyfunction!(locate_json, m)?)?;
+    m.add_function(wrap_pyfunction!(read_pridb_json, m)?)?;
+    m.add_function(wrap_pyfunction!(read_tradb, m)?)?;
     let floating = ldem_ae::analyze::DEFAULT_FLOATING;
     m.add("DEFAULT_HDT_S", ldem_ae::analyze::DEFAULT_HDT_S)?;
     m.add("DEFAULT_HLT_S", ldem_ae::analyze::DEFAULT_HLT_S)?;
