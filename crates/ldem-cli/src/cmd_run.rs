@@ -46,12 +46,8 @@ pub struct RunArgs {
 /// results of an earlier run that the new one might not overwrite — its figures and AE files,
 /// by their names — leaving every other file where it is.
 fn prepare_out(out: &Path, overwrite: bool) -> Result<()> {
-    let Ok(entries) = std::fs::read_dir(out) else {
-        return Ok(()); // absent (or unreadable: the run says so when it writes)
-    };
-    let empty = (entries.flatten()).all(|e| e.file_name() == ldem::LOCK_FILE);
-    let ours = ldem::format::files::is_run_folder(out);
-    if !empty && !ours && !overwrite {
+    // (an absent or unreadable folder holds none: the run says so when it writes)
+    if ldem::format::files::holds_other_files(out) && !overwrite {
         bail!(
             "--out {}: the folder is not empty and holds no ldem run (no summary.json or \
              model.json); give another --out, or --overwrite to write beside its files (ldem \
@@ -291,14 +287,7 @@ fn print_outcome(summary: &Summary) {
 /// lists each in `unfinished` until it is made, and a signal meanwhile ends the process
 /// (`crate::interrupt`).
 fn analyse_and_report(out: &Path, interrupt: &crate::interrupt::Interrupt, quiet: bool) -> bool {
-    let listed = ldem::format::Summary::read(out).and_then(|mut s| {
-        s.unfinished = vec!["ae".into(), "report".into()];
-        (s.write(out)).map_err(|e| ldem::format::FormatError::Io {
-            path: out.join("summary.json").display().to_string(),
-            error: e,
-        })
-    });
-    if let Err(e) = listed {
+    if let Err(e) = ldem::format::Summary::mark_unfinished(out, &["ae", "report"]) {
         eprintln!("warning: {e}");
     }
     interrupt.finishing(out);

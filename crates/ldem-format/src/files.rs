@@ -41,9 +41,22 @@ pub fn is_checkpoint_piece(name: &str) -> bool {
     !rank.is_empty() && rank.chars().all(|c| c.is_ascii_digit()) && (slot == "0" || slot == "1")
 }
 
+/// The run folder's lock (`ldem::FolderLock`), held by the one process that writes the folder.
+pub const LOCK_FILE: &str = ".ldem.lock";
+
 /// Whether `dir` holds a run of ldem: its `summary.json` or its `model.json`, which a run
 /// writes before its first step. The commands that write into a run folder (a new run, a
 /// report, an AE analysis) refuse a folder of other files.
 pub fn is_run_folder(dir: &Path) -> bool {
     dir.join("summary.json").is_file() || dir.join("model.json").is_file()
+}
+
+/// Whether `dir` holds files but no run of ldem (its lock aside): a folder of the user's, into
+/// which a new run writes only when told to. An absent or unreadable folder holds none.
+pub fn holds_other_files(dir: &Path) -> bool {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return false;
+    };
+    let others = (entries.flatten()).any(|e| e.file_name() != LOCK_FILE);
+    others && !is_run_folder(dir)
 }

@@ -32,5 +32,5 @@ pub use model::{
 };
 pub use records::{record, Records};
 pub use summary::{ChannelPeak, EnergySummary, Instability, Summary};
-pub use table::{read_csv, read_problem, Loaded, Table};
+pub use table::{read_csv, read_problem, Loaded, Table, ALL_COLUMNS};
 pub use version::{check as check_version, FORMAT_VERSION};

@@ -159,17 +159,32 @@ impl Summary {
         ldem_vtk::replace::replace(&dir.join("summary.json"), text.as_bytes())
     }
 
-    /// Marks `part` (`"ae"`, `"report"`) of the run folder `dir` as made: drops it from
-    /// `unfinished` of its `summary.json`, which is rewritten only if it listed it.
+    /// Lists `parts` (`"ae"`, `"report"`) as `unfinished` in the run folder `dir`'s
+    /// `summary.json`: what is still to be made after the run.
+    pub fn mark_unfinished(dir: &Path, parts: &[&str]) -> Result<(), FormatError> {
+        Summary::edit_unfinished(dir, |u| {
+            *u = parts.iter().map(|p| p.to_string()).collect();
+        })
+    }
+
+    /// Marks `part` of the run folder `dir` as made: drops it from `unfinished` of its
+    /// `summary.json`.
     pub fn mark_made(dir: &Path, part: &str) -> Result<(), FormatError> {
+        Summary::edit_unfinished(dir, |u| u.retain(|p| p != part))
+    }
+
+    /// Applies `edit` to `unfinished` of `dir/summary.json`, which is rewritten only if that
+    /// changed it.
+    fn edit_unfinished(dir: &Path, edit: impl FnOnce(&mut Vec<String>)) -> Result<(), FormatError> {
         let mut s = Summary::read(dir)?;
-        if s.unfinished.iter().any(|u| u == part) {
-            s.unfinished.retain(|u| u != part);
-            s.write(dir).map_err(|error| FormatError::Io {
-                path: dir.join("summary.json").display().to_string(),
-                error,
-            })?;
+        let before = s.unfinished.clone();
+        edit(&mut s.unfinished);
+        if s.unfinished == before {
+            return Ok(());
         }
-        Ok(())
+        s.write(dir).map_err(|error| FormatError::Io {
+            path: dir.join("summary.json").display().to_string(),
+            error,
+        })
     }
 }

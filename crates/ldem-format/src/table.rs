@@ -106,7 +106,11 @@ fn records(bytes: &[u8]) -> Vec<(usize, Vec<String>)> {
     out
 }
 
-/// Reads `dir/name`; `text_cols` are kept as text. `required` columns must be in the header.
+/// The `text_cols` of [`read_csv`] that keep every column as text.
+pub const ALL_COLUMNS: &[&str] = &["*"];
+
+/// Reads `dir/name`; `text_cols` are kept as text ([`ALL_COLUMNS`]: every column, as the tables
+/// of a study, whose varied values may be words). `required` columns must be in the header.
 pub fn read_csv(dir: &Path, name: &str, text_cols: &[&str], required: &[&str]) -> Loaded {
     let bytes = match std::fs::read(dir.join(name)) {
         Ok(b) => b,
@@ -126,7 +130,7 @@ pub fn read_csv(dir: &Path, name: &str, text_cols: &[&str], required: &[&str]) -
     }
     let is_text: Vec<bool> = names
         .iter()
-        .map(|n| text_cols.contains(&n.as_str()))
+        .map(|n| text_cols.contains(&n.as_str()) || text_cols == ALL_COLUMNS)
         .collect();
     let mut table = Table {
         cols: vec![Vec::new(); names.len()],

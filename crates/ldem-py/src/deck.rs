@@ -62,11 +62,7 @@ impl PyDeck {
     /// a dict of them); the deck is checked again, and left as it was if it is refused.
     fn set(&mut self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
         let literal = toml_value(value)?.to_string();
-        let mut sets = self.sets.clone();
-        sets.push(format!("{key}={literal}"));
-        ldem::Deck::parse(&self.text, &sets).map_err(deck_error)?;
-        self.sets = sets;
-        Ok(())
+        self.set_override(&format!("{key}={literal}"))
     }
 
     /// Sets an override given as `--set` takes it, `KEY=VALUE` (the value read as TOML, else

@@ -30,15 +30,8 @@ fn read_table<'py>(
     name: &str,
     text: Vec<String>,
 ) -> PyResult<(Bound<'py, PyDict>, Vec<String>)> {
-    // `["*"]`: every column as text (the tables of a study, whose varied values may be words)
-    let every: Vec<String> = match text.as_slice() {
-        [all] if all == "*" => ldem::format::read_csv(&dir, name, &[], &[])
-            .table
-            .map(|t| t.names)
-            .unwrap_or_default(),
-        _ => text,
-    };
-    let text: Vec<&str> = every.iter().map(String::as_str).collect();
+    // `["*"]` is `ldem::format::ALL_COLUMNS`: every column as text
+    let text: Vec<&str> = text.iter().map(String::as_str).collect();
     let loaded = ldem::format::read_csv(&dir, name, &text, &[]);
     let Some(table) = loaded.table else {
         return Err(RunError::new_err(format!(

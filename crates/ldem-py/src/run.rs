@@ -75,9 +75,7 @@ fn folder_deck(out: &Path) -> PyResult<ldem::Deck> {
 /// Refuses a folder of other files, as `ldem run` does without `--overwrite`, and removes the
 /// figures and AE files of an earlier run by their names.
 fn clear_results(out: &Path) -> PyResult<()> {
-    let entries = std::fs::read_dir(out).map_err(|e| crate::errors::io_error(out, e))?;
-    let others = entries.flatten().any(|e| e.file_name() != ldem::LOCK_FILE);
-    if others && !ldem::format::files::is_run_folder(out) {
+    if ldem::format::files::holds_other_files(out) {
         return Err(crate::errors::RunError::new_err(format!(
             "{}: the folder is not empty and holds no ldem run (no summary.json or \
              model.json); give another folder",

@@ -72,6 +72,7 @@ pub use bench::{run_bench, run_reference, BenchResult, ReferenceResult};
 pub use deck::Deck;
 pub use error::{ModelError, RunError};
 pub use ldem_format as format;
+pub use ldem_format::files::LOCK_FILE;
 pub use ldem_format::Summary;
 pub use model::derived::derived_model;
 pub use model::{
@@ -79,7 +80,7 @@ pub use model::{
 };
 pub use parallel::held::build_for_rank;
 pub use parallel::ranks::Transport;
-pub use run::lock::{FolderLock, LOCK_FILE};
+pub use run::lock::FolderLock;
 pub use run::options::{Progress, RunOptions};
 pub use run::time_loop::run;
 pub use solver::{BarEvent, Energies, EventKind, Solver, State, StepMeasures, BAR_CHUNK};

@@ -7,13 +7,11 @@
 
 use crate::error::RunError;
 use crate::run::output::io_error;
+use ldem_format::files::LOCK_FILE;
 use std::fs::{File, OpenOptions};
 use std::io::{Read, Seek, Write};
 use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
-
-/// The lock's file name in the run folder.
-pub const LOCK_FILE: &str = ".ldem.lock";
 
 /// The lock of one run folder, held until it is dropped (which removes its file).
 #[derive(Debug)]
