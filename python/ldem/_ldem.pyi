@@ -25,6 +25,7 @@ __all__ = [
     "read_pvd",
     "read_table",
     "read_tradb",
+    "read_trfdb_json",
     "read_vtu",
     "report",
     "run",
@@ -100,6 +101,7 @@ def locate_json(
     sensors: npt.NDArray[np.float64], arrivals: npt.NDArray[np.float64], speed: float
 ) -> str: ...
 def read_pridb_json(path: str) -> str: ...
+def read_trfdb_json(path: str) -> str: ...
 def read_tradb(
     path: str, trai: Optional[int] = None, samples: bool = True
 ) -> List[Tuple[str, npt.NDArray[np.float64]]]: ...

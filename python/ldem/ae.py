@@ -116,12 +116,15 @@ def locate(sensors: ArrayLike, arrivals: ArrayLike, speed: float) -> Dict[str, f
 
 def read(path: Union[str, "os.PathLike[str]"], trai: Optional[int] = None, samples: bool = True) -> Dict[str, Any]:
     """A Vallen file as ``ldem ae read --json`` prints it: for a ``.pridb``
-    ``{"kind": "pridb", "hits": [...]}`` (each hit's fields in SI units); for a ``.tradb``
+    ``{"kind": "pridb", "hits": [...], "status": [...], "parametric": [...], "markers": [...]}``
+    (each record's fields in SI units, energy in eu, signal strength in nVs); for a ``.tradb``
     ``{"kind": "tradb", "records": [...]}`` in TRAI order (only ``trai``'s when given), each
-    record with its ``samples_v`` as a NumPy array of volts unless ``samples`` is false."""
+    record with its ``samples_v`` as a NumPy array of volts unless ``samples`` is false; for a
+    ``.trfdb`` ``{"kind": "trfdb", "features": [...]}``, each feature named with its unit."""
     p = os.fspath(path)
-    if p.endswith(".pridb"):
-        result: Dict[str, Any] = json.loads(_ldem.read_pridb_json(p))
+    if p.endswith(".pridb") or p.endswith(".trfdb"):
+        reader = _ldem.read_pridb_json if p.endswith(".pridb") else _ldem.read_trfdb_json
+        result: Dict[str, Any] = json.loads(reader(p))
         return result
     if p.endswith(".tradb"):
         records: List[Dict[str, Any]] = []
@@ -131,4 +134,4 @@ def read(path: Union[str, "os.PathLike[str]"], trai: Optional[int] = None, sampl
                 record["samples_v"] = volts
             records.append(record)
         return {"kind": "tradb", "records": records}
-    raise ValueError(f"{p}: give a Vallen .pridb (hits) or .tradb (transient records)")
+    raise ValueError(f"{p}: give a Vallen .pridb (hits), .tradb (transient records) or .trfdb (features)")

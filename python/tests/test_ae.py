@@ -137,10 +137,12 @@ def test_locate_finds_a_known_source_as_ldem_ae_locate_does(tmp_path: Path) -> N
 
 
 def test_read_gives_the_vallen_files_as_ldem_ae_read_does() -> None:
-    """``ldem.ae.read`` of the steel-plate ``.pridb`` and ``.tradb``: the JSON of ``ldem ae read
+    """``ldem.ae.read`` of the steel-plate ``.pridb``, ``.trfdb`` and ``.tradb``: the JSON of ``ldem ae read
     --json``, the samples as arrays equal to those it prints (the same doubles)."""
-    pridb = ldem.ae.read(VALLEN / "sample.pridb")
-    assert pridb == json.loads(cli("ae", "read", str(VALLEN / "sample.pridb"), "--json").stdout)
+    for name in ["sample.pridb", "sample.trfdb"]:
+        ours = ldem.ae.read(VALLEN / name)
+        assert ours == json.loads(cli("ae", "read", str(VALLEN / name), "--json").stdout)
+    assert len(ldem.ae.read(VALLEN / "sample.pridb")["markers"]) == 5
     tradb = ldem.ae.read(VALLEN / "sample.tradb", trai=2)
     out = json.loads(cli("ae", "read", str(VALLEN / "sample.tradb"), "--json", "--trai", "2", "--samples").stdout)
     (ours,), (theirs,) = tradb["records"], out["records"]

@@ -1,10 +1,11 @@
 //! The Vallen files of vallenae's steel-plate example (tests/data/vallen_steel_plate, MIT
 //! licence) read by `ldem_ae::vallen` against what vallenae reads from them
 //! (`vallenae_files.json`, written by `vallenae_files.py` there): every hit of `sample.pridb`,
-//! every record of `sample.tradb` (FLAC) and `sample_plain.tradb` (raw); and hostile files
-//! refused with a message naming the file.
+//! every record of `sample.tradb` (FLAC) and `sample_plain.tradb` (raw), the parametric records
+//! and markers, the features of `sample.trfdb`; a status record and an unknown column converted
+//! by hand; and hostile files refused with a message naming the file.
 
-use ldem_ae::vallen::{pridb, tradb};
+use ldem_ae::vallen::{pridb, tradb, trfdb};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -125,6 +126,123 @@ fn the_records_of_both_tradb_files_are_vallenaes_and_flac_equals_raw() {
                 );
             }
         }
+    }
+}
+
+/// The parametric records and markers of `sample.pridb` as vallenae reads them: times to 1e-9
+/// (vallenae multiplies the ticks by 1e-7, ldem divides them by `TimeBase`), the rest exactly;
+/// each marker's kind by its `SetType` as Vallen numbers them (4 label, 5 date, 6 section).
+#[test]
+fn the_parametric_records_and_markers_are_vallenaes() {
+    let exp = expected();
+    let file = pridb::read(&dir().join("sample.pridb")).unwrap();
+    let want = exp["parametric"].as_array().unwrap();
+    assert_eq!(file.parametric.len(), want.len());
+    for (p, w) in file.parametric.iter().zip(want) {
+        assert!(close(p.time_s, num(w, "time_s"), 1e-9), "{}", p.set_id);
+        let ints = [
+            ("set_id", p.set_id),
+            ("param_id", p.param_id),
+            ("status", p.status),
+            ("pctd", p.pctd),
+            ("pcta", p.pcta),
+        ];
+        for (key, ours) in ints {
+            assert_eq!(
+                ours,
+                w[key].as_i64().unwrap(),
+                "parametric {}: {key}",
+                p.set_id
+            );
+        }
+    }
+    let want = exp["markers"].as_array().unwrap();
+    assert_eq!(file.markers.len(), want.len());
+    for (m, w) in file.markers.iter().zip(want) {
+        assert_eq!(m.set_id, w["set_id"].as_i64().unwrap());
+        assert_eq!(m.set_type, w["set_type"].as_i64().unwrap());
+        let kind = ["label", "datetime", "section"][(m.set_type - 4) as usize];
+        assert_eq!(m.kind, kind);
+        assert!(close(m.time_s, num(w, "time_s"), 1e-9), "{}", m.set_id);
+        assert_eq!(m.number, w["number"].as_i64(), "marker {}", m.set_id);
+        assert_eq!(m.data, w["data"].as_str().unwrap());
+    }
+    // the hits read alone are the file's hits
+    assert_eq!(
+        file.hits,
+        pridb::read_hits(&dir().join("sample.pridb")).unwrap()
+    );
+    assert!(file.status.is_empty(), "the sample has no status records");
+}
+
+/// A status record and an extra column added to a copy of `sample.pridb`, read in ldem's units
+/// computed here from the file's own `ae_params` row 2 (ADC_µV 1.5222644109346688, ADC_TE
+/// 9.269154336182668e-05, ADC_SS 0.0003044528590140462, read with sqlite3) and `ae_fieldinfo`
+/// (RMS factor 0.0065536), to 1e-12: the unknown column is kept under its name, as an
+/// integer, and the cascade fields of the hits are kept beside them.
+#[test]
+fn a_status_record_and_an_unknown_column_are_read_in_the_files_units() {
+    let scratch = ldem_scratch::Scratch::new("vallen-status");
+    let path = copy("sample.pridb", &scratch);
+    spoil(
+        &path,
+        r#"alter table ae_data add column "Xtra" INT;
+           insert into ae_data (SetID, SetType, Time, Chan, Status, ParamID, Thr, Eny, SS, RMS, Xtra)
+           values (19, 3, 12345678, 1, 0, 2, 66, 1000, 2000, 300, 7);"#,
+    );
+    let file = pridb::read(&path).unwrap();
+    let [s] = file.status.as_slice() else {
+        panic!("one status record: {:?}", file.status)
+    };
+    let (adc_uv, adc_te, adc_ss) = (
+        1.5222644109346688,
+        9.269154336182668e-05,
+        0.0003044528590140462,
+    );
+    assert_eq!((s.set_id, s.channel, s.param_id), (19, 1, 2));
+    assert!(close(s.time_s, 1.2345678, 1e-12));
+    assert!(close(s.threshold_v, 66.0 * adc_uv * 1e-6, 1e-12));
+    assert!(close(s.energy_eu, 1000.0 * adc_te, 1e-12));
+    assert!(close(s.signal_strength_nvs, 2000.0 * adc_ss, 1e-12));
+    assert!(close(s.rms_v, 300.0 * 0.0065536 * adc_uv * 1e-6, 1e-12));
+    assert_eq!(s.extra.get("Xtra"), Some(&serde_json::json!(7)));
+    let h = &file.hits[0];
+    assert_eq!(h.extra.get("CCnt"), Some(&serde_json::json!(2193)));
+    assert!(h.extra.contains_key("CEny_eu") && h.extra.contains_key("CSS_nvs"));
+    assert!(!h.extra.contains_key("Xtra"), "a null field is left out");
+}
+
+/// The features of `sample.trfdb` as vallenae reads them (in the file's units) times the
+/// factor of each unit `trf_fieldinfo` names (kHz to Hz 1e3, mV to V 1e-3, µs to s 1e-6), to
+/// 1e-12; `CTP`, a count, an integer.
+#[test]
+fn the_features_of_the_trfdb_are_vallenaes_in_si() {
+    let exp = expected();
+    let want = exp["trfdb"].as_array().unwrap();
+    let got = trfdb::read(&dir().join("sample.trfdb")).unwrap();
+    assert_eq!(got.len(), want.len());
+    let keys = [
+        ("FFT_CoG", "FFT_CoG_hz", 1e3),
+        ("FFT_FoM", "FFT_FoM_hz", 1e3),
+        ("PA", "PA_v", 1e-3),
+        ("RT", "RT_s", 1e-6),
+        ("Dur", "Dur_s", 1e-6),
+        ("FI", "FI_hz", 1e3),
+        ("FR", "FR_hz", 1e3),
+        ("CTP", "CTP", 1.0),
+    ];
+    for (r, w) in got.iter().zip(want) {
+        assert_eq!(r.trai, w["trai"].as_i64().unwrap());
+        assert_eq!(r.features.len(), keys.len(), "{:?}", r.features);
+        for (theirs, ours, factor) in keys {
+            let v = r.features[ours].as_f64().unwrap();
+            assert!(
+                close(v, num(w, theirs) * factor, 1e-12),
+                "TRAI {}: {ours}",
+                r.trai
+            );
+        }
+        assert!(r.features["CTP"].is_i64());
     }
 }
 

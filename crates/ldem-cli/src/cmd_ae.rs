@@ -20,7 +20,8 @@ use ldem_ae::pickers::{self, PickerMethod};
 /// The `ldem ae` subcommands.
 #[derive(Debug, Subcommand)]
 pub enum AeCommand {
-    /// Features of a whole waveform taken as one hit (vallenae definitions; units assume volts)
+    /// Features of a whole waveform taken as one hit, or of each record of a Vallen .tradb
+    /// (vallenae definitions; units assume volts)
     Features(FeaturesArgs),
     /// Arrival time of a waveform by a picker
     Pick(PickArgs),
@@ -39,14 +40,18 @@ pub enum AeCommand {
 /// The arguments of `ldem ae features`.
 #[derive(Debug, Args)]
 pub struct FeaturesArgs {
-    /// Waveform CSV: `time_s`, then one column per channel
+    /// Waveform CSV (`time_s`, then one column per channel), or a Vallen .tradb
     wave: PathBuf,
-    /// Threshold, in the signal's unit (V, or m/s² for a simulated sensor)
+    /// Threshold, in the signal's unit (V, or m/s² for a simulated sensor); required for a CSV,
+    /// for a .tradb each record's own by default
     #[arg(long)]
-    threshold: f64,
+    threshold: Option<f64>,
     /// Channel (column) to use; default: the first after `time_s`
     #[arg(long)]
     channel: Option<String>,
+    /// Only the record of this TRAI (.tradb)
+    #[arg(long)]
+    trai: Option<i64>,
     /// Print one JSON object
     #[arg(long)]
     json: bool,
@@ -313,8 +318,24 @@ fn features(a: FeaturesArgs) -> Result<()> {
         wave,
         threshold,
         channel,
+        trai,
         json,
     } = a;
+    if wave.extension().is_some_and(|e| e == "tradb") {
+        if channel.is_some() {
+            bail!("--channel picks a column of a waveform CSV; a .tradb's records are picked by --trai");
+        }
+        return crate::cmd_ae_read::record_features(&wave, trai, threshold, json);
+    }
+    if trai.is_some() {
+        bail!(
+            "--trai picks a record of a Vallen .tradb; {} is a waveform CSV",
+            wave.display()
+        );
+    }
+    let Some(threshold) = threshold else {
+        bail!("give --threshold, in the signal's unit (V, or m/s^2 for a simulated sensor)");
+    };
     let w = load(&wave)?;
     let ch = w.channel(channel.as_deref())?;
     let f = hit_features(&ch.samples, w.sample_rate_hz, threshold)

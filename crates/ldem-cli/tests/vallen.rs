@@ -123,3 +123,104 @@ fn a_record_read_as_csv_has_the_features_of_vallenaes_export() {
     );
     assert!((a - b).abs() <= 2f64.powi(-22) * b, "{a} {b}");
 }
+
+fn close(a: f64, b: f64, rel: f64) -> bool {
+    (a - b).abs() <= rel * b.abs()
+}
+
+/// `ldem ae features sample.tradb --json`, each record with its own threshold, against the
+/// features vallenae computes from the same records (`vallenae_files.json`, "tradb_features")
+/// and against those Vallen's software stored in `sample.trfdb`. vallenae holds the samples in
+/// float32 and sums in float32: the amplitude within 2^-22 (its scaling, see vallen_files.rs),
+/// energy, signal strength and RMS within 1e-6 relative (float32 sums of ~1e5 terms, measured
+/// 5e-8); indices and counts exactly (a sample counts when it is at or above the threshold in
+/// double precision; here the threshold is 33.0000025 ADC steps, and both float32 and float64
+/// put the samples at 33 steps below it); rise time and duration exactly in samples. The
+/// `.trfdb`'s peak amplitude is the same within 2^-22 (stored in float32), its rise time and
+/// duration within 0.2 µs (one sample, stored in float32 µs).
+#[test]
+fn features_of_each_tradb_record_are_vallenaes_and_the_trfdbs() {
+    let tradb = data("sample.tradb");
+    let got = json_of(&["ae", "features", tradb.to_str().unwrap(), "--json"]);
+    let got = got.as_array().unwrap();
+    let text = std::fs::read_to_string(data("vallenae_files.json")).unwrap();
+    let exp: Value = serde_json::from_str(&text).unwrap();
+    let want = exp["tradb_features"].as_array().unwrap();
+    let trf = exp["trfdb"].as_array().unwrap();
+    assert_eq!(got.len(), 4);
+    let f = |v: &Value, k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}: {v}"));
+    for (g, w) in got.iter().zip(want) {
+        let trai = g["trai"].as_i64().unwrap();
+        assert_eq!(trai, w["trai"].as_i64().unwrap());
+        assert_eq!(f(g, "threshold"), f(w, "threshold_v"), "TRAI {trai}");
+        assert!(close(f(g, "amplitude"), f(w, "amplitude"), 2f64.powi(-22)));
+        for k in ["energy_eu", "signal_strength_nvs", "rms"] {
+            assert!(close(f(g, k), f(w, k), 1e-6), "TRAI {trai}: {k}");
+        }
+        for k in ["counts", "first_crossing_index"] {
+            assert_eq!(g[k].as_i64(), w[k].as_i64(), "TRAI {trai}: {k}");
+        }
+        let sample = 1.0 / 5e6;
+        for k in ["rise_time_s", "duration_s"] {
+            assert!(
+                (f(g, k) - f(w, k)).abs() < 1e-3 * sample,
+                "TRAI {trai}: {k}"
+            );
+        }
+        let t = trf.iter().find(|t| t["trai"] == trai).unwrap();
+        assert!(close(f(g, "amplitude"), 1e-3 * f(t, "PA"), 2f64.powi(-22)));
+        assert!((f(g, "rise_time_s") - 1e-6 * f(t, "RT")).abs() <= sample);
+        assert!((f(g, "duration_s") - 1e-6 * f(t, "Dur")).abs() <= sample);
+    }
+    // a given threshold replaces the records' own; a CSV table has a row per record
+    let one = json_of(&[
+        "ae",
+        "features",
+        tradb.to_str().unwrap(),
+        "--trai",
+        "2",
+        "--threshold",
+        "0.001",
+        "--json",
+    ]);
+    assert_eq!(one[0]["threshold"], 0.001);
+    assert!(one[0]["counts"].as_u64().unwrap() < want[1]["counts"].as_u64().unwrap());
+    let csv = ldem(&["ae", "features", tradb.to_str().unwrap()]);
+    assert_ok(&csv);
+    assert_eq!(String::from_utf8_lossy(&csv.stdout).lines().count(), 5);
+    assert_refused(
+        &ldem(&[
+            "ae",
+            "features",
+            data("steel_plate_trai1.csv").to_str().unwrap(),
+        ]),
+        &["--threshold"],
+    );
+}
+
+/// The other records of the `.pridb` (its 9 parametric records, its 5 markers, no status) in
+/// its JSON, a table of them as CSV, and the `.trfdb`'s features.
+#[test]
+fn read_prints_the_other_records_of_a_pridb_and_the_trfdb() {
+    let pridb = data("sample.pridb");
+    let v = json_of(&["ae", "read", pridb.to_str().unwrap(), "--json"]);
+    assert_eq!(v["parametric"].as_array().unwrap().len(), 9);
+    assert_eq!(v["markers"].as_array().unwrap().len(), 5);
+    assert_eq!(v["status"].as_array().unwrap().len(), 0);
+    let csv = ldem(&["ae", "read", pridb.to_str().unwrap(), "--table", "markers"]);
+    assert_ok(&csv);
+    let text = String::from_utf8_lossy(&csv.stdout).to_string();
+    assert!(
+        text.starts_with("set_id,set_type,kind,time_s,number,data\n"),
+        "{text}"
+    );
+    assert!(text.contains("18,4,label,100.07,3,10:56 Suspend"), "{text}");
+    let trf = json_of(&[
+        "ae",
+        "read",
+        data("sample.trfdb").to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(trf["kind"], "trfdb");
+    assert_eq!(trf["features"][0]["CTP"], 11);
+}

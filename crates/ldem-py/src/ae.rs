@@ -217,13 +217,22 @@ fn locate_json(
     Ok(json.to_string())
 }
 
-/// The hits of a Vallen `.pridb` as JSON text (the keys of `ldem ae read --json`).
+/// The records of a Vallen `.pridb` as JSON text (that of `ldem ae read --json`).
 #[pyfunction]
 fn read_pridb_json(py: Python<'_>, path: std::path::PathBuf) -> PyResult<String> {
-    let hits = py
-        .detach(|| ldem_ae::vallen::pridb::read_hits(&path))
+    let file = py
+        .detach(|| ldem_ae::vallen::pridb::read(&path))
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
-    Ok(serde_json::json!({"kind": "pridb", "hits": hits}).to_string())
+    Ok(file.to_json().to_string())
+}
+
+/// The features of a Vallen `.trfdb` as JSON text (that of `ldem ae read --json`).
+#[pyfunction]
+fn read_trfdb_json(py: Python<'_>, path: std::path::PathBuf) -> PyResult<String> {
+    let records = py
+        .detach(|| ldem_ae::vallen::trfdb::read(&path))
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(ldem_ae::vallen::trfdb::to_json(&records).to_string())
 }
 
 /// The records of a Vallen `.tradb` (only that of `trai` when given): each record's fields as
@@ -262,6 +271,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(locate_json, m)?)?;
     m.add_function(wrap_pyfunction!(read_pridb_json, m)?)?;
     m.add_function(wrap_pyfunction!(read_tradb, m)?)?;
+    m.add_function(wrap_pyfunction!(read_trfdb_json, m)?)?;
     let floating = ldem_ae::analyze::DEFAULT_FLOATING;
     m.add("DEFAULT_HDT_S", ldem_ae::analyze::DEFAULT_HDT_S)?;
     m.add("DEFAULT_HLT_S", ldem_ae::analyze::DEFAULT_HLT_S)?;

@@ -1,11 +1,15 @@
 //! Vallen's AE files, SQLite databases (vallenae's documentation of the format): `.pridb`, the
-//! hits with their features (`pridb`), and `.tradb`, the transient records (`tradb`), each read
-//! with the units its own tables give (`*_fieldinfo`: a unit, a column of `*_params` and a
-//! factor per field; `*_globalinfo`: `TimeBase`, ticks per second). Opened read-only; every
-//! error names the file and what is wrong. No equation.
+//! hits with their features, status, parametric and marker records (`pridb`), `.tradb`, the
+//! transient records (`tradb`), and `.trfdb`, the features computed from them (`trfdb`), each
+//! read with the units its own tables give (`units`: `*_fieldinfo`, a unit, a column of
+//! `*_params` and a factor per field; `*_globalinfo`: `TimeBase`, ticks per second). Opened
+//! read-only; every error names the file and what is wrong. `write` writes a run's hits and
+//! records as such files. No equation.
 
 pub mod pridb;
 pub mod tradb;
+pub mod trfdb;
+pub mod units;
 
 use crate::AeError;
 use rusqlite::{Connection, OpenFlags};
@@ -27,12 +31,7 @@ pub fn open(path: &Path, table: &str, kind: &str) -> Result<Connection, AeError>
     }
     let flags = OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX;
     let conn = Connection::open_with_flags(path, flags).map_err(|e| bad(path, e))?;
-    let found: Result<i64, _> = conn.query_row(
-        "select count(*) from sqlite_master where type = 'table' and name = ?1",
-        [table],
-        |r| r.get(0),
-    );
-    match found {
+    match tables(&conn, table) {
         Ok(1) => Ok(conn),
         Ok(_) => Err(bad(
             path,
@@ -43,6 +42,21 @@ pub fn open(path: &Path, table: &str, kind: &str) -> Result<Connection, AeError>
             format!("not a {kind} (a Vallen SQLite database): {e}"),
         )),
     }
+}
+
+/// How many tables (0 or 1) of the name `table` the database has; an error where it is no
+/// database.
+fn tables(conn: &Connection, table: &str) -> rusqlite::Result<i64> {
+    conn.query_row(
+        "select count(*) from sqlite_master where type = 'table' and name = ?1",
+        [table],
+        |r| r.get(0),
+    )
+}
+
+/// Whether the (open) database has the table `table`.
+pub fn has_table(conn: &Connection, table: &str) -> bool {
+    tables(conn, table).is_ok_and(|n| n == 1)
 }
 
 /// The `Key → Value` of the table `table` (`ae_globalinfo`, `tr_globalinfo`).
@@ -69,23 +83,14 @@ pub fn globalinfo(
     rows.collect::<Result<_, _>>().map_err(|e| bad(path, e))
 }
 
-/// The seconds of one tick of the file's clock: `1 / TimeBase` (`*_globalinfo`).
-pub fn tick_s(info: &BTreeMap<String, String>, path: &Path) -> Result<f64, AeError> {
+/// The ticks per second of the file's clock, `TimeBase` (`*_globalinfo`): a time in seconds
+/// is its ticks / `TimeBase` (a division, correctly rounded: 39 900 000 ticks at 10 MHz are
+/// 3.99 s, where × 1e-7 gives 3.9899999999999998).
+pub fn time_base(info: &BTreeMap<String, String>, path: &Path) -> Result<f64, AeError> {
     let base: f64 = info
         .get("TimeBase")
         .and_then(|v| v.trim().parse().ok())
         .filter(|b: &f64| b.is_finite() && *b > 0.0)
         .ok_or_else(|| bad(path, "its global info has no positive TimeBase"))?;
-    Ok(1.0 / base)
-}
-
-/// The factor to SI of a unit of Vallen's field info (`[µV]` to V, `[µs]` to s, `[nVs]` to V·s;
-/// `[s]`, `[Hz]`, `[eu]` and none as they are).
-pub fn si(unit: Option<&str>) -> f64 {
-    match unit.map(|u| u.trim_matches(|c| c == '[' || c == ']')) {
-        Some("µV") | Some("µs") => 1e-6,
-        Some("nVs") => 1e-9,
-        Some("mV") => 1e-3,
-        _ => 1.0,
-    }
+    Ok(base)
 }

@@ -3,7 +3,8 @@
 //! threshold, and its samples in volts, the 16-bit value × `TR_mV` / 1000 in double precision,
 //! whether stored raw (`DataFormat` 0: little-endian i16) or FLAC-compressed (2).
 
-use super::{bad, globalinfo, open, si, tick_s};
+use super::units::to_ldem;
+use super::{bad, globalinfo, open, time_base};
 use crate::AeError;
 use serde::Serialize;
 use std::path::Path;
@@ -35,7 +36,7 @@ pub fn for_each_record(
     mut each: impl FnMut(TraRecord, Vec<f64>) -> Result<(), AeError>,
 ) -> Result<(), AeError> {
     let conn = open(path, "tr_data", ".tradb")?;
-    let tick = tick_s(&globalinfo(&conn, path, "tr_globalinfo")?, path)?;
+    let base = time_base(&globalinfo(&conn, path, "tr_globalinfo")?, path)?;
     let sql = "select d.TRAI, d.Time, d.Chan, d.SampleRate, d.Samples, d.Pretrigger, \
                d.Thr * p.ADC_µV, p.TR_mV, d.DataFormat, d.Data \
                from tr_data d left join tr_params p on p.ID = d.ParamID order by d.TRAI";
@@ -46,12 +47,12 @@ pub fn for_each_record(
         let record = (|| {
             Ok::<_, rusqlite::Error>(TraRecord {
                 trai: r.get(0)?,
-                time_s: get_f(1)? * tick,
+                time_s: get_f(1)? / base,
                 channel: r.get::<_, Option<i64>>(2)?.unwrap_or(0),
                 samplerate_hz: get_f(3)?,
                 samples: r.get::<_, Option<i64>>(4)?.unwrap_or(0).max(0) as usize,
                 pretrigger: r.get::<_, Option<i64>>(5)?.unwrap_or(0),
-                threshold_v: get_f(6)? * si(Some("µV")),
+                threshold_v: get_f(6)? * to_ldem(Some("µV")).0,
             })
         })()
         .map_err(|e| bad(path, e))?;

@@ -2,7 +2,10 @@
 the expected values of crates/ldem-ae/tests/vallen_files.rs. Every hit of sample.pridb with its
 fields in SI units, and every transient record of sample.tradb (FLAC) and sample_plain.tradb
 (raw) with, of its samples (vallenae's float32 volts), the count, the sum, the sum of squares,
-the largest magnitude and every 997th value.
+the largest magnitude and every 997th value; the parametric records and the markers of
+sample.pridb; the features of sample.trfdb; and the features vallenae computes from each record
+of sample.tradb (its float32 samples, the record's own threshold; the duration, which vallenae
+has no function for, as (last - first index with |x| >= threshold) / samplerate).
 
     pip install vallenae
     python crates/ldem-ae/tests/data/vallen_steel_plate/vallenae_files.py
@@ -34,6 +37,52 @@ def hits():
     return out
 
 
+def parametric():
+    with vae.io.PriDatabase(str(HERE / "sample.pridb")) as db:
+        df = db.read_parametric()
+    return [
+        {"set_id": int(i), "time_s": float(p["time"]), "param_id": int(p["param_id"]),
+         "status": int(p["status"]), "pctd": int(p["pctd"]), "pcta": int(p["pcta"])}
+        for i, p in df.iterrows()
+    ]
+
+
+def markers():
+    with vae.io.PriDatabase(str(HERE / "sample.pridb")) as db:
+        df = db.read_markers()
+    return [
+        {"set_id": int(i), "set_type": int(m["set_type"]), "time_s": float(m["time"]),
+         "number": None if m.isna()["number"] else int(m["number"]), "data": str(m["data"])}
+        for i, m in df.iterrows()
+    ]
+
+
+def features():
+    with vae.io.TrfDatabase(str(HERE / "sample.trfdb")) as db:
+        df = db.read()
+    return [{"trai": int(t), **{k: float(v) for k, v in f.items()}} for t, f in df.iterrows()]
+
+
+def tradb_features():
+    ae = vae.features
+    out = []
+    with vae.io.TraDatabase(str(HERE / "sample.tradb")) as db:
+        for r in db.iread():
+            x, thr, fs = r.data, r.threshold, r.samplerate
+            above = np.flatnonzero(np.abs(x) >= thr)
+            out.append({
+                "trai": int(r.trai), "threshold_v": float(thr),
+                "amplitude": float(ae.peak_amplitude(x)),
+                "first_crossing_index": int(ae.first_threshold_crossing(x, thr)),
+                "rise_time_s": float(ae.rise_time(x, thr, fs)),
+                "duration_s": float((above[-1] - above[0]) / fs),
+                "energy_eu": float(ae.energy(x, fs)),
+                "signal_strength_nvs": float(ae.signal_strength(x, fs)),
+                "counts": int(ae.counts(x, thr)), "rms": float(ae.rms(x)),
+            })
+    return sorted(out, key=lambda r: r["trai"])
+
+
 def records(name):
     out = []
     with vae.io.TraDatabase(str(HERE / name)) as db:
@@ -51,10 +100,14 @@ def records(name):
 
 def main():
     data = {
-        "source": "vallenae " + version("vallenae") + " reading sample.pridb, sample.tradb and sample_plain.tradb",
+        "source": "vallenae " + version("vallenae") + " reading sample.pridb, sample.tradb, sample_plain.tradb and sample.trfdb",
         "hits": hits(),
         "tradb": records("sample.tradb"),
         "tradb_plain": records("sample_plain.tradb"),
+        "parametric": parametric(),
+        "markers": markers(),
+        "trfdb": features(),
+        "tradb_features": tradb_features(),
     }
     (HERE / "vallenae_files.json").write_text(json.dumps(data, indent=1) + "\n")
 
