@@ -237,7 +237,18 @@ pub fn locate_run(
     clusters: &[AeEvent],
     speed: Option<f64>,
 ) -> (LocationSummary, Vec<Located>) {
-    let mut summary = LocationSummary {
+    let Some((pos, model_speed)) = sensor_geometry(run_dir, names) else {
+        return unlocated("no sensor positions (model.json of an ldem run)");
+    };
+    let Some(speed) = speed.or(model_speed) else {
+        return unlocated("no wave speed (model.json p_wave_speed_m_per_s or --speed)");
+    };
+    locate_at(&pos, speed, times, clusters)
+}
+
+/// The summary of an analysis that located nothing, and why.
+pub fn unlocated(why: &str) -> (LocationSummary, Vec<Located>) {
+    let summary = LocationSummary {
         speed_m_per_s: f64::NAN,
         sensors: 0,
         dimension: 3,
@@ -248,42 +259,46 @@ pub fn locate_run(
         matched_fraction: None,
         error_median_m: None,
         error_p90_m: None,
-        note: None,
+        note: Some(why.to_string()),
     };
-    let Some((pos, model_speed)) = sensor_geometry(run_dir, names) else {
-        summary.note = Some("no sensor positions (model.json of an ldem run)".into());
-        return (summary, Vec::new());
-    };
-    let Some(speed) = speed.or(model_speed) else {
-        summary.note = Some("no wave speed (model.json p_wave_speed_m_per_s or --speed)".into());
-        return (summary, Vec::new());
-    };
-    let window = span(&pos) / speed;
-    let plane = Plane::fitting(&pos);
+    (summary, Vec::new())
+}
+
+/// Groups, locates and matches the hits `times` of sensors at `pos` (by `HitTime::sensor`)
+/// at the wave speed `speed`, m/s; `clusters` the catalogue to match (none for a laboratory's).
+pub fn locate_at(
+    pos: &[[f64; 3]],
+    speed: f64,
+    times: &[HitTime],
+    clusters: &[AeEvent],
+) -> (LocationSummary, Vec<Located>) {
+    let window = span(pos) / speed;
+    let plane = Plane::fitting(pos);
     let groups = group(times, window);
-    let located = locate_events(&groups, &pos, plane.as_ref(), speed, clusters, window);
+    let located = locate_events(&groups, pos, plane.as_ref(), speed, clusters, window);
     let errors: Vec<f64> = located
         .iter()
         .filter_map(|l| l.matched.map(|m| m.1))
         .collect();
-    summary.speed_m_per_s = speed;
-    summary.sensors = pos.len();
-    summary.dimension = if plane.is_some() { 2 } else { 3 };
-    summary.window_s = window;
-    summary.hit_events = groups.len();
-    summary.located = located.len();
-    summary.matched = errors.len();
-    summary.matched_fraction =
-        (!located.is_empty()).then(|| errors.len() as f64 / located.len() as f64);
-    summary.error_median_m = (!errors.is_empty()).then(|| quantile(&errors, 0.5));
-    summary.error_p90_m = (!errors.is_empty()).then(|| quantile(&errors, 0.9));
-    if pos.len() < MIN_SENSORS {
-        summary.note = Some(format!(
-            "{} sensors: locating needs {} or more",
-            pos.len(),
-            MIN_SENSORS
-        ));
-    }
+    let summary = LocationSummary {
+        speed_m_per_s: speed,
+        sensors: pos.len(),
+        dimension: if plane.is_some() { 2 } else { 3 },
+        window_s: window,
+        hit_events: groups.len(),
+        located: located.len(),
+        matched: errors.len(),
+        matched_fraction: (!located.is_empty()).then(|| errors.len() as f64 / located.len() as f64),
+        error_median_m: (!errors.is_empty()).then(|| quantile(&errors, 0.5)),
+        error_p90_m: (!errors.is_empty()).then(|| quantile(&errors, 0.9)),
+        note: (pos.len() < MIN_SENSORS).then(|| {
+            format!(
+                "{} sensors: locating needs {} or more",
+                pos.len(),
+                MIN_SENSORS
+            )
+        }),
+    };
     (summary, located)
 }
 

@@ -31,8 +31,9 @@ pub enum AeCommand {
     Bvalue(BvalueArgs),
     /// Source location from arrival times (columns x_m, y_m, optional z_m, time_s)
     Locate(LocateArgs),
-    /// Analyse a run folder: writes RUN_DIR/ae/
-    Analyze(AnalyzeArgs),
+    /// Analyse a run folder (writes RUN_DIR/ae/), or a laboratory test's Vallen files
+    /// (--pridb, --out DIR: writes DIR/ae/ and its figures)
+    Analyze(Box<AnalyzeArgs>),
     /// The hits of a Vallen .pridb or the transient records of a .tradb (CSV, or JSON)
     Read(crate::cmd_ae_read::ReadArgs),
 }
@@ -142,7 +143,24 @@ pub struct LocateArgs {
 #[derive(Debug, Args)]
 pub struct AnalyzeArgs {
     /// The run folder (with sensors.csv and/or events.csv)
-    run_dir: PathBuf,
+    #[arg(required_unless_present = "pridb", conflicts_with = "pridb")]
+    run_dir: Option<PathBuf>,
+    /// A laboratory test's hits: a Vallen .pridb (with --out)
+    #[arg(long, requires = "out")]
+    pub pridb: Option<PathBuf>,
+    /// Its transient records, a Vallen .tradb: the hits' features computed from them
+    #[arg(long, requires = "pridb")]
+    pub tradb: Option<PathBuf>,
+    /// Its sensors' positions: a CSV of channel,x_m,y_m[,z_m] (locates the hit events; give
+    /// --speed)
+    #[arg(long, requires = "pridb")]
+    pub sensors: Option<PathBuf>,
+    /// The folder a laboratory test's analysis writes (DIR/ae/, DIR/plots/, DIR/report.html)
+    #[arg(long, requires = "pridb")]
+    pub out: Option<PathBuf>,
+    /// The time a laboratory test's normalised time divides by, s [default: its last hit's]
+    #[arg(long = "end-time", requires = "pridb")]
+    pub end_time: Option<f64>,
     /// Threshold, m/s², for every sensor; default: a sensor's deck `acquisition.threshold`,
     /// else 2 × its peak noise before the first bar event
     #[arg(long)]
@@ -193,7 +211,7 @@ pub struct AnalyzeArgs {
     speed: Option<f64>,
     /// Print the summary as one JSON object
     #[arg(long)]
-    json: bool,
+    pub json: bool,
 }
 
 /// When a hit starts and ends (the options of `hits` and `analyze`).
@@ -294,7 +312,7 @@ fn pair(option: &str, what: &str, v: &[f64]) -> Result<[f64; 2]> {
     }
 }
 
-fn print_json(v: &Value) -> Result<()> {
+pub fn print_json(v: &Value) -> Result<()> {
     println!("{}", serde_json::to_string_pretty(v)?);
     Ok(())
 }
@@ -307,7 +325,7 @@ pub fn run(cmd: AeCommand) -> Result<()> {
         AeCommand::Hits(a) => hits(a),
         AeCommand::Bvalue(a) => bvalue(a),
         AeCommand::Locate(a) => locate_source(a),
-        AeCommand::Analyze(a) => analyze(a),
+        AeCommand::Analyze(a) => analyze(*a),
         AeCommand::Read(a) => crate::cmd_ae_read::run(a),
     }
 }
@@ -568,21 +586,23 @@ fn locate_source(a: LocateArgs) -> Result<()> {
 /// `ldem ae analyze`: the analysis of a run folder.
 fn analyze(a: AnalyzeArgs) -> Result<()> {
     let opts = analyze_options(&a)?;
+    let Some(run_dir) = a.run_dir.clone() else {
+        return crate::cmd_ae_lab::analyze(&a, &opts);
+    };
     // the analysis owns the run folder while it writes ae/ (a folder of other files is
     // refused by analyze_run, which finds neither sensors.csv nor events.csv in it)
-    let _lock = a
-        .run_dir
+    let _lock = run_dir
         .is_dir()
-        .then(|| ldem::FolderLock::take(&a.run_dir, "ldem ae analyze"))
+        .then(|| ldem::FolderLock::take(&run_dir, "ldem ae analyze"))
         .transpose()?;
-    let s = analyze_run(&a.run_dir, &opts)?;
-    if ldem::format::files::is_run_folder(&a.run_dir) {
-        crate::cmd_run::mark_made(&a.run_dir, "ae");
+    let s = analyze_run(&run_dir, &opts)?;
+    if ldem::format::files::is_run_folder(&run_dir) {
+        crate::cmd_run::mark_made(&run_dir, "ae");
     }
     if a.json {
         print_json(&serde_json::to_value(&s)?)
     } else {
-        print_analysis(&a.run_dir, &s);
+        print_analysis(&run_dir, &s);
         Ok(())
     }
 }
@@ -661,7 +681,7 @@ fn tinti_mulargia(stats: &BStats) -> String {
 }
 
 /// What `ldem ae analyze` found, in words (its warnings on standard error).
-fn print_analysis(run_dir: &Path, s: &AnalyzeSummary) {
+pub fn print_analysis(run_dir: &Path, s: &AnalyzeSummary) {
     println!(
         "AE analysis of {} -> {}",
         run_dir.display(),

@@ -133,10 +133,12 @@ pub fn run(args: ReportArgs) -> Result<()> {
         }
         let dir = &args.run_dirs[0];
         let study = dir.join("study.csv").is_file() && !dir.join("summary.json").exists();
-        if !study && !ldem::format::files::is_run_folder(dir) {
+        let lab = ldem::format::AeSummary::laboratory_of(dir).is_some();
+        if !study && !lab && !ldem::format::files::is_run_folder(dir) {
             bail!(
-                "{}: not a run folder (it has no summary.json or model.json) nor a study's \
-                 (no study.csv); nothing was written — give the folder of a run",
+                "{}: not a run folder (it has no summary.json or model.json), nor a study's \
+                 (no study.csv), nor a laboratory test's analysis (no ae/ae_summary.json of \
+                 `ldem ae analyze --pridb`); nothing was written — give the folder of a run",
                 dir.display()
             );
         }
@@ -153,7 +155,7 @@ pub fn run(args: ReportArgs) -> Result<()> {
             ldem_report::study_report(dir, &title, &opts)?
         } else {
             let drawn = ldem_report::report(dir, &opts)?;
-            if !drawn.figures.is_empty() {
+            if !drawn.figures.is_empty() && !lab {
                 crate::cmd_run::mark_made(dir, "report");
             }
             drawn

@@ -4,6 +4,7 @@
 #![deny(unsafe_code)]
 
 mod cmd_ae;
+mod cmd_ae_lab;
 mod cmd_ae_read;
 mod cmd_bench;
 mod cmd_check;

@@ -224,3 +224,173 @@ fn read_prints_the_other_records_of_a_pridb_and_the_trfdb() {
     assert_eq!(trf["kind"], "trfdb");
     assert_eq!(trf["features"][0]["CTP"], 11);
 }
+
+/// The steel plate's sensors (vallenae's `sample.vaex`, `ChannelPos`, m) and its wave speed
+/// there (`Location Velocity` 5 km/s).
+const PLATE_SENSORS: [(i64, f64, f64); 4] = [
+    (1, 0.6, 0.6),
+    (2, 0.15, 0.6),
+    (3, 0.15, 0.15),
+    (4, 0.6, 0.15),
+];
+const PLATE_SPEED: f64 = 5000.0;
+
+/// The source of arrivals `(channel, time)` by brute force, independent of ldem's solver: the
+/// point of a 0.5 mm grid over the plate (0–0.8 m) whose travel times leave the arrival times
+/// the least spread (RMS about their mean, the origin time).
+fn grid_source(arrivals: &[(i64, f64)]) -> (f64, f64) {
+    let (mut best, mut at) = (f64::INFINITY, (0.0, 0.0));
+    for i in 0..=1600 {
+        for j in 0..=1600 {
+            let (x, y) = (i as f64 * 5e-4, j as f64 * 5e-4);
+            let r: Vec<f64> = (arrivals.iter())
+                .map(|(c, t)| {
+                    let s = PLATE_SENSORS.iter().find(|s| s.0 == *c).unwrap();
+                    t - ((x - s.1).powi(2) + (y - s.2).powi(2)).sqrt() / PLATE_SPEED
+                })
+                .collect();
+            let mean = r.iter().sum::<f64>() / r.len() as f64;
+            let spread = r.iter().map(|v| (v - mean).powi(2)).sum::<f64>();
+            if spread < best {
+                (best, at) = (spread, (x, y));
+            }
+        }
+    }
+    at
+}
+
+/// Test 5 of issue 35: `ldem ae analyze --pridb sample.pridb --tradb sample.tradb --sensors …
+/// --speed 5000 --out DIR` writes the six tables of `ae/` and the AE figures with their page;
+/// each channel is a sensor `ch<N>` with its one hit, whose features are those vallenae computes
+/// from its transient record (the tolerances of the test above); the four hits make one
+/// located event within 1 mm of the grid search's source (0.5 mm grid); the normalised time's
+/// end is the last hit, or `--end-time`. Without the `.tradb` the features are the `.pridb`'s
+/// (vallenae's `read_hits`, to 1e-9). `ldem report DIR` redraws its figures.
+#[test]
+fn analyze_writes_a_laboratory_tests_tables_and_figures() {
+    let scratch = tmp("lab-analyze");
+    let sensors = scratch.join("sensors.csv");
+    let rows: String = (PLATE_SENSORS.iter())
+        .map(|(c, x, y)| format!("{c},{x},{y}\n"))
+        .collect();
+    std::fs::write(&sensors, format!("channel,x_m,y_m\n{rows}")).unwrap();
+    let out = scratch.join("lab");
+    let (pridb, tradb) = (data("sample.pridb"), data("sample.tradb"));
+    let args = |more: &[&str]| -> Vec<String> {
+        let mut v: Vec<String> = ["ae", "analyze", "--pridb", pridb.to_str().unwrap()]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        v.extend(more.iter().map(|s| s.to_string()));
+        v
+    };
+    let run = |a: Vec<String>| {
+        let a: Vec<&str> = a.iter().map(|s| s.as_str()).collect();
+        ldem(&a)
+    };
+    let o = out.to_str().unwrap();
+    assert_ok(&run(args(&[
+        "--tradb",
+        tradb.to_str().unwrap(),
+        "--sensors",
+        sensors.to_str().unwrap(),
+        "--speed",
+        "5000",
+        "--out",
+        o,
+    ])));
+    for f in [
+        "hits.csv",
+        "bvalue_time.csv",
+        "cumulative.csv",
+        "catalogue_events.csv",
+        "located_events.csv",
+        "ae_summary.json",
+    ] {
+        assert!(out.join("ae").join(f).is_file(), "ae/{f}");
+    }
+    for f in [
+        "plots/ae_cumulative_hits.png",
+        "plots/ae_ra_af.png",
+        "report.html",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let text = std::fs::read_to_string(data("vallenae_files.json")).unwrap();
+    let exp: Value = serde_json::from_str(&text).unwrap();
+    let hits = ldem::format::read_csv(&out.join("ae"), "hits.csv", &["sensor", "class"], &[]);
+    let hits = hits.table.unwrap();
+    assert_eq!(hits.rows, 4);
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("ae/ae_summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["laboratory"]["features_from"], "tradb");
+    assert_eq!(summary["laboratory"]["end_time_s"], 3.9928143);
+    let pri = exp["hits"].as_array().unwrap();
+    let feats = exp["tradb_features"].as_array().unwrap();
+    for row in 0..hits.rows {
+        let sensor = &hits.text("sensor").unwrap()[row];
+        let channel: i64 = sensor.strip_prefix("ch").unwrap().parse().unwrap();
+        let hit = pri.iter().find(|h| h["channel"] == channel).unwrap();
+        let f = feats.iter().find(|f| f["trai"] == hit["trai"]).unwrap();
+        let col = |k: &str| hits.col(k).unwrap()[row];
+        // vallenae multiplies the ticks by 1e-7, ldem divides them by TimeBase
+        assert!(close(col("time_s"), hit["time_s"].as_f64().unwrap(), 1e-12));
+        let amp = f["amplitude"].as_f64().unwrap();
+        assert!(close(col("amplitude"), amp, 2f64.powi(-22)), "{sensor}");
+        assert!(close(col("energy"), f["energy_eu"].as_f64().unwrap(), 1e-6));
+        assert_eq!(col("counts"), f["counts"].as_f64().unwrap());
+    }
+    let located = ldem::format::read_csv(&out.join("ae"), "located_events.csv", &[], &[]);
+    let located = located.table.unwrap();
+    assert_eq!(located.rows, 1, "the four hits are one event");
+    let arrivals: Vec<(i64, f64)> = (pri.iter())
+        .map(|h| {
+            (
+                h["channel"].as_i64().unwrap(),
+                h["time_s"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    let (gx, gy) = grid_source(&arrivals);
+    let (x, y) = (
+        located.col("x_m").unwrap()[0],
+        located.col("y_m").unwrap()[0],
+    );
+    assert!(
+        ((x - gx).powi(2) + (y - gy).powi(2)).sqrt() < 1e-3,
+        "located ({x}, {y}), grid ({gx}, {gy})"
+    );
+    // the .pridb's own features, and a given end of the test
+    let bare = scratch.join("bare");
+    assert_ok(&run(args(&[
+        "--end-time",
+        "10",
+        "--out",
+        bare.to_str().unwrap(),
+    ])));
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(bare.join("ae/ae_summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["laboratory"]["features_from"], "pridb");
+    assert_eq!(summary["laboratory"]["end_time_s"], 10.0);
+    let hits = ldem::format::read_csv(&bare.join("ae"), "hits.csv", &["sensor", "class"], &[]);
+    let hits = hits.table.unwrap();
+    for row in 0..hits.rows {
+        let channel: i64 = hits.text("sensor").unwrap()[row][2..].parse().unwrap();
+        let hit = pri.iter().find(|h| h["channel"] == channel).unwrap();
+        let amp = hit["amplitude_v"].as_f64().unwrap();
+        assert!(close(hits.col("amplitude").unwrap()[row], amp, 1e-9));
+    }
+    assert_ok(&ldem(&["report", bare.to_str().unwrap()]));
+    // locating needs the wave speed
+    assert_refused(
+        &run(args(&[
+            "--sensors",
+            sensors.to_str().unwrap(),
+            "--out",
+            scratch.join("no-speed").to_str().unwrap(),
+        ])),
+        &["--speed"],
+    );
+}

@@ -219,6 +219,33 @@ pub struct AeSummary<O = Value> {
     pub warnings: Vec<String>,
     /// Files written, relative to the run folder.
     pub files: Vec<String>,
+    /// The laboratory test analysed, when the hits came from its files (`ldem ae analyze
+    /// --pridb`), not from a run's sensors; absent for a run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub laboratory: Option<LaboratoryTest>,
+}
+
+/// What a laboratory test's analysis read (`ae_summary.json` `laboratory`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct LaboratoryTest {
+    /// The `.pridb` of its hits.
+    pub pridb: PathBuf,
+    /// The `.tradb` of its transient records, when given.
+    pub tradb: Option<PathBuf>,
+    /// The CSV of its sensors' positions, when given.
+    pub sensors: Option<PathBuf>,
+    /// `"pridb"`: the features the acquisition stored; `"tradb"`: computed by ldem from each
+    /// hit's transient record (the definitions of a simulated test's hits).
+    pub features_from: String,
+    /// Hits whose features are the `.pridb`'s although features came from the `.tradb` (no
+    /// record of theirs in it).
+    pub hits_without_record: usize,
+    /// The time a normalised time divides by, s: `t / end_time_s`.
+    #[serde(deserialize_with = "crate::num::nan_if_null")]
+    pub end_time_s: f64,
+    /// `"last hit"` or `"given"` (`--end-time`).
+    pub end_time_from: String,
 }
 
 impl AeSummary {
@@ -226,6 +253,12 @@ impl AeSummary {
     /// major format version.
     pub fn read(ae_dir: &Path) -> Result<AeSummary, FormatError> {
         crate::json::read(&ae_dir.join("ae_summary.json"), "ae/ae_summary.json")
+    }
+
+    /// The laboratory test whose AE analysis `dir` holds (`dir/ae/ae_summary.json` with its
+    /// `laboratory`); `None` for a run's folder or any other.
+    pub fn laboratory_of(dir: &Path) -> Option<LaboratoryTest> {
+        AeSummary::read(&dir.join("ae")).ok()?.laboratory
     }
 }
 

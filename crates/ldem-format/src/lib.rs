@@ -23,7 +23,8 @@ mod table;
 mod version;
 
 pub use ae_summary::{
-    AeSummary, BEntry, BStats, CatalogueSummary, LocationSummary, RaAfCounts, SensorSummary,
+    AeSummary, BEntry, BStats, CatalogueSummary, LaboratoryTest, LocationSummary, RaAfCounts,
+    SensorSummary,
 };
 pub use error::FormatError;
 pub use model::{

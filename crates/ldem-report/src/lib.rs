@@ -124,7 +124,12 @@ pub fn report(run_dir: &Path, opts: &ReportOptions) -> Result<ReportOutcome, Rep
     let t0 = Instant::now();
     let run = load::load_run(run_dir, opts.channel.as_deref(), opts.against.as_deref());
     let problems = run.problems.clone();
-    let title = format!("ldem run report — {}", run.label);
+    let kind = if run.laboratory {
+        "AE report"
+    } else {
+        "run report"
+    };
+    let title = format!("ldem {kind} — {}", run.label);
     build(vec![run], run_dir, &title, problems, opts, t0)
 }
 
@@ -234,18 +239,23 @@ type Rendered = Result<Vec<u8>, String>;
 
 type Builder = fn(&mut figures::Ctx) -> figures::Built;
 
-/// The builders of the figures, in the order of the page: the AE analysis's when a run has one.
-fn builders(has_ae: bool) -> Vec<Builder> {
-    let mut builders: Vec<Builder> = vec![
-        figures::load_displacement,
-        figures::energy_balance,
-        figures::ae_signals,
-        figures::critical_strain_time,
-        figures::damage_locations,
-        figures::damage_coordinate_time,
-        figures::damage_state,
-        figures::events_cumulative,
-    ];
+/// The builders of the figures, in the order of the page: the AE analysis's when a run has one,
+/// only those when every folder is a laboratory test's.
+fn builders(has_ae: bool, only_ae: bool) -> Vec<Builder> {
+    let mut builders: Vec<Builder> = if only_ae {
+        Vec::new()
+    } else {
+        vec![
+            figures::load_displacement,
+            figures::energy_balance,
+            figures::ae_signals,
+            figures::critical_strain_time,
+            figures::damage_locations,
+            figures::damage_coordinate_time,
+            figures::damage_state,
+            figures::events_cumulative,
+        ]
+    };
     if has_ae {
         builders.extend([
             figures::ae_cumulative as Builder,
@@ -280,7 +290,8 @@ fn build(
         problems: Vec::new(),
     };
     let mut built = Vec::new();
-    for b in builders(has_ae) {
+    let only_ae = runs.iter().all(|r| r.laboratory);
+    for b in builders(has_ae, only_ae) {
         match b(&mut ctx) {
             Ok(v) => built.extend(v),
             Err(msg) => problems.push(msg),

@@ -125,6 +125,8 @@ pub struct Run {
     pub load: Option<LoadCurve>,
     /// the time that `t_norm` divides by
     pub t_ref: Option<f64>,
+    /// Whether the folder is a laboratory test's AE analysis, not a run.
+    pub laboratory: bool,
     pub problems: Vec<String>,
 }
 
@@ -443,8 +445,12 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
     Some(v[v.len() / 2])
 }
 
-/// Reads a run folder. Never fails: what cannot be read becomes a problem.
+/// Reads a run folder, or the folder of a laboratory test's analysis (`ldem ae analyze
+/// --pridb`: only `ae/`). Never fails: what cannot be read becomes a problem.
 pub fn load_run(dir: &Path, channel: Option<&str>, against: Option<&str>) -> Run {
+    if let Some(run) = load_laboratory(dir) {
+        return run;
+    }
     let mut problems = Vec::new();
     // `unfinished` is the folder's bookkeeping while the report itself is being drawn (it
     // lists "report"), not a result of the run: left out of the report's table
@@ -483,6 +489,7 @@ pub fn load_run(dir: &Path, channel: Option<&str>, against: Option<&str>) -> Run
         ae,
         load: None,
         t_ref: None,
+        laboratory: false,
         problems: Vec::new(),
     };
     run.load = load_curve(&run, channel, &mut problems);
@@ -490,6 +497,35 @@ pub fn load_run(dir: &Path, channel: Option<&str>, against: Option<&str>) -> Run
     run.t_ref = reference_time(&run);
     run.problems = problems;
     run
+}
+
+/// The folder of a laboratory test's AE analysis, whose `ae/ae_summary.json` names its
+/// `laboratory` files: its AE tables only (a laboratory test has none of a run's files), named
+/// after its `.pridb`, its times normalised by the test's end. `None` for any other folder.
+fn load_laboratory(dir: &Path) -> Option<Run> {
+    let lab = AeSummary::laboratory_of(dir)?;
+    let mut problems = Vec::new();
+    let ae = read_ae(&dir.join("ae"), &mut problems);
+    let name = lab.pridb.file_name().map_or_else(
+        || lab.pridb.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    Some(Run {
+        dir: dir.to_path_buf(),
+        label: format!("laboratory: {name}"),
+        summary: None,
+        model: None,
+        history: None,
+        events: None,
+        sensors: None,
+        snapshots: Vec::new(),
+        snapshots_asked: false,
+        ae,
+        load: None,
+        t_ref: lab.end_time_s.is_finite().then_some(lab.end_time_s),
+        laboratory: true,
+        problems,
+    })
 }
 
 /// The problem of a `history.csv` that holds its header only: no row was recorded, so the

@@ -32,6 +32,7 @@
 //! | `magnitudes` | the magnitude statistics and windowed b-values of a source |
 //! | [`summary`] | what `ae_summary.json` reports (its structure is [`ldem_format::AeSummary`]), and the units of the columns |
 //! | `write` | the files of `RUN_DIR/ae/` |
+//! | `lab` | the same files for a laboratory test's Vallen files ([`analyze_lab`]) |
 
 use std::fs;
 use std::path::Path;
@@ -41,12 +42,14 @@ use crate::hitevents::{self, Located, LocationSummary};
 use crate::io::{self, WaveformSet};
 use crate::AeError;
 
+mod lab;
 mod magnitudes;
 pub mod options;
 mod sensors;
 pub mod summary;
 mod write;
 
+pub use lab::{analyze_lab, LabTest};
 pub use options::{
     AnalyzeOptions, DEFAULT_BAND_HZ, DEFAULT_FLOATING, DEFAULT_HDT_S, DEFAULT_HLT_S,
     MAX_CORNER_FRACTION, SETTLE_PERIODS,
@@ -148,6 +151,7 @@ pub fn analyze_run(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSumma
         missing_inputs: inputs.missing,
         warnings,
         files: OUTPUT_FILES.iter().map(|f| format!("ae/{f}")).collect(),
+        laboratory: None,
     };
     out.summary(&summary)?;
     Ok(summary)

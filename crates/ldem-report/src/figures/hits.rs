@@ -71,6 +71,8 @@ fn cumulative_series(ctx: &Ctx, runs: &[usize], tu: &Unit) -> AeCumulative {
         energy: Extent::EMPTY,
         fmax: 0.0,
     };
+    // the sources drawn so far: each its own colour
+    let mut k = 0;
     for &i in runs {
         let r = &ctx.runs[i];
         let Some(c) = r.ae.as_ref().unwrap().cumulative.as_ref() else {
@@ -91,7 +93,7 @@ fn cumulative_series(ctx: &Ctx, runs: &[usize], tu: &Unit) -> AeCumulative {
             s.nmax = s
                 .nmax
                 .max(bounds(pts.iter().map(|p| &p.1)).map(|b| b.1).unwrap_or(0.0));
-            let (label, k) = (format!("{}{}", run_prefix(ctx, r), name), s.counts.len());
+            let label = format!("{}{}", run_prefix(ctx, r), name);
             if let Some(e) = energy.filter(|_| name != "catalogue") {
                 let logs: Vec<(f64, f64)> = (rows.iter())
                     .filter(|&&j| e[j] > 0.0 && e[j].is_finite())
@@ -99,17 +101,29 @@ fn cumulative_series(ctx: &Ctx, runs: &[usize], tu: &Unit) -> AeCumulative {
                     .collect();
                 if let Some(b) = bounds(logs.iter().map(|p| &p.1)) {
                     (s.energy.lo, s.energy.hi) = (s.energy.lo.min(b.0), s.energy.hi.max(b.1));
+                    s.energies.extend(marks(&logs, color(k)));
                     s.energies
                         .push(Layer::time_line(label.clone(), logs, color(k)));
                 }
             }
+            s.counts.extend(marks(&pts, color(k)));
             s.counts.push(Layer::time_line(label, pts, color(k)));
+            k += 1;
         }
         if let Some(l) = &r.load {
             s.fmax = s.fmax.max(bounds(&l.force).map(|b| b.1).unwrap_or(0.0));
         }
     }
     s
+}
+
+/// Fewest points of a cumulative curve drawn as a line only; below, each point is marked too
+/// (a source of one hit is a single point, which a line does not show).
+const MARKED_BELOW: usize = 30;
+
+/// The points of a short curve as marks (none for a long one).
+fn marks(pts: &[(f64, f64)], c: RGBColor) -> Option<Layer> {
+    (pts.len() < MARKED_BELOW).then(|| Layer::points("", pts.to_vec(), c, 4))
 }
 
 /// The b-value of each sensor's hits and of the catalogue over time.
