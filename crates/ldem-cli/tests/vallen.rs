@@ -299,14 +299,7 @@ fn analyze_writes_a_laboratory_tests_tables_and_figures() {
         "--out",
         o,
     ])));
-    for f in [
-        "hits.csv",
-        "bvalue_time.csv",
-        "cumulative.csv",
-        "catalogue_events.csv",
-        "located_events.csv",
-        "ae_summary.json",
-    ] {
+    for f in ldem_ae::analyze::OUTPUT_FILES {
         assert!(out.join("ae").join(f).is_file(), "ae/{f}");
     }
     for f in [
