@@ -1,6 +1,7 @@
 //! Each sensor's acquisition chain (docs/deck.md, `[[sensor]] acquisition`): the options of
 //! [`crate::analyze::analyze_run`], over which the sensor's own keys of the run's
-//! `model.json` (`sensors[].acquisition`: band, filter order, resonance, threshold) are put,
+//! `model.json` (`sensors[].acquisition`: band, filter order, resonance, threshold,
+//! sensitivity, and the pretrigger and length of its transient records) are put,
 //! except those that the options mark as given by the user ([`FromDeck`]): the command line
 //! overrides a deck, a deck overrides the defaults.
 
@@ -12,11 +13,13 @@ use std::path::Path;
 /// Which of a sensor's deck keys the analysis takes (all by default; `ldem ae analyze` clears
 /// those its command line gives).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct FromDeck {
     pub band: bool,
     pub filter_order: bool,
     pub resonance: bool,
     pub threshold: bool,
+    pub sensitivity: bool,
 }
 
 impl Default for FromDeck {
@@ -26,6 +29,7 @@ impl Default for FromDeck {
             filter_order: true,
             resonance: true,
             threshold: true,
+            sensitivity: true,
         }
     }
 }
@@ -50,6 +54,15 @@ pub struct SensorChain {
     /// m/s²
     #[serde(default)]
     pub threshold: Option<f64>,
+    /// V per m/s²
+    #[serde(default)]
+    pub sensitivity: Option<f64>,
+    /// s
+    #[serde(default)]
+    pub pretrigger: Option<f64>,
+    /// s
+    #[serde(default)]
+    pub record_length: Option<f64>,
 }
 
 impl SensorChain {
@@ -73,6 +86,11 @@ impl SensorChain {
         if take.threshold && self.threshold.is_some() {
             o.threshold = self.threshold;
         }
+        if take.sensitivity && self.sensitivity.is_some() {
+            o.sensitivity_v_per_ms2 = self.sensitivity;
+        }
+        o.pretrigger_s = self.pretrigger.unwrap_or(o.pretrigger_s);
+        o.record_length_s = self.record_length.unwrap_or(o.record_length_s);
         o
     }
 }

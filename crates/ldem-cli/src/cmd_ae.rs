@@ -634,6 +634,7 @@ fn analyze_options(a: &AnalyzeArgs) -> Result<AnalyzeOptions> {
         filter_order: filter_order.is_none(),
         resonance: resonance.is_none(),
         threshold: threshold.is_none(),
+        sensitivity: sensitivity.is_none(),
     };
     let band = match band {
         Some(b) => Some(pair("--band", "LOW,HIGH (Hz)", b)?),

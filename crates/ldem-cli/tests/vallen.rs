@@ -387,3 +387,158 @@ fn analyze_writes_a_laboratory_tests_tables_and_figures() {
         &["--speed"],
     );
 }
+
+/// The demo deck with an acquisition on both sensors: 0.01 V per m/s², a 100 µs pretrigger and
+/// 500 µs records.
+fn demo_with_acquisition() -> String {
+    let demo = include_str!("../../../examples/demo.toml");
+    let acq = "acquisition = { sensitivity = 0.01, pretrigger = 1e-4, record_length = 5e-4 }";
+    demo.replace(
+        "at = [0.15, 0.075, 0.009375]",
+        &format!("at = [0.15, 0.075, 0.009375]\n{acq}"),
+    )
+    .replace(
+        "at = [0.0, 0.075, 0.009375]",
+        &format!("at = [0.0, 0.075, 0.009375]\n{acq}"),
+    )
+}
+
+/// Test 3 of issue 35: a run of the demo with sensors, analysed with no band-pass (so that the
+/// filtered signal is the recorded one, in volts through the sensitivity): `ae/hits.pridb`
+/// read back by ldem's reader has `ae/hits.csv`'s hits, each on the channel its label marker
+/// names, its time within half a tick of the file's `TimeBase`, its amplitude and threshold
+/// within half an `ADC_µV` step (the channel's largest / (2³¹ − 1), bounded here by the largest
+/// of all hits), its energy within
+/// 2⁻⁴⁰ of the largest, its counts exactly; `ae/hits.tradb` holds one record per hit, 500 µs
+/// long from 100 µs before it, whose samples are `sensors.csv`'s × 0.01 V per m/s² within half
+/// a 16-bit step (`TR_mV`, the largest |sample| / 32 767), none clipped.
+#[test]
+fn a_runs_hits_and_records_export_as_vallen_files() {
+    let scratch = tmp("vallen-export");
+    let deck = write_deck(scratch.path(), &demo_with_acquisition());
+    let run = scratch.join("run");
+    assert_ok(&ldem_run(&deck, &run, &[]));
+    let r = run.to_str().unwrap();
+    assert_ok(&ldem(&["ae", "analyze", r, "--no-band"]));
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("ae/ae_summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["signal_unit"], "V");
+    assert_eq!(summary["sensitivity_v_per_ms2"], 0.01);
+    let file = ldem_ae::vallen::pridb::read(&run.join("ae/hits.pridb")).unwrap();
+    let channel_of = |sensor: &str| -> i64 {
+        let m = (file.markers.iter())
+            .find(|m| m.data.ends_with(&format!("= sensor {sensor}")))
+            .unwrap_or_else(|| panic!("no label of {sensor}: {:?}", file.markers));
+        m.data["channel ".len()..]
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let csv = ldem::format::read_csv(&run.join("ae"), "hits.csv", &["sensor", "class"], &[]);
+    let csv = csv.table.unwrap();
+    assert!(csv.rows > 10, "the demo's sensors have hits: {}", csv.rows);
+    assert_eq!(file.hits.len(), csv.rows);
+    let tick = 1e-7; // TimeBase 10 MHz, above the demo's 1.3 MHz sampling
+    let largest = |k: &str| {
+        csv.col(k)
+            .unwrap()
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+    };
+    let (amp_step, te_step) = (
+        largest("amplitude") / (2f64.powi(31) - 1.0),
+        largest("energy") / 2f64.powi(40),
+    );
+    let sensors = csv.text("sensor").unwrap();
+    for (row, sensor) in sensors.iter().enumerate() {
+        let col = |k: &str| csv.col(k).unwrap()[row];
+        let c = channel_of(sensor);
+        let h = (file.hits.iter())
+            .filter(|h| h.channel == c)
+            .min_by(|a, b| {
+                ((a.time_s - col("time_s")).abs()).total_cmp(&(b.time_s - col("time_s")).abs())
+            })
+            .unwrap();
+        assert!(
+            (h.time_s - col("time_s")).abs() <= 0.5 * tick + 1e-15,
+            "row {row}"
+        );
+        assert!((h.amplitude_v - col("amplitude")).abs() <= 0.5 * amp_step * 1.0001);
+        assert!((h.threshold_v - col("threshold")).abs() <= 0.5 * amp_step * 1.0001);
+        assert!(
+            (h.energy_eu - col("energy")).abs() <= te_step * 1.0001,
+            "row {row}"
+        );
+        assert!((h.rise_time_s - col("rise_time_s")).abs() <= 0.5 * tick + 1e-15);
+        assert_eq!(h.counts as f64, col("counts"));
+    }
+    // the records against the recorded signal
+    let waves = ldem_ae::io::read_waveform_csv(&run.join("sensors.csv")).unwrap();
+    let records = ldem_ae::vallen::tradb::read_records(&run.join("ae/hits.tradb"), true).unwrap();
+    assert_eq!(records.len(), file.hits.len());
+    let fs = waves.sample_rate_hz;
+    for (rec, volts) in &records {
+        let name = &waves.channels[rec.channel as usize - 1].name;
+        let signal = &waves.channel(Some(name)).unwrap().samples;
+        let at = waves.time_s.partition_point(|t| *t < rec.time_s - 0.5 / fs);
+        assert_eq!(
+            rec.pretrigger as usize,
+            ((1e-4 * fs).round() as usize).min(at)
+        );
+        let want_len =
+            ((5e-4 * fs).round() as usize).min(signal.len() - (at - rec.pretrigger as usize));
+        assert_eq!(volts.len(), want_len, "TRAI {}", rec.trai);
+        let from = at - rec.pretrigger as usize;
+        let own: Vec<f64> = signal[from..from + volts.len()]
+            .iter()
+            .map(|a| 0.01 * a)
+            .collect();
+        let top = (records.iter())
+            .filter(|(r, _)| r.channel == rec.channel)
+            .flat_map(|(_, v)| v.iter())
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let half_step = 0.5 * top / 32767.0 * 1.0001;
+        for (i, (v, w)) in volts.iter().zip(&own).enumerate() {
+            assert!(
+                (v - w).abs() <= half_step,
+                "TRAI {} sample {i}: {v} vs {w}",
+                rec.trai
+            );
+        }
+    }
+}
+
+/// A sensitivity on one sensor of two, and a pretrigger longer than the record: each refused
+/// naming its key.
+#[test]
+fn acquisition_keys_are_checked() {
+    let scratch = tmp("vallen-acquisition");
+    let demo = include_str!("../../../examples/demo.toml");
+    let one = demo.replace(
+        "at = [0.15, 0.075, 0.009375]",
+        "at = [0.15, 0.075, 0.009375]\nacquisition = { sensitivity = 0.01 }",
+    );
+    let deck = write_deck(scratch.path(), &one);
+    assert_refused(
+        &ldem(&["check", deck.to_str().unwrap()]),
+        &[
+            "sensor[1].acquisition.sensitivity",
+            "every sensor or to none",
+        ],
+    );
+    let long = demo.replace(
+        "at = [0.15, 0.075, 0.009375]",
+        "at = [0.15, 0.075, 0.009375]\nacquisition = { pretrigger = 1e-3, record_length = 5e-4 }",
+    );
+    let deck = write_deck(scratch.path(), &long);
+    assert_refused(
+        &ldem(&["check", deck.to_str().unwrap()]),
+        &[
+            "sensor[0].acquisition.pretrigger",
+            "shorter than record_length",
+        ],
+    );
+}

@@ -188,6 +188,7 @@ fn to_sensor_hits(
                 threshold: h.threshold_v,
                 class: rafa::classify(f.ra, f.af_hz, opts.ra_af_slope),
                 f,
+                record: None,
             };
             (h.channel, hit)
         })

@@ -10,7 +10,9 @@
 //! | `located_events.csv` | `event,origin_time_s,x_m,y_m,z_m,sensors,residual_s,catalogue_event,error_m` |
 //! | `ae_summary.json` | units, thresholds, per-sensor and catalogue statistics, missing inputs |
 //!
-//! All six files are always written (a file whose source is missing has only its header).
+//! All six files are always written (a file whose source is missing has only its header). With
+//! sensors, the hits and their transient records are also exported as Vallen files,
+//! `hits.pridb` and `hits.tradb` ([`VALLEN_FILES`], module `export`).
 //!
 //! Units of the hit features: without a sensor sensitivity they are in the signal's own unit,
 //! m/s² (amplitude m/s², `amplitude_db` dB re 1 µm/s², energy (m/s²)²·s, signal strength m/s,
@@ -42,6 +44,7 @@ use crate::hitevents::{self, Located, LocationSummary};
 use crate::io::{self, WaveformSet};
 use crate::AeError;
 
+mod export;
 mod lab;
 mod magnitudes;
 pub mod options;
@@ -49,6 +52,7 @@ mod sensors;
 pub mod summary;
 mod write;
 
+pub use export::VALLEN_FILES;
 pub use lab::{analyze_lab, LabTest};
 pub use options::{
     AnalyzeOptions, DEFAULT_BAND_HZ, DEFAULT_FLOATING, DEFAULT_HDT_S, DEFAULT_HLT_S,
@@ -58,7 +62,7 @@ pub use sensors::{counting_bound_share, SATURATED_SHARE};
 pub use summary::{AnalyzeSummary, BEntry, BStats, CatalogueSummary, SensorSummary};
 pub use write::fmt_f64;
 
-use sensors::{FeatureUnit, SensorHit};
+use sensors::SensorHit;
 use write::Out;
 
 /// The files [`analyze_run`] writes into `RUN_DIR/ae/`.
@@ -76,8 +80,7 @@ pub const OUTPUT_FILES: [&str; 6] = [
 pub fn remove_outputs(run_dir: &Path) -> std::io::Result<()> {
     let dir = run_dir.join("ae");
     // its files, and those it was writing when an analysis was cut short
-    let names = OUTPUT_FILES
-        .iter()
+    let names = (OUTPUT_FILES.iter().chain(&VALLEN_FILES))
         .flat_map(|f| [f.to_string(), format!("{f}.tmp")]);
     for f in names {
         match std::fs::remove_file(dir.join(f)) {
@@ -135,14 +138,24 @@ pub fn analyze_run(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSumma
         opts,
     );
     out.located(&located)?;
-    let unit = FeatureUnit::of(opts);
+    let mut files: Vec<String> = OUTPUT_FILES.iter().map(|f| format!("ae/{f}")).collect();
+    if let Some(w) = &inputs.waves {
+        let names: Vec<String> = w.channels.iter().map(|c| c.name.clone()).collect();
+        let run = run_dir
+            .file_name()
+            .map_or(String::new(), |n| n.to_string_lossy().into());
+        export::export(&out, &run, &names, &sensors)?;
+        files.extend(VALLEN_FILES.iter().map(|f| format!("ae/{f}")));
+    }
+    // in volts through the option's sensitivity, or the deck's of every sensor
+    let volts = opts.sensitivity_v_per_ms2.is_some() || sensors.volts;
     let summary = AnalyzeSummary {
         format_version: ldem_format::FORMAT_VERSION.to_string(),
         run_dir: run_dir.to_path_buf(),
         output_dir: out.dir.clone(),
-        signal_unit: unit.signal_unit().to_string(),
-        sensitivity_v_per_ms2: opts.sensitivity_v_per_ms2,
-        units: summary::units_for(unit.volts),
+        signal_unit: if volts { "V" } else { "m/s^2" }.to_string(),
+        sensitivity_v_per_ms2: opts.sensitivity_v_per_ms2.or(sensors.sensitivity),
+        units: summary::units_for(volts),
         catalogue_units: summary::catalogue_units(),
         options: opts.clone(),
         sensors: sensors.summaries,
@@ -150,7 +163,7 @@ pub fn analyze_run(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSumma
         location,
         missing_inputs: inputs.missing,
         warnings,
-        files: OUTPUT_FILES.iter().map(|f| format!("ae/{f}")).collect(),
+        files,
         laboratory: None,
     };
     out.summary(&summary)?;

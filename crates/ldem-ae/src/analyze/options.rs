@@ -39,6 +39,15 @@ pub const DEFAULT_FLOATING: hits::Floating = hits::Floating {
     window_s: 1e-3,
 };
 
+/// The default pretrigger of an exported transient record, s: one hit definition time, so that
+/// the record shows the signal's rise from the noise before the first crossing.
+pub const DEFAULT_PRETRIGGER_S: f64 = DEFAULT_HDT_S;
+
+/// The default length of an exported transient record, s: 1 ms, twenty times the hit
+/// definition time, which holds a simulated hit's burst (the median durations of the presets'
+/// hits are a few hundred µs) at a size a run of thousands of hits can keep.
+pub const DEFAULT_RECORD_LENGTH_S: f64 = 1e-3;
+
 /// Options of [`analyze_run`](super::analyze_run). The defaults suit a simulated run sampled at about 2 MHz.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -105,6 +114,11 @@ pub struct AnalyzeOptions {
     pub catalogue_kinds: KindFilter,
     /// Wave speed of the location, m/s. `None` (default): model.json's `p_wave_speed_m_per_s`.
     pub location_speed_m_per_s: Option<f64>,
+    /// The time each exported transient record starts before its hit's first crossing, s.
+    /// Default [`DEFAULT_PRETRIGGER_S`].
+    pub pretrigger_s: f64,
+    /// The length of each exported transient record, s. Default [`DEFAULT_RECORD_LENGTH_S`].
+    pub record_length_s: f64,
 }
 
 impl Default for AnalyzeOptions {
@@ -135,6 +149,8 @@ impl Default for AnalyzeOptions {
             cluster_time_s: 1e-5,
             catalogue_kinds: KindFilter::Rupture,
             location_speed_m_per_s: None,
+            pretrigger_s: DEFAULT_PRETRIGGER_S,
+            record_length_s: DEFAULT_RECORD_LENGTH_S,
         }
     }
 }
@@ -158,6 +174,21 @@ pub(super) fn check_options(o: &AnalyzeOptions) -> Result<(), AeError> {
                 "must be a finite number > 0 V per m/s^2",
             ));
         }
+    }
+    if !(o.pretrigger_s.is_finite() && o.pretrigger_s >= 0.0 && o.pretrigger_s < o.record_length_s)
+    {
+        return Err(AeError::param(
+            "pretrigger_s",
+            o.pretrigger_s,
+            "must be >= 0 s and shorter than record_length_s",
+        ));
+    }
+    if !(o.record_length_s.is_finite() && o.record_length_s > 0.0) {
+        return Err(AeError::param(
+            "record_length_s",
+            o.record_length_s,
+            "must be > 0 s",
+        ));
     }
     if !(o.ra_af_slope.is_finite() && o.ra_af_slope >= 0.0) {
         return Err(AeError::param(

@@ -46,6 +46,34 @@ pub(super) struct SensorHit {
     pub(super) threshold: f64,
     pub(super) f: HitFeatures,
     pub(super) class: rafa::CrackClass,
+    /// Its transient record, when its signal is at hand (a run's sensor, not a laboratory's
+    /// hit).
+    pub(super) record: Option<Record>,
+}
+
+/// A hit's transient record: the filtered signal (feature unit) from `pretrigger` samples
+/// before its first crossing, for the record length, at `sample_rate_hz`.
+pub(super) struct Record {
+    pub(super) sample_rate_hz: f64,
+    pub(super) pretrigger: usize,
+    pub(super) samples: Vec<f64>,
+}
+
+impl Record {
+    /// The record of the hit that crosses first at `start` in the signal `x` sampled at `fs`,
+    /// `opts.pretrigger_s` before it and `opts.record_length_s` long, cut at the signal's ends.
+    fn cut(x: &[f64], start: usize, fs: f64, opts: &AnalyzeOptions) -> Record {
+        let len = ((opts.record_length_s * fs).round() as usize).max(1);
+        let pre = ((opts.pretrigger_s * fs).round() as usize)
+            .min(len - 1)
+            .min(start);
+        let from = start - pre;
+        Record {
+            sample_rate_hz: fs,
+            pretrigger: pre,
+            samples: x[from..(from + len).min(x.len())].to_vec(),
+        }
+    }
 }
 
 /// The unit of the features: the signal's own (m/s²), or volts through a sensitivity, with
@@ -88,6 +116,10 @@ pub(super) struct Sensors {
     pub(super) hits: Vec<SensorHit>,
     pub(super) windows: Vec<(String, WindowB)>,
     pub(super) warning: Option<String>,
+    /// The sensitivity of every sensor, V per m/s², when they share one.
+    pub(super) sensitivity: Option<f64>,
+    /// Whether the features are in volts (every sensor has a sensitivity).
+    pub(super) volts: bool,
 }
 
 /// Where an automatic threshold takes its noise: up to `end_time` (index `end_index`), and why.
@@ -128,11 +160,13 @@ pub(super) fn analyze_sensors(
     let dead = opts.hdt_s + opts.hlt_s;
     let mut sensors = Sensors::default();
     let mut saturated: Vec<(String, f64)> = Vec::new();
+    let mut sensitivities = Vec::new();
     for ch in &w.channels {
         // this sensor's chain: its deck keys over the options
         let own = chains.get(&ch.name).map(|c| c.applied(opts));
-        let (summary, hits, win) =
-            analyze_channel(ch, w, &noise, own.as_ref().unwrap_or(opts), dead)?;
+        let own = own.as_ref().unwrap_or(opts);
+        sensitivities.push(own.sensitivity_v_per_ms2);
+        let (summary, hits, win) = analyze_channel(ch, w, &noise, own, dead)?;
         let share = summary.counting_bound_share;
         if summary.hits >= SATURATED_MIN_HITS && share > SATURATED_SHARE {
             saturated.push((ch.name.clone(), share));
@@ -144,6 +178,11 @@ pub(super) fn analyze_sensors(
         sensors.summaries.push(summary);
     }
     sensors.warning = saturation_warning(&saturated, dead);
+    sensors.volts = sensitivities.iter().all(|s| s.is_some());
+    sensors.sensitivity = match sensitivities.as_slice() {
+        [first, rest @ ..] if rest.iter().all(|s| s == first) => *first,
+        _ => None,
+    };
     Ok(sensors)
 }
 
@@ -263,6 +302,7 @@ fn analyze_channel(
             threshold: h.threshold,
             f,
             class,
+            record: Some(Record::cut(&x, h.start_index, w.sample_rate_hz, opts)),
         });
     }
     let definition = if unit.volts {

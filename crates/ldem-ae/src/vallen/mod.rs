@@ -10,6 +10,7 @@ pub mod pridb;
 pub mod tradb;
 pub mod trfdb;
 pub mod units;
+pub mod write;
 
 use crate::AeError;
 use rusqlite::{Connection, OpenFlags};

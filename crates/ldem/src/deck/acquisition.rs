@@ -6,7 +6,8 @@
 use crate::error::ModelError;
 use serde::{Deserialize, Serialize};
 
-/// `acquisition = { band, filter_order, resonance, threshold }`, every key optional.
+/// `acquisition = { band, filter_order, resonance, threshold, sensitivity, pretrigger,
+/// record_length }`, every key optional.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AcquisitionDeck {
@@ -22,6 +23,16 @@ pub struct AcquisitionDeck {
     /// A fixed threshold, m/s² (instead of the automatic one).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub threshold: Option<f64>,
+    /// The sensor's sensitivity, V per m/s²: its features in V, dB_AE, eu and nV·s, and the
+    /// volts of its exported records (1 V per m/s² there when not given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensitivity: Option<f64>,
+    /// The time a transient record starts before its hit's first threshold crossing, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pretrigger: Option<f64>,
+    /// The length of a transient record, s (pretrigger included).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub record_length: Option<f64>,
 }
 
 /// `band = [low, high]` or `band = "none"`.
@@ -79,6 +90,54 @@ impl AcquisitionDeck {
                 ));
             }
         }
+        let positive = [
+            (
+                "sensitivity",
+                self.sensitivity,
+                "a sensitivity > 0 V per m/s²",
+            ),
+            ("pretrigger", self.pretrigger, "a time >= 0 s"),
+            ("record_length", self.record_length, "a time > 0 s"),
+        ];
+        for (k, v, what) in positive {
+            let ok = |v: f64| v.is_finite() && (v > 0.0 || (k == "pretrigger" && v == 0.0));
+            if let Some(v) = v.filter(|v| !ok(*v)) {
+                return Err(ModelError::invalid(
+                    key(k),
+                    format!("must be {what}, got {v}"),
+                ));
+            }
+        }
+        if let (Some(p), Some(r)) = (self.pretrigger, self.record_length) {
+            if p >= r {
+                return Err(ModelError::invalid(
+                    key("pretrigger"),
+                    format!("must be shorter than record_length ({r} s), got {p} s"),
+                ));
+            }
+        }
         Ok(())
+    }
+}
+
+/// A sensitivity on every sensor or on none: the features of one analysis are in one unit (V
+/// through the sensitivities, or the acceleration's m/s²), and a sensor without one would be in
+/// the other.
+pub fn check_sensitivities(sensors: &[super::SensorDeck]) -> Result<(), ModelError> {
+    let given = |s: &super::SensorDeck| {
+        s.acquisition
+            .as_ref()
+            .is_some_and(|a| a.sensitivity.is_some())
+    };
+    let with = sensors.iter().filter(|s| given(s)).count();
+    match sensors.iter().position(|s| !given(s)) {
+        Some(i) if with > 0 => Err(ModelError::invalid(
+            format!("sensor[{i}].acquisition.sensitivity"),
+            format!(
+                "{with} other sensor(s) give a sensitivity and this one does not: give one to \
+                 every sensor or to none (the features of one analysis are all in V or all in m/s²)"
+            ),
+        )),
+        _ => Ok(()),
     }
 }

@@ -30,6 +30,7 @@ impl Deck {
         for (i, s) in self.sensor.iter().enumerate() {
             check_sensor(i, s, &mut sensor_names)?;
         }
+        super::acquisition::check_sensitivities(&self.sensor)?;
         self.check_output(&self.output)
     }
 
