@@ -32,7 +32,7 @@ def test_set_takes_the_values_set_takes_and_check_gives_model_json() -> None:
     deck.set("solver.duration", 2e-4).set("material.fracture_energy", 60).set("title", "short")
     model = deck.check()
     assert model["title"] == "short"
-    assert model["format_version"] == "1.0"
+    assert model["format_version"] == "1.1"
     assert 'fracture_energy = 60' in deck.to_toml()
     assert deck.overrides == ["solver.duration=0.0002", "material.fracture_energy=60", 'title="short"']
     with pytest.raises(ldem.DeckError, match="no preset named"):

@@ -6,9 +6,9 @@ The run is analysed with no band-pass, so the records are the recorded signal th
 deck's sensitivity (0.01 V per m/s²). vallenae finds every hit of ``ae/hits.csv``, each at its
 time within one tick of the file's ``TimeBase``, with its amplitude and threshold within the
 channel's ``ADC_µV`` step (the largest / (2³¹ − 1)), and one record per hit whose samples are
-``sensors.csv`` × 0.01 within half the channel's 16-bit step (its largest sample over all its
-records / 32 767) plus vallenae's float32 rounding (2⁻²³ of the largest), and equal to
-``ldem.ae.read``'s within that float32 rounding."""
+``sensors.csv`` × 0.01 within half the record's 16-bit step (its largest sample / 32 767) plus
+vallenae's float32 rounding (2⁻²³ of the largest), and equal to ``ldem.ae.read``'s within that
+float32 rounding."""
 
 from __future__ import annotations
 
@@ -80,14 +80,11 @@ def test_vallenae_reads_the_exported_hits_and_records(run: Path) -> None:
         records = list(db.iread())
     assert len(records) == len(ours)
     names = {c: s for s, c in channel.items()}
-    # a channel's 16-bit step: its largest sample over all its records / 32767 (the range
-    # that no sample clips, as a laboratory sets its input range)
-    top = {c: max(float(np.abs(r.data).max()) for r in records if r.channel == c) for c in names}
     for r in records:
         x = np.array([float(row[names[r.channel]]) for row in signal]) * SENSITIVITY
         at = int(np.searchsorted(t, r.time - 0.5 / r.samplerate))
         own = x[at - r.pretrigger: at - r.pretrigger + r.samples]
-        big = top[r.channel]
+        big = float(np.abs(r.data).max())  # the record's range: its largest sample is 32767
         assert np.all(np.abs(r.data - own) <= 0.5 * big / 32767 + big * 2.0**-23), r.trai
         mine = read[r.trai]["samples_v"]
         assert np.all(np.abs(r.data - mine) <= big * 2.0**-23), r.trai

@@ -721,6 +721,11 @@ pub fn print_analysis(run_dir: &Path, s: &AnalyzeSummary) {
     if let Some(l) = &s.location {
         match &l.note {
             Some(n) if l.located == 0 => println!("  location: none ({n})"),
+            // a laboratory test has no catalogue to match the located events with
+            _ if s.catalogue.is_none() => println!(
+                "  location ({}-D, {:.0} m/s): {} hit events, {} located (ae/located_events.csv)",
+                l.dimension, l.speed_m_per_s, l.hit_events, l.located,
+            ),
             _ => println!(
                 "  location ({}-D, {:.0} m/s): {} hit events, {} located, {} within \
                  {:.3e} s of a catalogue event; error median {} m, 90 % {} m",

@@ -411,7 +411,7 @@ fn demo_with_acquisition() -> String {
 /// of all hits), its energy within
 /// 2⁻⁴⁰ of the largest, its counts exactly; `ae/hits.tradb` holds one record per hit, 500 µs
 /// long from 100 µs before it, whose samples are `sensors.csv`'s × 0.01 V per m/s² within half
-/// a 16-bit step (`TR_mV`, the largest |sample| / 32 767), none clipped.
+/// a 16-bit step (`TR_mV`, the record's largest |sample| / 32 767), none clipped.
 #[test]
 fn a_runs_hits_and_records_export_as_vallen_files() {
     let scratch = tmp("vallen-export");
@@ -496,10 +496,7 @@ fn a_runs_hits_and_records_export_as_vallen_files() {
             .iter()
             .map(|a| 0.01 * a)
             .collect();
-        let top = (records.iter())
-            .filter(|(r, _)| r.channel == rec.channel)
-            .flat_map(|(_, v)| v.iter())
-            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let top = volts.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let half_step = 0.5 * top / 32767.0 * 1.0001;
         for (i, (v, w)) in volts.iter().zip(&own).enumerate() {
             assert!(

@@ -6,7 +6,7 @@
 use crate::FormatError;
 
 /// The format this build writes and reads.
-pub const FORMAT_VERSION: &str = "1.0";
+pub const FORMAT_VERSION: &str = "1.1";
 
 /// The version files written before `format_version` existed are of: the same schema.
 pub fn unversioned() -> String {

@@ -12,7 +12,7 @@
 //! | RMS | × 0.0065536 `ADC_µV` | (Vallen's factor) |
 //! | energy | × `ADC_TE` | `ADC_TE` = the largest energy / 2⁴⁰, eu |
 //! | signal strength | × `ADC_SS` | `ADC_SS` = the largest / 2⁴⁰, nV·s |
-//! | samples | 16-bit × `TR_mV` | `TR_mV` = the channel's largest \|sample\| / 32 767, mV: no sample clips |
+//! | samples | 16-bit × `TR_mV` | `TR_mV` = the record's largest \|sample\| / 32 767, mV: no sample clips, and each record keeps 16 bits of its own peak (a `tr_params` row per record) |
 //!
 //! so a hit's fields read back within 2⁻³¹ of its largest (2⁻⁴⁰ for energy and signal
 //! strength), a time within half a tick, a sample within half a 16-bit step. Records are raw
@@ -97,11 +97,10 @@ struct Scale {
     adc_uv: f64,
     adc_te: f64,
     adc_ss: f64,
-    tr_mv: f64,
 }
 
 impl Scale {
-    fn of(channel: i64, hits: &[ExportHit], records: &[ExportRecord]) -> Scale {
+    fn of(channel: i64, hits: &[ExportHit]) -> Scale {
         let own = || hits.iter().filter(|h| h.channel == channel);
         let largest = |v: &mut dyn Iterator<Item = f64>| {
             let m = v
@@ -114,16 +113,10 @@ impl Scale {
             }
         };
         let volts = largest(&mut own().flat_map(|h| [h.amplitude_v, h.threshold_v, h.rms_v]));
-        let samples = largest(
-            &mut (records.iter())
-                .filter(|r| r.channel == channel)
-                .flat_map(|r| r.samples_v.iter().copied()),
-        );
         Scale {
             adc_uv: volts * 1e6 / (2f64.powi(31) - 1.0),
             adc_te: largest(&mut own().map(|h| h.energy_eu)) / 2f64.powi(40),
             adc_ss: largest(&mut own().map(|h| h.signal_strength_nvs)) / 2f64.powi(40),
-            tr_mv: samples * 1e3 / 32767.0,
         }
     }
 }
@@ -249,7 +242,7 @@ pub fn write(
     records: &[ExportRecord],
 ) -> Result<(), AeError> {
     let scales: Vec<(i64, Scale)> = (info.channels.iter())
-        .map(|&c| (c, Scale::of(c, hits, records)))
+        .map(|&c| (c, Scale::of(c, hits)))
         .collect();
     let id = file_id(
         (hits.iter()).flat_map(|h| [h.time_s, h.channel as f64, h.amplitude_v, h.energy_eu]),
@@ -258,8 +251,9 @@ pub fn write(
     write_tradb(tradb, info, &scales, &id, records)
 }
 
-/// Each channel's parameter row: `ID` = channel + 1 (row 1 the channel 0 of no parameters,
-/// as Vallen writes it).
+/// Each channel's row of `ae_params`: `ID` = channel + 1 (row 1 the channel 0 of no
+/// parameters, as Vallen writes it). In `tr_params` each record has its own row, `ID` = its
+/// `SetID` + 1.
 fn param_id(channel: i64) -> i64 {
     channel + 1
 }
@@ -359,6 +353,18 @@ fn write_pridb(
     finish(conn, &tmp, path)
 }
 
+/// The `TR_mV` of record `r`: its largest |sample| / 32 767, in mV (1 for a silent record).
+fn tr_mv(r: &ExportRecord) -> f64 {
+    let top = (r.samples_v.iter())
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    if top > 0.0 {
+        top * 1e3 / 32767.0
+    } else {
+        1.0
+    }
+}
+
 fn scale_of(scales: &[(i64, Scale)], channel: i64) -> Scale {
     (scales.iter())
         .find(|(c, _)| *c == channel)
@@ -367,7 +373,6 @@ fn scale_of(scales: &[(i64, Scale)], channel: i64) -> Scale {
             adc_uv: 1.0,
             adc_te: 1.0,
             adc_ss: 1.0,
-            tr_mv: 1.0,
         })
 }
 
@@ -385,12 +390,17 @@ fn write_tradb(
     let tx = conn.transaction().map_err(e)?;
     tx.execute("insert into tr_params values (1, 1, 0, 0, 0)", [])
         .map_err(e)?;
-    for (c, s) in scales {
-        tx.execute(
-            "insert into tr_params values (?1, 1, ?2, ?3, ?4)",
-            params![param_id(*c), c, s.adc_uv, s.tr_mv],
-        )
-        .map_err(e)?;
+    {
+        // each record its own range: its largest sample is ±32 767
+        let mut param = tx
+            .prepare("insert into tr_params values (?1, 1, ?2, ?3, ?4)")
+            .map_err(e)?;
+        for (k, r) in records.iter().enumerate() {
+            let s = scale_of(scales, r.channel);
+            param
+                .execute(params![k as i64 + 2, r.channel, s.adc_uv, tr_mv(r)])
+                .map_err(e)?;
+        }
     }
     {
         let mut insert = tx
@@ -402,7 +412,7 @@ fn write_tradb(
             .map_err(e)?;
         for (k, r) in records.iter().enumerate() {
             let s = scale_of(scales, r.channel);
-            let step_v = s.tr_mv * 1e-3;
+            let step_v = tr_mv(r) * 1e-3;
             let data: Vec<u8> = (r.samples_v.iter())
                 .flat_map(|v| {
                     let q = (v / step_v).round().clamp(-32767.0, 32767.0) as i16;
@@ -414,7 +424,7 @@ fn write_tradb(
                     k as i64 + 1,
                     steps(r.time_s, 1.0 / info.time_base),
                     r.trai,
-                    param_id(r.channel),
+                    k as i64 + 2,
                     r.channel,
                     r.pretrigger as i64,
                     steps(r.threshold_v, s.adc_uv * 1e-6),
