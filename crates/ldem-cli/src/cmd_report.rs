@@ -1,7 +1,9 @@
 //! `ldem report RUN_DIR` and `ldem report --compare RUN_DIR… [--out DIR]`: (re)draws the figures
 //! of a finished or interrupted run into `RUN_DIR/plots/` and writes `RUN_DIR/report.html`, or
 //! overlays several runs in `DIR/plots/` and `DIR/report.html` (default `runs/compare`); a
-//! study folder (`study.csv`, no `summary.json`) gets its study report.
+//! study folder (`study.csv`, no `summary.json`) gets its study report. A laboratory test's
+//! `.pridb` among the runs compared is analysed first into `DIR/lab-STEM/`, and the AE figures
+//! then put each test on its own normalised time.
 //!
 //! What was drawn and every problem met (a missing or truncated file) are printed; the command
 //! fails when a run folder does not exist or when nothing at all could be drawn.
@@ -97,9 +99,56 @@ pub fn print_outcome(out: &ReportOutcome) {
     }
 }
 
+/// Whether `p` names a laboratory test's Vallen hits, which `--compare` analyses first.
+fn is_pridb(p: &Path) -> bool {
+    p.extension().is_some_and(|e| e == "pridb")
+}
+
+/// The laboratory test of `pridb` analysed into `out_dir/lab-STEM` with the analysis's defaults
+/// (its features from the `.tradb` of the same name beside it, when there is one, as a run's
+/// are from its records): the folder to compare.
+fn analyse_laboratory(pridb: &Path, out_dir: &Path) -> Result<PathBuf> {
+    let stem = pridb
+        .file_stem()
+        .map_or("test".into(), |s| s.to_string_lossy());
+    let dir = out_dir.join(format!("lab-{stem}"));
+    std::fs::create_dir_all(&dir)?;
+    let tradb = pridb.with_extension("tradb");
+    let test = ldem_ae::analyze::LabTest {
+        pridb: pridb.to_path_buf(),
+        tradb: tradb.is_file().then_some(tradb),
+        ..Default::default()
+    };
+    let opts = ldem_ae::analyze::AnalyzeOptions::default();
+    let s = ldem_ae::analyze::analyze_lab(&test, &dir, &opts)?;
+    let hits: usize = s.sensors.iter().map(|x| x.hits).sum();
+    let from = match &test.tradb {
+        Some(t) => format!("features from {}", t.display()),
+        None => "the features it stored".to_string(),
+    };
+    println!(
+        "laboratory test {}: {hits} hits on {} channels ({from}) analysed into {}",
+        pridb.display(),
+        s.sensors.len(),
+        dir.display()
+    );
+    Ok(dir)
+}
+
 /// Runs `ldem report`.
-pub fn run(args: ReportArgs) -> Result<()> {
-    for d in &args.run_dirs {
+pub fn run(mut args: ReportArgs) -> Result<()> {
+    if !args.compare {
+        if let Some(p) = args.run_dirs.iter().find(|d| is_pridb(d)) {
+            bail!(
+                "{}: a laboratory test's hits go beside a run: `ldem report --compare RUN_DIR \
+                 {}`, or analyse them alone with `ldem ae analyze --pridb {} --out DIR`",
+                p.display(),
+                p.display(),
+                p.display()
+            );
+        }
+    }
+    for d in args.run_dirs.iter().filter(|d| !is_pridb(d)) {
         check_run_dir(d)?;
     }
     let opts = args.options();
@@ -119,6 +168,12 @@ pub fn run(args: ReportArgs) -> Result<()> {
                  comparison would replace; give another folder (default {DEFAULT_COMPARE_DIR})",
                 d.display()
             );
+        }
+        for d in args.run_dirs.iter_mut().filter(|d| is_pridb(d)) {
+            if !d.is_file() {
+                bail!("{}: no such .pridb", d.display());
+            }
+            *d = analyse_laboratory(d, &out_dir)?;
         }
         ldem_report::compare(&args.run_dirs, &out_dir, &opts)?
     } else {

@@ -539,3 +539,47 @@ fn acquisition_keys_are_checked() {
         ],
     );
 }
+
+/// `ldem report --compare RUN_DIR LAB.pridb --out DIR`: the laboratory test is analysed into
+/// `DIR/lab-sample/` (its features from the `.tradb` beside it), and the AE figures draw both,
+/// each series labelled with its test, the time of each over its own end (the demo's 0.02 s
+/// run and the plate's 4 s test on one axis), with the amplitude distribution and b-values.
+#[test]
+fn report_compare_puts_a_laboratory_test_beside_a_run() {
+    let scratch = tmp("vallen-compare");
+    let run = scratch.join("run");
+    let deck = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/demo.toml");
+    assert_ok(&ldem_run(&deck, &run, &[]));
+    let out = scratch.join("cmp");
+    let pridb = data("sample.pridb");
+    let done = ldem(&[
+        "report",
+        "--compare",
+        run.to_str().unwrap(),
+        pridb.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_ok(&done);
+    let summary: Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("lab-sample/ae/ae_summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(summary["laboratory"]["features_from"], "tradb");
+    for (figure, axis) in [
+        ("ae_cumulative_hits", "normalised time"),
+        ("ae_cumulative_energy", "normalised time"),
+        ("ae_amplitude_time", "normalised time"),
+        ("ae_amplitude_distribution", "dB_AE re 1 uV"),
+    ] {
+        let svg = std::fs::read_to_string(out.join(format!("plots/{figure}.svg"))).unwrap();
+        assert!(svg.contains(axis), "{figure}: {axis}");
+        assert!(svg.contains("laboratory: sample.pridb: ch1"), "{figure}");
+        assert!(svg.contains("Demo: coarse Brazilian disk: S1"), "{figure}");
+    }
+    // alone, a .pridb is not a run folder
+    assert_refused(
+        &ldem(&["report", pridb.to_str().unwrap()]),
+        &["--compare", "ldem ae analyze --pridb"],
+    );
+}

@@ -191,7 +191,7 @@ pub fn compare(
 
 /// The file stems of every figure a report can draw, in the order of the page. In compare mode
 /// a figure drawn once per run ends in `_1`, `_2`, … (`damage_locations_2`).
-pub const FIGURES: [&str; 15] = [
+pub const FIGURES: [&str; 16] = [
     "load_displacement",
     "energy_balance",
     "ae_signals",
@@ -205,6 +205,7 @@ pub const FIGURES: [&str; 15] = [
     "ae_cumulative_energy",
     "ae_amplitude_time",
     "ae_located_events",
+    "ae_amplitude_distribution",
     "ae_bvalue",
     "ae_ra_af",
 ];
@@ -261,6 +262,7 @@ fn builders(has_ae: bool, only_ae: bool) -> Vec<Builder> {
             figures::ae_cumulative as Builder,
             figures::ae_amplitude_time,
             figures::ae_located_events,
+            figures::ae_amplitude_distribution,
             figures::ae_bvalue,
             figures::ae_ra_af,
         ]);

@@ -295,6 +295,7 @@ fn ae_files_with_only_their_header_say_they_have_no_rows() {
         [
             "ae/cumulative.csv has no rows: no cumulative-hits or hit-energy figure",
             "ae/hits.csv has no rows: no hit-amplitude figure",
+            "ae/hits.csv has no rows: no amplitude-distribution figure",
             "ae/bvalue_time.csv has no rows: no b-value figure",
             "ae/hits.csv has no rows: no RA–AF figure",
         ]
@@ -304,6 +305,7 @@ fn ae_files_with_only_their_header_say_they_have_no_rows() {
         "ae_cumulative_hits",
         "ae_cumulative_energy",
         "ae_amplitude_time",
+        "ae_amplitude_distribution",
         "ae_bvalue",
         "ae_ra_af",
     ];

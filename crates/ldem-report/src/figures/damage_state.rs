@@ -162,11 +162,12 @@ impl FinalPanel {
     }
 }
 
-/// The last snapshot of every run as a panel, and why a run has none.
+/// The last snapshot of every run as a panel, and why a run has none (a laboratory test, which
+/// has no lattice, is left out).
 fn final_panels(ctx: &mut Ctx) -> (Vec<FinalPanel>, Vec<String>) {
     let mut finals = Vec::new();
     let mut reasons = Vec::new();
-    for i in 0..ctx.runs.len() {
+    for i in (0..ctx.runs.len()).filter(|&i| !ctx.runs[i].laboratory) {
         match final_panel(ctx, i) {
             Ok(f) => finals.extend(f),
             Err(why) => reasons.push(why),

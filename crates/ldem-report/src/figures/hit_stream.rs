@@ -8,8 +8,8 @@ use super::*;
 /// Hit amplitude (dB) against time, one series per sensor and run.
 pub fn ae_amplitude_time(ctx: &mut Ctx) -> Built {
     let runs = ae_runs(ctx);
-    let tu = time_unit(ctx.runs);
-    let (layers, amp, tmax, fmax) = amplitude_series(ctx, &runs, &tu);
+    let tf = TimeFrame::of(ctx);
+    let (layers, amp, tmax, fmax) = amplitude_series(ctx, &runs, &tf);
     if amp.is_empty() {
         let unusable = "has no hit with a time and an amplitude";
         return Err(why_no_ae_figure(
@@ -25,23 +25,23 @@ pub fn ae_amplitude_time(ctx: &mut Ctx) -> Built {
         format!("hit amplitude ({})", unit.as_deref().unwrap_or("dB")),
         amp.lo - margin..amp.hi + margin,
     );
-    let load = load_axis(ctx, &runs, &tu, fmax).filter(|_| fmax > 0.0);
+    let load = tf.load_axis(ctx, &runs, fmax);
     Ok(vec![Figure::single(
         "ae_amplitude_time",
         "AE hit amplitude against time",
         "The peak amplitude of every AE hit of ae/hits.csv against the time it starts, one colour \
          per sensor, in dB of the unit ae_summary.json gives (dB_AE re 1 µV with a sensitivity, \
          else dB re 1 µm/s²), with the load on the right axis.",
-        Panel::new(Axis::time(&tu, tmax), y)
+        Panel::new(tf.axis("time", tmax), y)
             .with(layers)
             .right(load),
     )])
 }
 
-/// The hits of each sensor of the AE runs `runs` as (time in the unit `tu`, amplitude) points,
-/// the extent of their amplitudes, and the latest time (s) and largest load (N) of the runs
-/// that have them.
-fn amplitude_series(ctx: &Ctx, runs: &[usize], tu: &Unit) -> (Vec<Layer>, Extent, f64, f64) {
+/// The hits of each sensor of the AE runs `runs` as (time on the clock `tf`, amplitude) points,
+/// the extent of their amplitudes, and the latest time (on the axis) and largest load (N) of
+/// the runs that have them.
+fn amplitude_series(ctx: &Ctx, runs: &[usize], tf: &TimeFrame) -> (Vec<Layer>, Extent, f64, f64) {
     let mut layers = Vec::new();
     let (mut amp, mut tmax, mut fmax) = (Extent::EMPTY, 0.0f64, 0.0f64);
     for &i in runs {
@@ -53,22 +53,24 @@ fn amplitude_series(ctx: &Ctx, runs: &[usize], tu: &Unit) -> (Vec<Layer>, Extent
         else {
             continue;
         };
+        let f = tf.factor(r);
         for s in distinct(sensor) {
             let pts: Vec<(f64, f64)> = (0..h.rows)
-                .filter(|&j| sensor[j] == s && t[j].is_finite() && a[j].is_finite())
-                .map(|j| (t[j], a[j]))
+                .filter(|&j| sensor[j] == s && (t[j] * f).is_finite() && a[j].is_finite())
+                .map(|j| (t[j] * f, a[j]))
                 .collect();
             for p in &pts {
                 tmax = tmax.max(p.0);
                 amp.add(p.1);
             }
-            let pts = pts.into_iter().map(|(t, v)| (t * tu.factor, v)).collect();
             let label = format!("{}{s}", run_prefix(ctx, r));
             layers.push(Layer::points(label, pts, color(layers.len()), 3));
         }
         if let Some(l) = &r.load {
             fmax = fmax.max(bounds(&l.force).map_or(0.0, |b| b.1));
-            tmax = tmax.max(bounds(&l.time).map_or(0.0, |b| b.1));
+            if !tf.normalised() {
+                tmax = tmax.max(bounds(&l.time).map_or(0.0, |b| b.1 * f));
+            }
         }
     }
     (layers, amp, tmax, fmax)

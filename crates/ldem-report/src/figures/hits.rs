@@ -11,13 +11,13 @@ use super::*;
 /// (docs/user-guide.md, "Read the hits' energy, not their count").
 pub fn ae_cumulative(ctx: &mut Ctx) -> Built {
     let runs = ae_runs(ctx);
-    let tu = time_unit(ctx.runs);
-    let s = cumulative_series(ctx, &runs, &tu);
+    let tf = TimeFrame::of(ctx);
+    let s = cumulative_series(ctx, &runs, &tf);
     if s.counts.is_empty() {
         return Err(why_no_ae(ctx, AeFile::Cumulative));
     }
-    let load = load_axis(ctx, &runs, &tu, s.fmax).filter(|_| s.fmax > 0.0);
-    let time = Axis::time(&tu, s.tmax);
+    let load = tf.load_axis(ctx, &runs, s.fmax);
+    let time = tf.axis("time", s.tmax);
     let hits = Axis::new("cumulative hits", from_zero(0.0, s.nmax));
     let mut out = vec![Figure::single(
         "ae_cumulative_hits",
@@ -52,7 +52,7 @@ pub fn ae_cumulative(ctx: &mut Ctx) -> Built {
 struct AeCumulative {
     counts: Vec<Layer>,
     energies: Vec<Layer>,
-    /// the latest time, s
+    /// the latest time, on the axis
     tmax: f64,
     nmax: f64,
     /// the log10 of the energies
@@ -62,7 +62,7 @@ struct AeCumulative {
 }
 
 /// The cumulative hits and hit energy of each source of the AE runs `runs`.
-fn cumulative_series(ctx: &Ctx, runs: &[usize], tu: &Unit) -> AeCumulative {
+fn cumulative_series(ctx: &Ctx, runs: &[usize], tf: &TimeFrame) -> AeCumulative {
     let mut s = AeCumulative {
         counts: Vec::new(),
         energies: Vec::new(),
@@ -83,12 +83,13 @@ fn cumulative_series(ctx: &Ctx, runs: &[usize], tu: &Unit) -> AeCumulative {
         };
         let energy = c.col("cumulative_energy");
         let src = sources(c);
+        let f = tf.factor(r);
         for name in distinct(&src) {
             let mut rows: Vec<usize> = (0..c.rows).filter(|&j| src[j] == name).collect();
             rows.sort_by(|&a, &b| t[a].total_cmp(&t[b]));
-            let pts: Vec<(f64, f64)> = rows.iter().map(|&j| (t[j] * tu.factor, n[j])).collect();
-            if let Some(&j) = rows.last() {
-                s.tmax = s.tmax.max(t[j]);
+            let pts: Vec<(f64, f64)> = rows.iter().map(|&j| (t[j] * f, n[j])).collect();
+            if let Some(&j) = rows.last().filter(|_| f.is_finite()) {
+                s.tmax = s.tmax.max(t[j] * f);
             }
             s.nmax = s
                 .nmax
@@ -97,7 +98,7 @@ fn cumulative_series(ctx: &Ctx, runs: &[usize], tu: &Unit) -> AeCumulative {
             if let Some(e) = energy.filter(|_| name != "catalogue") {
                 let logs: Vec<(f64, f64)> = (rows.iter())
                     .filter(|&&j| e[j] > 0.0 && e[j].is_finite())
-                    .map(|&j| (t[j] * tu.factor, e[j].log10()))
+                    .map(|&j| (t[j] * f, e[j].log10()))
                     .collect();
                 if let Some(b) = bounds(logs.iter().map(|p| &p.1)) {
                     (s.energy.lo, s.energy.hi) = (s.energy.lo.min(b.0), s.energy.hi.max(b.1));
@@ -128,10 +129,10 @@ fn marks(pts: &[(f64, f64)], c: RGBColor) -> Option<Layer> {
 
 /// The b-value of each sensor's hits and of the catalogue over time.
 pub fn ae_bvalue(ctx: &mut Ctx) -> Built {
-    let tu = time_unit(ctx.runs);
+    let tf = TimeFrame::of(ctx);
     let mut layers = Vec::new();
     let (mut tmax, mut blo, mut bhi) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
-    for (k, (label, pts)) in bvalue_series(ctx, &tu).into_iter().enumerate() {
+    for (k, (label, pts)) in bvalue_series(ctx, &tf).into_iter().enumerate() {
         for p in &pts {
             tmax = tmax.max(p.0);
             let s = if p.2.is_finite() { p.2 } else { 0.0 };
@@ -155,7 +156,7 @@ pub fn ae_bvalue(ctx: &mut Ctx) -> Built {
         return Err(why_no_ae(ctx, AeFile::Bvalue));
     }
     let panel = Panel::new(
-        Axis::of("end of the window", &tu, 0.0..tmax.max(1e-300) * 1.03),
+        tf.axis("end of the window", tmax * 1.03),
         Axis::new("b-value", padded(blo.min(bhi), bhi, 0.08)),
     );
     Ok(vec![Figure::single(
@@ -172,8 +173,8 @@ pub fn ae_bvalue(ctx: &mut Ctx) -> Built {
 type Windows = Vec<(f64, f64, f64)>;
 
 /// The b-values of each source of `ae/bvalue_time.csv` of every AE run, labelled, with the
-/// windows' end times in the unit `tu`.
-fn bvalue_series(ctx: &Ctx, tu: &Unit) -> Vec<(String, Windows)> {
+/// windows' end times on the clock `tf`.
+fn bvalue_series(ctx: &Ctx, tf: &TimeFrame) -> Vec<(String, Windows)> {
     let mut out = Vec::new();
     for &i in &ae_runs(ctx) {
         let r = &ctx.runs[i];
@@ -185,12 +186,13 @@ fn bvalue_series(ctx: &Ctx, tu: &Unit) -> Vec<(String, Windows)> {
         };
         let sig = c.col("sigma");
         let src = sources(c);
+        let f = tf.factor(r);
         for s in distinct(&src) {
             let mut pts: Windows = (0..c.rows)
-                .filter(|&j| src[j] == s && b[j].is_finite() && t[j].is_finite())
+                .filter(|&j| src[j] == s && b[j].is_finite() && (t[j] * f).is_finite())
                 .map(|j| {
                     let sigma = sig.map(|x| x[j]).unwrap_or(f64::NAN);
-                    (t[j] * tu.factor, b[j], sigma)
+                    (t[j] * f, b[j], sigma)
                 })
                 .collect();
             if pts.is_empty() {

@@ -10,6 +10,7 @@
 //! | `hits` | the AE analysis: cumulative hits and hit energy, b-value over time, RA–AF |
 //! | `projection` | the specimen's bounds and its projections, which the damage figures share |
 //! | `hit_stream` | hit amplitude against time, located events over the catalogue |
+//! | `amplitudes` | the amplitude distribution of the hits, with their b-values |
 //!
 //! Each builder fills in the figure description of `fig` ([`Figure`]) for each figure it can
 //! draw, or returns the reason it drew none. In compare mode (several runs) the series of each
@@ -25,6 +26,7 @@ use plotters::prelude::*;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+mod amplitudes;
 mod curves;
 mod damage;
 mod damage_state;
@@ -34,6 +36,7 @@ mod hits;
 mod projection;
 mod signals;
 
+pub use amplitudes::ae_amplitude_distribution;
 pub use curves::{energy_balance, load_displacement};
 pub use damage::{critical_strain_time, damage_coordinate_time, damage_locations};
 pub use damage_state::damage_state;
@@ -197,6 +200,65 @@ pub(crate) fn load_axis(ctx: &Ctx, runs: &[usize], tu: &Unit, fmax: f64) -> Opti
 
 // AE analysis figures (ae/)
 
+/// The clock of the AE figures over time. One run, or runs of one kind: their seconds in the
+/// unit that suits them. A laboratory test beside a simulated one (their clocks 10³–10⁴ apart):
+/// each one's time over its own end, `t_ref` (a run's duration or failure time, a test's last hit
+/// or `--end-time`), so that both span 0 to 1.
+pub(crate) struct TimeFrame {
+    pub unit: Unit,
+    normalised: bool,
+}
+
+impl TimeFrame {
+    pub fn of(ctx: &Ctx) -> TimeFrame {
+        let lab = ctx.runs.iter().filter(|r| r.laboratory).count();
+        let normalised = lab > 0 && lab < ctx.runs.len();
+        // a laboratory test alone has no history: the unit of its end
+        let ends = ctx.runs.iter().filter_map(|r| r.t_ref);
+        let unit = match time_unit(ctx.runs) {
+            u if u.factor == 1.0 && lab == ctx.runs.len() => si_unit(ends.fold(0.0, f64::max), "s"),
+            u => u,
+        };
+        TimeFrame { unit, normalised }
+    }
+
+    /// Whether each run's time is over its own end.
+    pub fn normalised(&self) -> bool {
+        self.normalised
+    }
+
+    /// The factor from the seconds of run `r` to the axis (NaN for a run with no end, which
+    /// a normalised axis cannot place).
+    pub fn factor(&self, r: &Run) -> f64 {
+        match (self.normalised, r.t_ref) {
+            (false, _) => self.unit.factor,
+            (true, Some(t)) if t > 0.0 => 1.0 / t,
+            _ => f64::NAN,
+        }
+    }
+
+    /// The axis of `quantity` (a time) from 0 to `max`, in the axis's units.
+    pub fn axis(&self, quantity: &str, max: f64) -> Axis {
+        let range = 0.0..max.max(1e-300);
+        if self.normalised {
+            Axis::new(
+                format!("normalised {quantity} (t / t_end of each test)"),
+                range,
+            )
+        } else {
+            Axis::of(quantity, &self.unit, range)
+        }
+    }
+
+    /// The loads of `runs` on the right axis, on a clock of seconds only (a normalised one
+    /// would put a run's load beside another test's hits).
+    pub fn load_axis(&self, ctx: &Ctx, runs: &[usize], fmax: f64) -> Option<Secondary> {
+        (!self.normalised && fmax > 0.0)
+            .then(|| load_axis(ctx, runs, &self.unit, fmax))
+            .flatten()
+    }
+}
+
 /// The runs with an AE analysis (`ae/`).
 pub(crate) fn ae_runs(ctx: &Ctx) -> Vec<usize> {
     (0..ctx.runs.len())
@@ -252,11 +314,17 @@ pub(crate) fn distinct(v: &[String]) -> Vec<String> {
     out
 }
 
-/// The unit `ae/ae_summary.json` gives the column `key` in (`"units"`), from the first of `runs`
-/// that says.
+/// The unit `ae/ae_summary.json` gives the column `key` in (`"units"`), from the runs of `runs`
+/// that say: one, or each distinct one in turn joined by " | " (a run in m/s² beside a test in
+/// volts).
 pub(crate) fn ae_unit(ctx: &Ctx, runs: &[usize], key: &str) -> Option<String> {
-    runs.iter().find_map(|&i| {
-        let summary = ctx.runs[i].ae.as_ref()?.summary.as_ref()?;
-        summary.units.get(key).cloned()
-    })
+    let units: Vec<String> = distinct(
+        &(runs.iter())
+            .filter_map(|&i| {
+                let summary = ctx.runs[i].ae.as_ref()?.summary.as_ref()?;
+                summary.units.get(key).cloned()
+            })
+            .collect::<Vec<_>>(),
+    );
+    (!units.is_empty()).then(|| units.join(" | "))
 }
