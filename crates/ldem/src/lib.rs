@@ -40,7 +40,7 @@
 //! # The layers
 //! The modules are layers, each importing only those listed before it:
 //! `error` → `deck` → `geometry` → `material` → `loading` → `model` → `parallel` → `solver` →
-//! `run` → `study` and `bench`; `sys` (the calls into the operating
+//! `green` (the reciprocal runs of virtual AE) → `run` → `study` and `bench`; `sys` (the calls into the operating
 //! system) stands below them all, [`presets`] beside them (deck texts). Unsafe code is denied
 //! but in `sys`, the solver's views (`solver/view.rs`) and its SIMD kernels (`solver/simd/`);
 //! `tests/layers.rs` checks that no two modules import each other in a cycle. The white-box tests,
@@ -55,6 +55,7 @@ pub mod bench;
 pub mod deck;
 pub mod error;
 pub(crate) mod geometry;
+pub(crate) mod green;
 pub(crate) mod loading;
 pub mod material;
 pub(crate) mod model;
@@ -71,6 +72,9 @@ mod tests;
 pub use bench::{run_bench, run_reference, BenchResult, ReferenceResult};
 pub use deck::Deck;
 pub use error::{ModelError, RunError};
+pub use green::{
+    at_rest, impulse_response, sensor_green, GreenFunctions, GreenLength, Probe, IMPULSE_VELOCITY,
+};
 pub use ldem_format as format;
 pub use ldem_format::files::LOCK_FILE;
 pub use ldem_format::Summary;

@@ -1,0 +1,166 @@
+//! The reciprocal runs of virtual AE (`ldem::green`, issue 36): reciprocity of the explicit,
+//! damped lattice (test 1), and a sensor's direct record of a force pulse at a node against
+//! the one synthesised from its Green's function (test 2).
+
+use ldem::{at_rest, impulse_response, Deck, Model, Probe, Solver, State};
+
+/// A small damped prism, its bottom held, its sensor on a side face; `extra` adds to the deck.
+fn prism(extra: &str) -> Model {
+    let text = format!(
+        r#"
+[lattice]
+module_length = 0.01
+modules = [4, 4, 6]
+
+[material]
+young_modulus = 30e9
+poisson_ratio = 0.25
+density = 2400.0
+fracture_energy = 30.0
+critical_strain = 1e-4
+mesh_perturbation_cv = 0.05
+
+[solver]
+damping = 2e3
+duration = 1e-3
+
+[[boundary]]
+name = "bottom"
+nodes = {{ face = "z-" }}
+uz = "fixed"
+
+[[sensor]]
+name = "S1"
+at = [0.0, 0.02, 0.04]
+{extra}
+"#
+    );
+    Model::build(&Deck::parse(&text, &[]).unwrap()).unwrap()
+}
+
+/// The node of `model` nearest to `p`.
+fn nearest(model: &Model, p: [f64; 3]) -> u32 {
+    let d = |x: &[f64; 3]| (0..3).map(|k| (x[k] - p[k]).powi(2)).sum::<f64>();
+    (0..model.x0.len())
+        .min_by(|&a, &b| d(&model.x0[a]).total_cmp(&d(&model.x0[b])))
+        .unwrap() as u32
+}
+
+/// Test 1: the velocity at B along `d_B` after a unit impulse at A along `d_A` equals the
+/// velocity at A along `d_A` after one at B along `d_B`, step for step over 1 500 steps (the
+/// waves cross the prism some 40 times), on the perturbed, damped lattice with its bottom held:
+/// within 5e-6 of the largest response (measured 9e-7), the round-off of the positions at the
+/// impulse's speed (`ldem::IMPULSE_VELOCITY` says why: it scales as 1/speed, 9e-5 at 1e-5 m/s);
+/// a pair of points not in reciprocity (B along another direction) differs by far more.
+#[test]
+fn the_damped_lattice_is_reciprocal_step_for_step() {
+    let model = at_rest(&prism(""));
+    let (a, b) = (
+        nearest(&model, [0.01, 0.02, 0.03]),
+        nearest(&model, [0.03, 0.01, 0.05]),
+    );
+    let (da, db) = ([1.0, 0.0, 0.0], [0.0, 0.6, 0.8]);
+    let probe = |n, d| Probe {
+        plus: n,
+        minus: None,
+        direction: d,
+    };
+    let steps = 1500;
+    let ab = impulse_response(&model, a, da, &[probe(b, db)], steps);
+    let ba = impulse_response(&model, b, db, &[probe(a, da)], steps);
+    let peak = ab.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(peak > 0.0);
+    let worst = ab
+        .iter()
+        .zip(&ba)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "reciprocity: largest difference {:e} of the peak",
+        worst / peak
+    );
+    assert!(
+        worst <= 5e-6 * peak,
+        "largest difference {:e} of {peak:e}",
+        worst / peak
+    );
+    let other = impulse_response(&model, b, [1.0, 0.0, 0.0], &[probe(a, da)], steps);
+    let apart = ab
+        .iter()
+        .zip(&other)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        apart > 0.1 * peak,
+        "another direction differs: {:e}",
+        apart / peak
+    );
+}
+
+/// Test 2: a force pulse on one node (a triangle of 10 µs and 1 N along z, some 1e-9 strain)
+/// recorded by the sensor in the dynamic run, against the record synthesised from the sensor's
+/// Green's function: by reciprocity, the velocity at the node after a unit impulse at the sensor,
+/// `g`, gives the sensor's acceleration `a_n = Σ_m g[n−m] (F_m − F_{m−1}) / (1 − D_f·Δt/2)` (the
+/// last factor: an impulse given as a velocity, not as a force over the first step). Arrival
+/// (the first sample above 1 % of the peak) within one sample and the peak within 5 %, the
+/// issue's bounds; the two agree in fact to the round-off of test 1 (within 5e-6 of the peak,
+/// measured 8e-7).
+#[test]
+fn a_sensors_record_of_a_force_pulse_is_its_green_function_convolved_with_it() {
+    let point = [0.02, 0.02, 0.03];
+    let load = format!(
+        "[[load]]\nname = \"pulse\"\nnodes = {{ nearest = {point:?} }}\nforce = [0.0, 0.0, 1.0]\n\
+         ramp = [[0.0, 0.0], [5e-6, 1.0], [1e-5, 0.0]]\n"
+    );
+    let direct = prism(&load);
+    let node = nearest(&direct, point);
+    let steps = 1200;
+    let mut solver = Solver::new(&direct);
+    let mut state = State::new(&direct);
+    let (mut recorded, mut force) = (Vec::new(), Vec::new());
+    let ramp = |t: f64| (t / 5e-6).min(2.0 - t / 5e-6).max(0.0);
+    let mut events = Vec::new();
+    for _ in 0..steps {
+        force.push(ramp(state.time));
+        solver.step(&mut state, false, &mut events);
+        recorded.push(solver.measures.sensor_acceleration[0]);
+    }
+    let rest = at_rest(&direct);
+    let s = &rest.sensors[0];
+    let probe = Probe {
+        plus: node,
+        minus: None,
+        direction: [0.0, 0.0, 1.0],
+    };
+    let g = impulse_response(&rest, s.node, s.direction, &[probe], steps);
+    let c = 0.5 * direct.damping * direct.time_step;
+    let synthesised: Vec<f64> = (0..steps)
+        .map(|n| {
+            (0..=n)
+                .map(|m| g[n - m] * (force[m] - if m > 0 { force[m - 1] } else { 0.0 }))
+                .sum::<f64>()
+                / (1.0 - c)
+        })
+        .collect();
+    let peak = |x: &[f64]| x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let (pd, ps) = (peak(&recorded), peak(&synthesised));
+    assert!(pd > 0.0);
+    let arrival = |x: &[f64], p: f64| x.iter().position(|v| v.abs() > 0.01 * p).unwrap();
+    let (ad, at) = (arrival(&recorded, pd), arrival(&synthesised, ps));
+    assert!(ad.abs_diff(at) <= 1, "arrivals {ad} and {at}");
+    assert!((ps / pd - 1.0).abs() < 0.05, "peaks {pd} and {ps}");
+    let worst = recorded
+        .iter()
+        .zip(&synthesised)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "superposition: arrivals {ad}, {at}; peaks {pd:e}, {ps:e}; largest difference {:e}",
+        worst / pd
+    );
+    assert!(
+        worst < 5e-6 * pd,
+        "largest difference {:e} of the peak",
+        worst / pd
+    );
+}
