@@ -260,6 +260,7 @@ pub fn unlocated(why: &str) -> (LocationSummary, Vec<Located>) {
         error_median_m: None,
         error_p90_m: None,
         note: Some(why.to_string()),
+        clusters_located: 0,
     };
     (summary, Vec::new())
 }
@@ -280,7 +281,14 @@ pub fn locate_at(
         .iter()
         .filter_map(|l| l.matched.map(|m| m.1))
         .collect();
+    let mut matched: Vec<usize> = located
+        .iter()
+        .filter_map(|l| l.matched.map(|m| m.0))
+        .collect();
+    matched.sort_unstable();
+    matched.dedup();
     let summary = LocationSummary {
+        clusters_located: matched.len(),
         speed_m_per_s: speed,
         sensors: pos.len(),
         dimension: if plane.is_some() { 2 } else { 3 },

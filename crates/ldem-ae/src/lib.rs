@@ -16,6 +16,9 @@
 //! | [`catalogue`] | the simulation's bar-event catalogue: space–time clustering into AE events and their magnitudes |
 //! | [`io`] | reading the CSV inputs (waveforms, arrivals, event catalogues, numeric columns) |
 //! | [`analyze`] | the analysis of a run folder, writing `RUN_DIR/ae/` |
+//! | [`synth`] | virtual AE at laboratory time: ruptures through the sensors' Green's functions, placed at a time scale |
+//! | [`vallen`] | Vallen's files: `.pridb`, `.tradb`, `.trfdb` read, a run's hits written |
+//! | [`chain`] | each sensor's acquisition chain from its deck keys |
 //! | [`error`] | the crate's error type |
 //!
 //! Units are SI unless a name says otherwise (`_db`, `_eu`, `_nvs`). Functions never panic on bad
@@ -36,6 +39,7 @@ pub mod io;
 pub mod locate;
 pub mod pickers;
 pub mod rafa;
+pub mod synth;
 pub mod vallen;
 
 pub use error::AeError;

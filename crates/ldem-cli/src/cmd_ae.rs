@@ -161,6 +161,15 @@ pub struct AnalyzeArgs {
     /// The time a laboratory test's normalised time divides by, s [default: its last hit's]
     #[arg(long = "end-time", requires = "pridb")]
     pub end_time: Option<f64>,
+    /// Synthesise the run's AE at laboratory time: laboratory seconds per simulated second
+    /// (each cluster of ruptures at F times its time, through the sensors' Green's functions),
+    /// and analyse that record in place of sensors.csv [default: the direct record]
+    #[arg(long = "time-scale", conflicts_with = "pridb")]
+    pub time_scale: Option<f64>,
+    /// The noise floor of the synthesised record, m/s² (RMS) [default: the direct record's
+    /// before the first bar event]
+    #[arg(long = "noise-rms", requires = "time_scale")]
+    pub noise_rms: Option<f64>,
     /// Threshold, m/s², for every sensor; default: a sensor's deck `acquisition.threshold`,
     /// else 2 × its peak noise before the first bar event
     #[arg(long)]
@@ -595,7 +604,18 @@ fn analyze(a: AnalyzeArgs) -> Result<()> {
         .is_dir()
         .then(|| ldem::FolderLock::take(&run_dir, "ldem ae analyze"))
         .transpose()?;
-    let s = analyze_run(&run_dir, &opts)?;
+    let s = match a.time_scale {
+        Some(f) => {
+            if !(f.is_finite() && f >= 1.0) {
+                bail!("--time-scale {f}: give laboratory seconds per simulated second, at least 1");
+            }
+            if let Some(n) = a.noise_rms.filter(|n| !(n.is_finite() && *n >= 0.0)) {
+                bail!("--noise-rms {n}: give an acceleration >= 0 m/s^2");
+            }
+            crate::cmd_ae_synth::analyze(&run_dir, &opts, f, a.noise_rms)?
+        }
+        None => analyze_run(&run_dir, &opts)?,
+    };
     if ldem::format::files::is_run_folder(&run_dir) {
         crate::cmd_run::mark_made(&run_dir, "ae");
     }

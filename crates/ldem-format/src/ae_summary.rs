@@ -182,6 +182,10 @@ pub struct LocationSummary {
     pub error_p90_m: Option<f64>,
     /// Why nothing could be located, when so.
     pub note: Option<String>,
+    /// Catalogue events with a located event within the window (`matched` counts located
+    /// events, several of which may match one catalogue event).
+    #[serde(default)]
+    pub clusters_located: usize,
 }
 
 /// `ae/ae_summary.json`, with the analysis's options of type `O` (a JSON value for a reader
@@ -223,6 +227,44 @@ pub struct AeSummary<O = Value> {
     /// --pridb`), not from a run's sensors; absent for a run.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub laboratory: Option<LaboratoryTest>,
+    /// How the record analysed was synthesised at laboratory time (`time_scale`), when it was:
+    /// then `sensors`, `location` and `catalogue` describe that record; absent for the direct
+    /// record.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub synthesis: Option<Synthesis>,
+}
+
+/// The synthesised record of virtual AE at laboratory time (`ae_summary.json` `synthesis`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Synthesis {
+    /// Laboratory seconds per simulated second.
+    pub time_scale: f64,
+    /// The ruptures synthesised (bars that reached `ε_r`).
+    pub sources: usize,
+    /// Their clusters, each placed at `time_scale` × its time.
+    pub clusters: usize,
+    /// The length of the Green's functions, s: until the waves fell `green_decay_db` below
+    /// their peak, or the longest allowed.
+    #[serde(deserialize_with = "crate::num::nan_if_null")]
+    pub green_function_s: f64,
+    /// dB below the peak at which a Green's function ends.
+    pub green_decay_db: f64,
+    /// The steps of the reciprocal runs, all sensors together.
+    pub green_steps: usize,
+    /// Bytes the Green's functions of one sensor hold.
+    pub green_bytes: usize,
+    /// The synthesised record's length, s, and samples per sensor.
+    #[serde(deserialize_with = "crate::num::nan_if_null")]
+    pub record_s: f64,
+    pub record_samples: usize,
+    /// The noise floor added, per sensor, in the sensor's unit (m/s²).
+    pub noise_rms: Vec<f64>,
+    /// `"given"` or `"the direct record before the first event"`.
+    pub noise_from: String,
+    /// Wall-clock seconds of the reciprocal runs and of the synthesis.
+    #[serde(deserialize_with = "crate::num::nan_if_null")]
+    pub seconds: f64,
 }
 
 /// What a laboratory test's analysis read (`ae_summary.json` `laboratory`).

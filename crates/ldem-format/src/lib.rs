@@ -24,7 +24,7 @@ mod version;
 
 pub use ae_summary::{
     AeSummary, BEntry, BStats, CatalogueSummary, LaboratoryTest, LocationSummary, RaAfCounts,
-    SensorSummary,
+    SensorSummary, Synthesis,
 };
 pub use error::FormatError;
 pub use model::{

@@ -111,6 +111,7 @@ pub fn analyze_lab(
             }
             .to_string(),
         }),
+        synthesis: None,
     };
     out.summary(&summary)?;
     Ok(summary)

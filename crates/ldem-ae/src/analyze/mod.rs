@@ -100,6 +100,44 @@ pub fn remove_outputs(run_dir: &Path) -> std::io::Result<()> {
 pub fn analyze_run(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSummary, AeError> {
     options::check_options(opts)?;
     let inputs = Inputs::read(run_dir)?;
+    analyze_inputs(run_dir, inputs, opts, None)
+}
+
+/// A record synthesised at laboratory time ([`crate::synth`]), which the analysis reads in place
+/// of `sensors.csv`, with the run's bar events at laboratory time.
+pub struct Synthesised {
+    /// The sensors' synthesised records.
+    pub waves: WaveformSet,
+    /// The bar events, each at its laboratory time.
+    pub events: Vec<BarEvent>,
+    /// How they were made (`ae_summary.json` `synthesis`).
+    pub synthesis: ldem_format::Synthesis,
+}
+
+/// Analyses the synthesised record `s` of the run folder `run_dir` with `opts`, as
+/// [`analyze_run`] does its direct record, and writes `run_dir/ae/`.
+pub fn analyze_synthesised(
+    run_dir: &Path,
+    opts: &AnalyzeOptions,
+    s: Synthesised,
+) -> Result<AnalyzeSummary, AeError> {
+    options::check_options(opts)?;
+    let inputs = Inputs {
+        waves: Some(s.waves),
+        events: Some(s.events),
+        missing: Vec::new(),
+        warnings: Vec::new(),
+    };
+    analyze_inputs(run_dir, inputs, opts, Some(s.synthesis))
+}
+
+/// The analysis of `inputs`, written into `run_dir/ae/`.
+fn analyze_inputs(
+    run_dir: &Path,
+    inputs: Inputs,
+    opts: &AnalyzeOptions,
+    synthesis: Option<ldem_format::Synthesis>,
+) -> Result<AnalyzeSummary, AeError> {
     let out = Out {
         dir: run_dir.join("ae"),
     };
@@ -165,6 +203,7 @@ pub fn analyze_run(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSumma
         warnings,
         files,
         laboratory: None,
+        synthesis,
     };
     out.summary(&summary)?;
     Ok(summary)

@@ -1,0 +1,143 @@
+//! Virtual AE at laboratory time (docs/theory.md, "Virtual AE at laboratory time"): the record
+//! a sensor would give if each rupture's wave reached it alone, at the time a laboratory test
+//! would have it. A rupture is its bar losing its force `T` (the force at `ε_p`) over its
+//! rupture time `τ` (from `ε_p` to `ε_r`), which at the sensor gives
+//!
+//! `a(t) = T · (1/τ) ∫₀^τ g(t − t₀ − θ) dθ`,
+//!
+//! `g` the sensor's Green's function of the bar (its rate of elongation after a unit impulse at
+//! the sensor, by reciprocity: `ldem::green`), `t₀` the rupture's start. With the time scale `F`
+//! (laboratory seconds per simulated second) each cluster of ruptures starts at `F` times its
+//! simulated time and its members keep their offsets from it, so that each wave keeps its
+//! physical duration; `F = 1` places every rupture at its own time. The record carries a
+//! Gaussian noise floor, seeded for reproducibility.
+
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+
+/// One rupture: the `green`-th of a sensor's Green's functions, its force and its time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rupture {
+    /// Its bar's index among the Green's functions.
+    pub green: usize,
+    /// When the bar reached `ε_p`, simulated s.
+    pub start_s: f64,
+    /// Its rupture time (to `ε_r`), s (at least one sample).
+    pub duration_s: f64,
+    /// The force it loses, N.
+    pub force_n: f64,
+}
+
+/// The start of each rupture in laboratory time: its cluster's time (`cluster_time_s[c]` of the
+/// cluster `cluster_of[i]` it belongs to, or its own time when none) times `time_scale`, plus
+/// its offset from the cluster.
+pub fn laboratory_starts(
+    ruptures: &[Rupture],
+    cluster_of: &[Option<usize>],
+    cluster_time_s: &[f64],
+    time_scale: f64,
+) -> Vec<f64> {
+    (ruptures.iter().zip(cluster_of))
+        .map(|(r, c)| match c {
+            Some(c) => time_scale * cluster_time_s[*c] + (r.start_s - cluster_time_s[*c]),
+            None => time_scale * r.start_s,
+        })
+        .collect()
+}
+
+/// Adds the waves of `ruptures`, starting at `starts` (laboratory s), to `record` (samples every
+/// `dt` s from 0), each through its Green's function `green(r.green)` (sampled every `dt` from
+/// `dt/2`): the box mean of `g` over the rupture's samples, by prefix sums.
+pub fn add_ruptures<'g>(
+    record: &mut [f64],
+    dt: f64,
+    green: impl Fn(usize) -> &'g [f32],
+    ruptures: &[Rupture],
+    starts: &[f64],
+) {
+    let mut prefix: Vec<f64> = Vec::new();
+    for (r, &t0) in ruptures.iter().zip(starts) {
+        let g = green(r.green);
+        prefix.clear();
+        prefix.push(0.0);
+        let mut acc = 0.0;
+        for v in g {
+            acc += *v as f64;
+            prefix.push(acc);
+        }
+        let width = ((r.duration_s / dt).round() as usize).max(1);
+        let first = (t0 / dt).round() as usize;
+        let scale = r.force_n / width as f64;
+        // sample n sees g over [n − first − width + 1, n − first]
+        let last = (first + g.len() + width).min(record.len());
+        for (n, out) in record.iter_mut().enumerate().take(last).skip(first) {
+            let hi = (n - first + 1).min(g.len());
+            let lo = (n + 1).saturating_sub(first + width).min(g.len());
+            *out += scale * (prefix[hi] - prefix[lo]);
+        }
+    }
+}
+
+/// Adds a Gaussian noise of standard deviation `rms` to `record`, from the seed `seed`.
+pub fn add_noise(record: &mut [f64], rms: f64, seed: u64) {
+    if !(rms > 0.0 && rms.is_finite()) {
+        return;
+    }
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
+    let normal = Normal::new(0.0, rms).expect("a finite standard deviation");
+    for v in record {
+        *v += normal.sample(&mut rng);
+    }
+}
+
+/// The standard deviation of `x` about its mean (0 for fewer than two samples): the noise of a
+/// record before its first event.
+pub fn noise_rms(x: &[f64]) -> f64 {
+    if x.len() < 2 {
+        return 0.0;
+    }
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (x.len() - 1) as f64).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A rupture of one sample adds `T · g` shifted to its start; of three samples, the running
+    /// mean of `g` over three; a cluster's members keep their offsets at a time scale.
+    #[test]
+    fn a_rupture_adds_its_force_times_the_box_mean_of_its_green_function() {
+        let g: Vec<f32> = vec![1.0, 2.0, 4.0, 8.0];
+        let one = Rupture {
+            green: 0,
+            start_s: 0.0,
+            duration_s: 1.0,
+            force_n: 2.0,
+        };
+        let mut x = vec![0.0; 8];
+        add_ruptures(&mut x, 1.0, |_| &g, &[one], &[2.0]);
+        assert_eq!(x, [0.0, 0.0, 2.0, 4.0, 8.0, 16.0, 0.0, 0.0]);
+        let three = Rupture {
+            duration_s: 3.0,
+            force_n: 3.0,
+            ..one
+        };
+        let mut y = vec![0.0; 8];
+        add_ruptures(&mut y, 1.0, |_| &g, &[three], &[0.0]);
+        assert_eq!(y, [1.0, 3.0, 7.0, 14.0, 12.0, 8.0, 0.0, 0.0]);
+        let starts = laboratory_starts(
+            &[
+                one,
+                Rupture {
+                    start_s: 0.5,
+                    ..one
+                },
+            ],
+            &[Some(0), Some(0)],
+            &[0.4],
+            10.0,
+        );
+        assert_eq!(starts, [4.0 - 0.4, 4.0 + 0.1]);
+    }
+}

@@ -1,0 +1,223 @@
+//! `ldem ae analyze RUN_DIR --time-scale F`: the run's AE synthesised at laboratory time
+//! ([`ldem_ae::synth`]) and analysed in place of its direct record. The model is rebuilt from the
+//! run's `deck.toml` (the same seed gives the same lattice); each sensor's Green's functions come
+//! from one reciprocal run ([`ldem::sensor_green`]) for the bars that broke (`events.csv`); each
+//! rupture is its bar's force at `ε_p` (E·A·ε_p) lost over its time from `ε_p` to `ε_r`; the
+//! clusters of ruptures (the analysis's clustering) are placed at `F` times their time; the
+//! record carries the noise of the direct record before the first event, or `--noise-rms`.
+
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use ldem_ae::analyze::{analyze_synthesised, AnalyzeOptions, AnalyzeSummary, Synthesised};
+use ldem_ae::catalogue::{cluster_events, BarEvent, ClusterParams, EventKind, KindFilter};
+use ldem_ae::io::{Channel, WaveformSet};
+use ldem_ae::synth::{self, Rupture};
+
+/// The longest Green's function, s: twice the longest hit of the defaults (10 ms), so that a
+/// lightly damped specimen, whose waves take longer to fall 40 dB, still gives each rupture its
+/// whole hit, and a sensor's functions stay bounded (bars × this / the sample interval × 4 B).
+const GREEN_MAX_S: f64 = 0.02;
+
+/// The dB below their peak at which the Green's functions end.
+const GREEN_DECAY_DB: f64 = 40.0;
+
+/// The most samples of all the synthesised records together: 8 bytes each, held about three
+/// times over by the analysis (the record, its filtered copy, the features), 6 GB in all.
+const MAX_RECORD_SAMPLES: usize = 250_000_000;
+
+/// The run's ruptures as sources, the distinct bars that broke (the Green's functions' order),
+/// and for each rupture its index among `events`.
+struct Sources {
+    ruptures: Vec<Rupture>,
+    bars: Vec<u32>,
+    event_of: Vec<usize>,
+}
+
+/// The ruptures of `events` on `model`: each from its bar's damage event (or its rupture, when
+/// the bar broke within a step) to its rupture, losing E·A·ε_p.
+fn sources(model: &ldem::Model, events: &[BarEvent]) -> Result<Sources> {
+    let mut damaged_at = std::collections::HashMap::new();
+    for e in events.iter().filter(|e| e.kind == EventKind::Damage) {
+        damaged_at.entry(e.bar).or_insert(e.time_s);
+    }
+    let mut bars: Vec<u32> = Vec::new();
+    let (mut ruptures, mut event_of) = (Vec::new(), Vec::new());
+    for (i, e) in events
+        .iter()
+        .enumerate()
+        .filter(|(_, e)| e.kind == EventKind::Rupture)
+    {
+        let b = e.bar as usize;
+        if b >= model.ea.len() {
+            bail!(
+                "events.csv: bar {b} is not a bar of the model its deck.toml builds ({} bars)",
+                model.ea.len()
+            );
+        }
+        let start = damaged_at.get(&e.bar).copied().unwrap_or(e.time_s);
+        let green = match bars.iter().position(|&x| x as usize == b) {
+            Some(k) => k,
+            None => {
+                bars.push(b as u32);
+                bars.len() - 1
+            }
+        };
+        ruptures.push(Rupture {
+            green,
+            start_s: start,
+            duration_s: (e.time_s - start).max(model.time_step),
+            force_n: model.ea[b] * model.critical_strain[b],
+        });
+        event_of.push(i);
+    }
+    Ok(Sources {
+        ruptures,
+        bars,
+        event_of,
+    })
+}
+
+/// Each event at its laboratory time, and the clusters' count: a rupture of a cluster at `F`
+/// times the cluster's time plus its offset from it, any other event at `F` times its own.
+fn laboratory_events(
+    events: &[BarEvent],
+    src: &Sources,
+    opts: &AnalyzeOptions,
+    time_scale: f64,
+) -> Result<(Vec<BarEvent>, Vec<f64>, usize)> {
+    let params = ClusterParams {
+        radius_m: opts.cluster_radius_m,
+        time_s: opts.cluster_time_s,
+    };
+    let clusters = cluster_events(events, &params, KindFilter::Rupture)?;
+    let mut cluster_of = vec![None; events.len()];
+    for (c, cl) in clusters.iter().enumerate() {
+        for &m in &cl.members {
+            cluster_of[m] = Some(c);
+        }
+    }
+    let times: Vec<f64> = clusters.iter().map(|c| c.time_s).collect();
+    let place = |i: usize, t: f64| match cluster_of[i] {
+        Some(c) => time_scale * times[c] + (t - times[c]),
+        None => time_scale * t,
+    };
+    let lab: Vec<BarEvent> = (events.iter().enumerate())
+        .map(|(i, e)| BarEvent {
+            time_s: place(i, e.time_s),
+            ..e.clone()
+        })
+        .collect();
+    let of: Vec<Option<usize>> = src.event_of.iter().map(|&i| cluster_of[i]).collect();
+    let starts = synth::laboratory_starts(&src.ruptures, &of, &times, time_scale);
+    Ok((lab, starts, clusters.len()))
+}
+
+/// Synthesises the run `run_dir`'s AE at the time scale `time_scale` and analyses it.
+pub fn analyze(
+    run_dir: &Path,
+    opts: &AnalyzeOptions,
+    time_scale: f64,
+    noise: Option<f64>,
+) -> Result<AnalyzeSummary> {
+    let t0 = Instant::now();
+    let text = std::fs::read_to_string(run_dir.join("deck.toml")).with_context(|| {
+        format!(
+            "{}: the run's deck.toml, which the synthesis rebuilds",
+            run_dir.display()
+        )
+    })?;
+    let deck = ldem::Deck::parse(&text, &[])?;
+    let model = ldem::Model::build(&deck)?;
+    let events = ldem_ae::io::read_events_csv(&run_dir.join("events.csv"))?;
+    let direct = ldem_ae::io::read_waveform_csv(&run_dir.join("sensors.csv"))?;
+    let src = sources(&model, &events)?;
+    let (lab_events, starts, clusters) = laboratory_events(&events, &src, opts, time_scale)?;
+    let dt = 1.0 / direct.sample_rate_hz;
+    let stride = ((dt / model.time_step).round() as usize).max(1);
+    let length = ldem::GreenLength {
+        decay_db: GREEN_DECAY_DB,
+        max_steps: (GREEN_MAX_S / model.time_step).ceil() as usize,
+        stride,
+    };
+    let end = direct.time_s.last().copied().unwrap_or(0.0);
+    let first = events
+        .iter()
+        .map(|e| e.time_s)
+        .fold(f64::INFINITY, f64::min);
+    let (mut channels, mut noise_rms, mut steps, mut green_len, mut green_bytes) =
+        (Vec::new(), Vec::new(), 0usize, 0usize, 0usize);
+    for (i, ch) in direct.channels.iter().enumerate() {
+        let s = model
+            .sensors
+            .iter()
+            .position(|s| s.name == ch.name)
+            .with_context(|| format!("sensors.csv: sensor {} is not in the run's deck", ch.name))?;
+        eprintln!(
+            "synthesis: the reciprocal run of sensor {} ({} bars)…",
+            ch.name,
+            src.bars.len()
+        );
+        let g = ldem::sensor_green(&model, s, &src.bars, length)?;
+        let n = ((time_scale * end) / dt).ceil() as usize + g.len + 1;
+        if n * direct.channels.len() > MAX_RECORD_SAMPLES {
+            bail!(
+                "--time-scale {time_scale}: the synthesised records would hold {} samples ({} s at \
+                 {:.0} Hz on {} sensors), more than the {MAX_RECORD_SAMPLES} this analysis holds in \
+                 memory; give a smaller time scale",
+                n * direct.channels.len(), n as f64 * dt, direct.sample_rate_hz, direct.channels.len()
+            );
+        }
+        let mut record = vec![0.0; n];
+        synth::add_ruptures(&mut record, dt, |k| g.of(k), &src.ruptures, &starts);
+        let before: Vec<f64> = (direct.time_s.iter().zip(&ch.samples))
+            .filter(|(t, _)| **t < first)
+            .map(|(_, v)| *v)
+            .collect();
+        let rms = noise.unwrap_or_else(|| synth::noise_rms(&before));
+        synth::add_noise(&mut record, rms, deck.solver.seed.wrapping_add(i as u64));
+        noise_rms.push(rms);
+        (steps, green_len, green_bytes) = (
+            steps + g.steps,
+            green_len.max(g.len),
+            green_bytes.max(g.bytes()),
+        );
+        channels.push(Channel {
+            name: ch.name.clone(),
+            samples: record,
+        });
+    }
+    let samples = channels.first().map_or(0, |c| c.samples.len());
+    let waves = WaveformSet {
+        path: run_dir.join("sensors.csv"),
+        time_s: (0..samples).map(|k| k as f64 * dt).collect(),
+        channels,
+        sample_rate_hz: direct.sample_rate_hz,
+    };
+    let synthesis = ldem::format::Synthesis {
+        time_scale,
+        sources: src.ruptures.len(),
+        clusters,
+        green_function_s: green_len as f64 * dt,
+        green_decay_db: GREEN_DECAY_DB,
+        green_steps: steps,
+        green_bytes,
+        record_s: samples as f64 * dt,
+        record_samples: samples,
+        noise_rms,
+        noise_from: if noise.is_some() {
+            "given"
+        } else {
+            "the direct record before the first event"
+        }
+        .to_string(),
+        seconds: t0.elapsed().as_secs_f64(),
+    };
+    let s = Synthesised {
+        waves,
+        events: lab_events,
+        synthesis,
+    };
+    Ok(analyze_synthesised(run_dir, opts, s)?)
+}
