@@ -163,7 +163,8 @@ pub struct AnalyzeArgs {
     pub end_time: Option<f64>,
     /// Synthesise the run's AE at laboratory time: laboratory seconds per simulated second
     /// (each cluster of ruptures at F times its time, through the sensors' Green's functions),
-    /// and analyse that record in place of sensors.csv [default: the direct record]
+    /// and analyse that record in place of sensors.csv [default: the deck's
+    /// acquisition.time_scale, else the direct record]
     #[arg(long = "time-scale", conflicts_with = "pridb")]
     pub time_scale: Option<f64>,
     /// The noise floor of the synthesised record, m/s² (RMS) [default: the direct record's
@@ -604,7 +605,9 @@ fn analyze(a: AnalyzeArgs) -> Result<()> {
         .is_dir()
         .then(|| ldem::FolderLock::take(&run_dir, "ldem ae analyze"))
         .transpose()?;
-    let s = match a.time_scale {
+    // the command line's time scale, else the deck's
+    let (deck_scale, deck_noise) = crate::cmd_ae_synth::deck_time_scale(&run_dir);
+    let s = match a.time_scale.or(deck_scale) {
         Some(f) => {
             if !(f.is_finite() && f >= 1.0) {
                 bail!("--time-scale {f}: give laboratory seconds per simulated second, at least 1");
@@ -612,7 +615,10 @@ fn analyze(a: AnalyzeArgs) -> Result<()> {
             if let Some(n) = a.noise_rms.filter(|n| !(n.is_finite() && *n >= 0.0)) {
                 bail!("--noise-rms {n}: give an acceleration >= 0 m/s^2");
             }
-            crate::cmd_ae_synth::analyze(&run_dir, &opts, f, a.noise_rms)?
+            let noise = a
+                .noise_rms
+                .or(deck_noise.filter(|_| a.time_scale.is_none()));
+            crate::cmd_ae_synth::analyze(&run_dir, &opts, f, noise)?
         }
         None => analyze_run(&run_dir, &opts)?,
     };

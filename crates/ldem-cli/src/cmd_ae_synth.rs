@@ -114,6 +114,28 @@ fn laboratory_events(
     Ok((lab, starts, clusters.len()))
 }
 
+/// The deck's `[acquisition]` `time_scale` and `noise_rms` of the run `run_dir` (none when its
+/// `deck.toml` has none, or cannot be read: the direct record is analysed then).
+pub fn deck_time_scale(run_dir: &Path) -> (Option<f64>, Option<f64>) {
+    let deck = std::fs::read_to_string(run_dir.join("deck.toml"))
+        .ok()
+        .and_then(|t| ldem::Deck::parse(&t, &[]).ok());
+    let a = deck.and_then(|d| d.acquisition);
+    (
+        a.as_ref().and_then(|a| a.time_scale),
+        a.and_then(|a| a.noise_rms),
+    )
+}
+
+/// The run `run_dir` analysed at its deck's time scale, when it gives one, else its direct
+/// record: the analysis `ldem run` makes.
+pub fn analyze_as_the_deck_says(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSummary> {
+    match deck_time_scale(run_dir) {
+        (Some(f), noise) => analyze(run_dir, opts, f, noise),
+        (None, _) => Ok(ldem_ae::analyze::analyze_run(run_dir, opts)?),
+    }
+}
+
 /// Synthesises the run `run_dir`'s AE at the time scale `time_scale` and analyses it.
 pub fn analyze(
     run_dir: &Path,

@@ -6,6 +6,15 @@ use ldem::{at_rest, impulse_response, Deck, Model, Probe, Solver, State};
 
 /// A small damped prism, its bottom held, its sensor on a side face; `extra` adds to the deck.
 fn prism(extra: &str) -> Model {
+    build(extra, "")
+}
+
+/// The prism with `solver` lines added to its `[solver]`.
+fn prism_with(solver: &str) -> Model {
+    build("", solver)
+}
+
+fn build(extra: &str, solver: &str) -> Model {
     let text = format!(
         r#"
 [lattice]
@@ -23,7 +32,7 @@ mesh_perturbation_cv = 0.05
 [solver]
 damping = 2e3
 duration = 1e-3
-
+{solver}
 [[boundary]]
 name = "bottom"
 nodes = {{ face = "z-" }}
@@ -48,13 +57,20 @@ fn nearest(model: &Model, p: [f64; 3]) -> u32 {
 
 /// Test 1: the velocity at B along `d_B` after a unit impulse at A along `d_A` equals the
 /// velocity at A along `d_A` after one at B along `d_B`, step for step over 1 500 steps (the
-/// waves cross the prism some 40 times), on the perturbed, damped lattice with its bottom held:
+/// waves cross the prism some 40 times), on the perturbed lattice with its bottom held, damped
+/// by its mass and then also by its stiffness:
 /// within 5e-6 of the largest response (measured 9e-7), the round-off of the positions at the
 /// impulse's speed (`ldem::IMPULSE_VELOCITY` says why: it scales as 1/speed, 9e-5 at 1e-5 m/s);
 /// a pair of points not in reciprocity (B along another direction) differs by far more.
 #[test]
 fn the_damped_lattice_is_reciprocal_step_for_step() {
-    let model = at_rest(&prism(""));
+    reciprocal(&prism(""));
+    // with stiffness-proportional damping too (Q = 30 at 100 kHz), a second symmetric operator
+    reciprocal(&prism_with("stiffness_damping = 5.3e-8\n"));
+}
+
+fn reciprocal(model: &Model) {
+    let model = at_rest(model);
     let (a, b) = (
         nearest(&model, [0.01, 0.02, 0.03]),
         nearest(&model, [0.03, 0.01, 0.05]),

@@ -35,6 +35,47 @@ pub struct AcquisitionDeck {
     pub record_length: Option<f64>,
 }
 
+/// `[acquisition] time_scale, noise_rms`: the run-wide keys of the virtual acquisition, which
+/// `ldem ae analyze` (and the analysis `ldem run` makes) uses unless its command line says
+/// otherwise.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunAcquisitionDeck {
+    /// Laboratory seconds per simulated second: the AE is synthesised at laboratory time
+    /// (docs/theory.md §7b); 1 synthesises it at the run's own times. Absent: the direct record.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_scale: Option<f64>,
+    /// The noise floor of the synthesised record, m/s² (RMS); default the direct record's
+    /// before the first bar event.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_rms: Option<f64>,
+}
+
+impl RunAcquisitionDeck {
+    /// Checks its ranges.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        if let Some(f) = self.time_scale.filter(|f| !(f.is_finite() && *f >= 1.0)) {
+            return Err(ModelError::invalid(
+                "acquisition.time_scale",
+                format!("must be laboratory seconds per simulated second, at least 1, got {f}"),
+            ));
+        }
+        if let Some(n) = self.noise_rms.filter(|n| !(n.is_finite() && *n >= 0.0)) {
+            return Err(ModelError::invalid(
+                "acquisition.noise_rms",
+                format!("must be an acceleration >= 0 m/s², got {n}"),
+            ));
+        }
+        if self.noise_rms.is_some() && self.time_scale.is_none() {
+            return Err(ModelError::invalid(
+                "acquisition.noise_rms",
+                "is the noise of the synthesised record: give acquisition.time_scale too",
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// `band = [low, high]` or `band = "none"`.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(untagged)]

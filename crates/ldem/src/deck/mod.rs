@@ -69,6 +69,10 @@ pub struct Deck {
     /// Output cadence.
     #[serde(default)]
     pub output: OutputDeck,
+    /// The run-wide keys of the virtual acquisition (`[acquisition]`: the time scale of virtual
+    /// AE at laboratory time).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acquisition: Option<acquisition::RunAcquisitionDeck>,
 }
 
 /// `[lattice]`.

@@ -31,6 +31,9 @@ impl Deck {
             check_sensor(i, s, &mut sensor_names)?;
         }
         super::acquisition::check_sensitivities(&self.sensor)?;
+        if let Some(a) = &self.acquisition {
+            a.validate()?;
+        }
         self.check_output(&self.output)
     }
 

@@ -1,0 +1,136 @@
+//! `ldem ae analyze RUN_DIR --time-scale F` (issue 36): a prism with three weak bars that break
+//! one at a time, 2.7 ms apart, its AE synthesised at laboratory time.
+
+mod common;
+
+use common::*;
+use serde_json::Value;
+
+/// A prism of 4 × 4 × 8 modules pulled slowly, three of its bars weaker (ε_p × 0.3, 0.45, 0.6):
+/// they break at 5.8, 8.5 and 11.3 ms, alone, and the run stops before the rest fails.
+const WEAK_BARS: &str = include_str!("../../ldem/tests/decks/weak_bars.toml");
+
+fn summary(run: &std::path::Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(run.join("ae/ae_summary.json")).unwrap()).unwrap()
+}
+
+fn column(run: &std::path::Path, file: &str, col: &str) -> Vec<f64> {
+    let t = ldem::format::read_csv(&run.join("ae"), file, &["sensor", "class", "source"], &[]);
+    t.table.unwrap().col(col).unwrap().to_vec()
+}
+
+/// At `F = 1` and `F = 50` (no noise, a given threshold of 50 m/s², some 8 times below the
+/// waves' peaks): `synthesis` names the three ruptures and clusters and the Green's functions'
+/// length (40 dB at D_f = 5000 s⁻¹ take 2 ln 100 / D_f = 1.84 ms; at least that, at most 20 ms);
+/// each cluster is at 50 times its time; each sensor has the same hits at both, each at the
+/// same delay from its cluster (within a sample): the waves are the same, moved.
+#[test]
+fn the_ruptures_are_placed_at_the_time_scale_and_keep_their_waves() {
+    let scratch = tmp("virtual-ae");
+    let deck = write_deck(scratch.path(), WEAK_BARS);
+    let run = scratch.join("run");
+    assert_ok(&ldem_run(&deck, &run, &["--no-report"]));
+    let events = std::fs::read_to_string(run.join("events.csv")).unwrap();
+    assert_eq!(events.matches(",rupture,").count(), 3, "{events}");
+    let mut at = Vec::new();
+    for f in ["1", "50"] {
+        let copy = scratch.join(format!("run-{f}"));
+        std::fs::create_dir_all(&copy).unwrap();
+        for file in [
+            "deck.toml",
+            "events.csv",
+            "sensors.csv",
+            "model.json",
+            "summary.json",
+        ] {
+            std::fs::copy(run.join(file), copy.join(file)).unwrap();
+        }
+        let c = copy.to_str().unwrap();
+        let args = [
+            "ae",
+            "analyze",
+            c,
+            "--time-scale",
+            f,
+            "--noise-rms",
+            "0",
+            "--threshold",
+            "50",
+        ];
+        assert_ok(&ldem(&args));
+        at.push(copy);
+    }
+    let (one, fifty) = (&at[0], &at[1]);
+    let s = summary(fifty);
+    let syn = &s["synthesis"];
+    assert_eq!(syn["time_scale"], 50.0);
+    assert_eq!(syn["sources"], 3);
+    assert_eq!(syn["clusters"], 3);
+    assert_eq!(syn["noise_from"], "given");
+    let g = syn["green_function_s"].as_f64().unwrap();
+    assert!((1.84e-3..=0.02).contains(&g), "{g}");
+    let (c1, c50) = (
+        column(one, "catalogue_events.csv", "time_s"),
+        column(fifty, "catalogue_events.csv", "time_s"),
+    );
+    assert_eq!(c1.len(), 3);
+    for (a, b) in c1.iter().zip(&c50) {
+        assert!((b - 50.0 * a).abs() <= 1e-12 * b, "{a} {b}");
+    }
+    let (h1, h50) = (
+        column(one, "hits.csv", "time_s"),
+        column(fifty, "hits.csv", "time_s"),
+    );
+    assert!(h1.len() >= 6, "two sensors, three bursts: {h1:?}");
+    assert_eq!(h1.len(), h50.len());
+    let dt = 1.0
+        / summary(one)["sensors"][0]["sample_rate_hz"]
+            .as_f64()
+            .unwrap();
+    // the delay from the nearest cluster (a rupture's wave starts at its damage event, before the
+    // rupture the catalogue dates it by)
+    let after = |t: f64, c: &[f64]| {
+        let near = c
+            .iter()
+            .min_by(|x, y| (t - **x).abs().total_cmp(&(t - **y).abs()));
+        t - near.unwrap()
+    };
+    for (a, b) in h1.iter().zip(&h50) {
+        let (d1, d50) = (after(*a, &c1), after(*b, &c50));
+        assert!(
+            (d1 - d50).abs() <= 1.01 * dt,
+            "hit {a} / {b}: delays {d1}, {d50}"
+        );
+    }
+    // a time scale below 1, or one whose records would not fit, is refused
+    let c = one.to_str().unwrap();
+    assert_refused(
+        &ldem(&["ae", "analyze", c, "--time-scale", "0.5"]),
+        &["--time-scale", "at least 1"],
+    );
+    assert_refused(
+        &ldem(&["ae", "analyze", c, "--time-scale", "1e6"]),
+        &["--time-scale", "samples"],
+    );
+}
+
+/// The deck's `[acquisition] time_scale` makes the analysis of `ldem run` the synthesised one;
+/// a time scale below 1, and a noise without a time scale, are refused naming the key.
+#[test]
+fn the_decks_time_scale_is_the_runs_analysis() {
+    let scratch = tmp("virtual-ae-deck");
+    let text = format!("{WEAK_BARS}\n[acquisition]\ntime_scale = 20.0\nnoise_rms = 0.01\n");
+    let deck = write_deck(scratch.path(), &text);
+    let run = scratch.join("run");
+    assert_ok(&ldem_run(&deck, &run, &[]));
+    let s = summary(&run);
+    assert_eq!(s["synthesis"]["time_scale"], 20.0);
+    assert_eq!(s["synthesis"]["noise_rms"][0], 0.01);
+    for (bad, key) in [
+        ("[acquisition]\ntime_scale = 0.5\n", "acquisition.time_scale"),
+        ("[acquisition]\nnoise_rms = 0.1\n", "acquisition.noise_rms"),
+    ] {
+        let deck = write_deck(scratch.path(), &format!("{WEAK_BARS}\n{bad}"));
+        assert_refused(&ldem(&["check", deck.to_str().unwrap()]), &[key]);
+    }
+}
