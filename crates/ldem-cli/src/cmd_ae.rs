@@ -606,7 +606,7 @@ fn analyze(a: AnalyzeArgs) -> Result<()> {
         .then(|| ldem::FolderLock::take(&run_dir, "ldem ae analyze"))
         .transpose()?;
     // the command line's time scale, else the deck's
-    let (deck_scale, deck_noise) = crate::cmd_ae_synth::deck_time_scale(&run_dir);
+    let (deck_scale, deck_noise) = ldem::deck_time_scale(&run_dir);
     let s = match a.time_scale.or(deck_scale) {
         Some(f) => {
             if !(f.is_finite() && f >= 1.0) {
@@ -618,7 +618,7 @@ fn analyze(a: AnalyzeArgs) -> Result<()> {
             let noise = a
                 .noise_rms
                 .or(deck_noise.filter(|_| a.time_scale.is_none()));
-            crate::cmd_ae_synth::analyze(&run_dir, &opts, f, noise)?
+            ldem::analyze_at_laboratory_time(&run_dir, &opts, f, noise)?
         }
         None => analyze_run(&run_dir, &opts)?,
     };

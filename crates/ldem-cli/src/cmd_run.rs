@@ -293,7 +293,7 @@ fn analyse_and_report(out: &Path, interrupt: &crate::interrupt::Interrupt, quiet
     interrupt.finishing(out);
     // `ldem ae analyze RUN_DIR` redoes the analysis with other options
     let opts = ldem_ae::analyze::AnalyzeOptions::default();
-    match crate::cmd_ae_synth::analyze_as_the_deck_says(out, &opts) {
+    match ldem::analyze_as_the_deck_says(out, &opts) {
         Ok(ae) => {
             mark_made(out, "ae");
             if !quiet {

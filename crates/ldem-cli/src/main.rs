@@ -6,7 +6,6 @@
 mod cmd_ae;
 mod cmd_ae_lab;
 mod cmd_ae_read;
-mod cmd_ae_synth;
 mod cmd_bench;
 mod cmd_check;
 mod cmd_report;

@@ -127,7 +127,10 @@ fn the_decks_time_scale_is_the_runs_analysis() {
     assert_eq!(s["synthesis"]["time_scale"], 20.0);
     assert_eq!(s["synthesis"]["noise_rms"][0], 0.01);
     for (bad, key) in [
-        ("[acquisition]\ntime_scale = 0.5\n", "acquisition.time_scale"),
+        (
+            "[acquisition]\ntime_scale = 0.5\n",
+            "acquisition.time_scale",
+        ),
         ("[acquisition]\nnoise_rms = 0.1\n", "acquisition.noise_rms"),
     ] {
         let deck = write_deck(scratch.path(), &format!("{WEAK_BARS}\n{bad}"));

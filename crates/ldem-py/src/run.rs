@@ -91,6 +91,6 @@ fn clear_results(out: &Path) -> PyResult<()> {
 /// The run's AE analysis and report, as `ldem run` makes them; a failure of either is left to
 /// the folder's files to tell (`ldem ae analyze`, `ldem report` redo them).
 fn analyse_and_report(out: &Path) {
-    let _ = ldem_ae::analyze::analyze_run(out, &ldem_ae::analyze::AnalyzeOptions::default());
+    let _ = ldem::analyze_as_the_deck_says(out, &ldem_ae::analyze::AnalyzeOptions::default());
     let _ = ldem_report::report(out, &ldem_report::ReportOptions::default());
 }

@@ -72,6 +72,9 @@ mod tests;
 pub use bench::{run_bench, run_reference, BenchResult, ReferenceResult};
 pub use deck::Deck;
 pub use error::{ModelError, RunError};
+pub use green::synthesis::{
+    analyze_as_the_deck_says, analyze_at_laboratory_time, deck_time_scale, SynthesisError,
+};
 pub use green::{
     at_rest, impulse_response, sensor_green, GreenFunctions, GreenLength, Probe, IMPULSE_VELOCITY,
 };

@@ -15,6 +15,8 @@
 //! of [`IMPULSE_VELOCITY`] at the sensor's node) so that no bar leaves its linear range, and the
 //! responses are divided by it.
 
+pub mod synthesis;
+
 use crate::error::ModelError;
 use crate::loading::time_function::TimeFunction;
 use crate::model::Model;

@@ -1,15 +1,19 @@
-//! `ldem ae analyze RUN_DIR --time-scale F`: the run's AE synthesised at laboratory time
-//! ([`ldem_ae::synth`]) and analysed in place of its direct record. The model is rebuilt from the
-//! run's `deck.toml` (the same seed gives the same lattice); each sensor's Green's functions come
-//! from one reciprocal run ([`ldem::sensor_green`]) for the bars that broke (`events.csv`); each
+//! A run's AE synthesised at laboratory time ([`ldem_ae::synth`], docs/theory.md §7b) and
+//! analysed in place of its direct record: what `ldem ae analyze RUN_DIR --time-scale F`, the
+//! deck's `[acquisition] time_scale` and `ldem.run` do. The model is rebuilt from the run's
+//! `deck.toml` (the same seed gives the same lattice); each sensor's Green's functions come from
+//! one reciprocal run ([`super::sensor_green`]) for the bars that broke (`events.csv`); each
 //! rupture is its bar's force at `ε_p` (E·A·ε_p) lost over its time from `ε_p` to `ε_r`; the
 //! clusters of ruptures (the analysis's clustering) are placed at `F` times their time; the
-//! record carries the noise of the direct record before the first event, or `--noise-rms`.
+//! record carries the noise of the direct record before the first event, or the one given.
 
 use std::path::Path;
 use std::time::Instant;
 
-use anyhow::{bail, Context, Result};
+use super::{sensor_green, GreenLength};
+use crate::deck::Deck;
+use crate::error::ModelError;
+use crate::model::Model;
 use ldem_ae::analyze::{analyze_synthesised, AnalyzeOptions, AnalyzeSummary, Synthesised};
 use ldem_ae::catalogue::{cluster_events, BarEvent, ClusterParams, EventKind, KindFilter};
 use ldem_ae::io::{Channel, WaveformSet};
@@ -27,6 +31,41 @@ const GREEN_DECAY_DB: f64 = 40.0;
 /// times over by the analysis (the record, its filtered copy, the features), 6 GB in all.
 const MAX_RECORD_SAMPLES: usize = 250_000_000;
 
+/// What stops a synthesis: the run's deck or model, its files, its analysis, or a record too
+/// long to hold.
+#[derive(Debug, thiserror::Error)]
+pub enum SynthesisError {
+    /// The run's deck or its model.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// The run's files or their analysis.
+    #[error(transparent)]
+    Ae(#[from] ldem_ae::AeError),
+    /// A file of the run that could not be read.
+    #[error("{path}: {error}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        error: std::io::Error,
+    },
+    /// The synthesised records would not fit in memory at this time scale.
+    #[error(
+        "time scale {time_scale} (--time-scale, or the deck's acquisition.time_scale): the \
+         synthesised records would hold up to {samples} samples ({seconds} s on {sensors} \
+         sensors), more than the {MAX_RECORD_SAMPLES} the analysis holds in memory; give a \
+         smaller time scale"
+    )]
+    TooLong {
+        time_scale: f64,
+        samples: usize,
+        seconds: f64,
+        sensors: usize,
+    },
+}
+
+type Result<T> = std::result::Result<T, SynthesisError>;
+
 /// The run's ruptures as sources, the distinct bars that broke (the Green's functions' order),
 /// and for each rupture its index among `events`.
 struct Sources {
@@ -37,7 +76,7 @@ struct Sources {
 
 /// The ruptures of `events` on `model`: each from its bar's damage event (or its rupture, when
 /// the bar broke within a step) to its rupture, losing E·A·ε_p.
-fn sources(model: &ldem::Model, events: &[BarEvent]) -> Result<Sources> {
+fn sources(model: &Model, events: &[BarEvent]) -> Result<Sources> {
     let mut damaged_at = std::collections::HashMap::new();
     for e in events.iter().filter(|e| e.kind == EventKind::Damage) {
         damaged_at.entry(e.bar).or_insert(e.time_s);
@@ -51,10 +90,11 @@ fn sources(model: &ldem::Model, events: &[BarEvent]) -> Result<Sources> {
     {
         let b = e.bar as usize;
         if b >= model.ea.len() {
-            bail!(
-                "events.csv: bar {b} is not a bar of the model its deck.toml builds ({} bars)",
+            let why = format!(
+                "bar {b} is not a bar of the model its deck.toml builds ({} bars)",
                 model.ea.len()
             );
+            return Err(ModelError::invalid("events.csv", why).into());
         }
         let start = damaged_at.get(&e.bar).copied().unwrap_or(e.time_s);
         let green = match bars.iter().position(|&x| x as usize == b) {
@@ -119,7 +159,7 @@ fn laboratory_events(
 pub fn deck_time_scale(run_dir: &Path) -> (Option<f64>, Option<f64>) {
     let deck = std::fs::read_to_string(run_dir.join("deck.toml"))
         .ok()
-        .and_then(|t| ldem::Deck::parse(&t, &[]).ok());
+        .and_then(|t| Deck::parse(&t, &[]).ok());
     let a = deck.and_then(|d| d.acquisition);
     (
         a.as_ref().and_then(|a| a.time_scale),
@@ -131,34 +171,34 @@ pub fn deck_time_scale(run_dir: &Path) -> (Option<f64>, Option<f64>) {
 /// record: the analysis `ldem run` makes.
 pub fn analyze_as_the_deck_says(run_dir: &Path, opts: &AnalyzeOptions) -> Result<AnalyzeSummary> {
     match deck_time_scale(run_dir) {
-        (Some(f), noise) => analyze(run_dir, opts, f, noise),
+        (Some(f), noise) => analyze_at_laboratory_time(run_dir, opts, f, noise),
         (None, _) => Ok(ldem_ae::analyze::analyze_run(run_dir, opts)?),
     }
 }
 
-/// Synthesises the run `run_dir`'s AE at the time scale `time_scale` and analyses it.
-pub fn analyze(
+/// Synthesises the run `run_dir`'s AE at the time scale `time_scale` (noise `noise` m/s² RMS,
+/// or the direct record's) and analyses it into `run_dir/ae/`.
+pub fn analyze_at_laboratory_time(
     run_dir: &Path,
     opts: &AnalyzeOptions,
     time_scale: f64,
     noise: Option<f64>,
 ) -> Result<AnalyzeSummary> {
     let t0 = Instant::now();
-    let text = std::fs::read_to_string(run_dir.join("deck.toml")).with_context(|| {
-        format!(
-            "{}: the run's deck.toml, which the synthesis rebuilds",
-            run_dir.display()
-        )
+    let path = run_dir.join("deck.toml");
+    let text = std::fs::read_to_string(&path).map_err(|error| SynthesisError::Io {
+        path: path.display().to_string(),
+        error,
     })?;
-    let deck = ldem::Deck::parse(&text, &[])?;
-    let model = ldem::Model::build(&deck)?;
+    let deck = Deck::parse(&text, &[])?;
+    let model = Model::build(&deck)?;
     let events = ldem_ae::io::read_events_csv(&run_dir.join("events.csv"))?;
     let direct = ldem_ae::io::read_waveform_csv(&run_dir.join("sensors.csv"))?;
     let src = sources(&model, &events)?;
     let (lab_events, starts, clusters) = laboratory_events(&events, &src, opts, time_scale)?;
     let dt = 1.0 / direct.sample_rate_hz;
     let stride = ((dt / model.time_step).round() as usize).max(1);
-    let length = ldem::GreenLength {
+    let length = GreenLength {
         decay_db: GREEN_DECAY_DB,
         max_steps: (GREEN_MAX_S / model.time_step).ceil() as usize,
         stride,
@@ -168,6 +208,17 @@ pub fn analyze(
         .iter()
         .map(|e| e.time_s)
         .fold(f64::INFINITY, f64::min);
+    // refused before any reciprocal run when the longest records would not fit
+    let longest = ((time_scale * end + GREEN_MAX_S) / dt).ceil() as usize + 1;
+    let sensors = direct.channels.len();
+    if longest.saturating_mul(sensors) > MAX_RECORD_SAMPLES {
+        return Err(SynthesisError::TooLong {
+            time_scale,
+            samples: longest.saturating_mul(sensors),
+            seconds: longest as f64 * dt,
+            sensors,
+        });
+    }
     let (mut channels, mut noise_rms, mut steps, mut green_len, mut green_bytes) =
         (Vec::new(), Vec::new(), 0usize, 0usize, 0usize);
     for (i, ch) in direct.channels.iter().enumerate() {
@@ -175,22 +226,12 @@ pub fn analyze(
             .sensors
             .iter()
             .position(|s| s.name == ch.name)
-            .with_context(|| format!("sensors.csv: sensor {} is not in the run's deck", ch.name))?;
-        eprintln!(
-            "synthesis: the reciprocal run of sensor {} ({} bars)…",
-            ch.name,
-            src.bars.len()
-        );
-        let g = ldem::sensor_green(&model, s, &src.bars, length)?;
+            .ok_or_else(|| {
+                let why = format!("sensor {} is not in the run's deck", ch.name);
+                ModelError::invalid("sensors.csv", why)
+            })?;
+        let g = sensor_green(&model, s, &src.bars, length)?;
         let n = ((time_scale * end) / dt).ceil() as usize + g.len + 1;
-        if n * direct.channels.len() > MAX_RECORD_SAMPLES {
-            bail!(
-                "--time-scale {time_scale}: the synthesised records would hold {} samples ({} s at \
-                 {:.0} Hz on {} sensors), more than the {MAX_RECORD_SAMPLES} this analysis holds in \
-                 memory; give a smaller time scale",
-                n * direct.channels.len(), n as f64 * dt, direct.sample_rate_hz, direct.channels.len()
-            );
-        }
         let mut record = vec![0.0; n];
         synth::add_ruptures(&mut record, dt, |k| g.of(k), &src.ruptures, &starts);
         let before: Vec<f64> = (direct.time_s.iter().zip(&ch.samples))
@@ -217,7 +258,7 @@ pub fn analyze(
         channels,
         sample_rate_hz: direct.sample_rate_hz,
     };
-    let synthesis = ldem::format::Synthesis {
+    let synthesis = ldem_format::Synthesis {
         time_scale,
         sources: src.ruptures.len(),
         clusters,
