@@ -114,7 +114,8 @@ fn the_ruptures_are_placed_at_the_time_scale_and_keep_their_waves() {
     );
 }
 
-/// The deck's `[acquisition] time_scale` makes the analysis of `ldem run` the synthesised one;
+/// The deck's `[acquisition] time_scale` makes the analysis of `ldem run` the synthesised one,
+/// which the report's AE figures name;
 /// a time scale below 1, and a noise without a time scale, are refused naming the key.
 #[test]
 fn the_decks_time_scale_is_the_runs_analysis() {
@@ -126,6 +127,9 @@ fn the_decks_time_scale_is_the_runs_analysis() {
     let s = summary(&run);
     assert_eq!(s["synthesis"]["time_scale"], 20.0);
     assert_eq!(s["synthesis"]["noise_rms"][0], 0.01);
+    // the report's AE figures say which record they show
+    let html = std::fs::read_to_string(run.join("report.html")).unwrap();
+    assert!(html.contains("synthesised at laboratory time (three weak bars at time scale 20"));
     for (bad, key) in [
         (
             "[acquisition]\ntime_scale = 0.5\n",

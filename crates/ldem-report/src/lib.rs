@@ -301,6 +301,7 @@ fn build(
     }
     problems.append(&mut ctx.problems);
     drop(ctx);
+    say_which_record(&runs, &mut built);
 
     let (figures_out, mut render_problems) = render_all(built, &plots, opts);
     problems.append(&mut render_problems);
@@ -317,6 +318,32 @@ fn build(
         problems,
         seconds: t0.elapsed().as_secs_f64(),
     })
+}
+
+/// Adds to the caption of every figure of the AE analysis (but `ae_signals`, the direct
+/// `sensors.csv`) which record it shows, where a run's was synthesised at laboratory time
+/// (`ae/ae_summary.json` `synthesis`).
+fn say_which_record(runs: &[load::Run], built: &mut [fig::Figure]) {
+    let synthesised: Vec<String> = (runs.iter())
+        .filter_map(|r| {
+            let s = r.ae.as_ref()?.summary.as_ref()?.synthesis.as_ref()?;
+            Some(format!("{} at time scale {}", r.label, s.time_scale))
+        })
+        .collect();
+    if synthesised.is_empty() {
+        return;
+    }
+    let note = format!(
+        " The record analysed is the one synthesised at laboratory time ({}: ae_summary.json \
+         synthesis), not sensors.csv.",
+        synthesised.join("; ")
+    );
+    for f in built
+        .iter_mut()
+        .filter(|f| f.stem.starts_with("ae_") && f.stem != "ae_signals")
+    {
+        f.caption.push_str(&note);
+    }
 }
 
 /// Renders the figures into `plots`, in parallel: each one's info and PNG bytes, and a problem
