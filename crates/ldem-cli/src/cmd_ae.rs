@@ -720,6 +720,20 @@ pub fn print_analysis(run_dir: &Path, s: &AnalyzeSummary) {
     if !s.missing_inputs.is_empty() {
         println!("missing inputs: {}", s.missing_inputs.join(", "));
     }
+    if let Some(y) = &s.synthesis {
+        println!(
+            "synthesised at time scale {}: {} ruptures in {} clusters through Green's functions of \
+             {:.1} ms (computed anew from deck.toml: {} steps of reciprocal runs, {:.0} s in all), \
+             a record of {:.3} s per sensor",
+            y.time_scale,
+            y.sources,
+            y.clusters,
+            1e3 * y.green_function_s,
+            y.green_steps,
+            y.seconds,
+            y.record_s
+        );
+    }
     println!(
         "features in {} (see ae_summary.json \"units\")",
         s.signal_unit
