@@ -180,3 +180,93 @@ fn a_sensors_record_of_a_force_pulse_is_its_green_function_convolved_with_it() {
         worst / pd
     );
 }
+
+/// The peak |x| of `x[a..b]` and the first sample there above a tenth of it.
+fn burst(x: &[f64], a: usize, b: usize) -> (f64, usize) {
+    let p = x[a..b].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    (p, (a..b).find(|&i| x[i].abs() > 0.1 * p).unwrap())
+}
+
+/// Test 2 with real ruptures and the damage around them (issue 36): the three weak bars of
+/// `decks/weak_bars.toml` break alone in the dynamic run; each one's force, read every step,
+/// through the sensors' Green's functions (of the intact lattice at rest) against the direct
+/// record, both through the analysis's band-pass (20 kHz to 0.4 × the sample rate, order 4): the
+/// bursts arrive at the same step (±1) and their peaks are 0.82–1.07 of the direct ones (each
+/// within 0.75–1.33 asserted), the difference being what the intact-lattice approximation
+/// neglects — the bars broken before, the loading — and the force's own shape: the bar keeps
+/// three quarters of it until the last two steps of its softening. The same ruptures as a force
+/// lost linearly from ε_p to ε_r give 0.17–0.31 of the peaks, as a step at the rupture 2.0–2.6
+/// (docs/validation.md §6).
+#[test]
+fn ruptures_through_their_green_functions_give_the_direct_record() {
+    let text = include_str!("decks/weak_bars.toml");
+    let model = Model::build(&Deck::parse(text, &[]).unwrap()).unwrap();
+    let (mut solver, mut state, mut events) = (Solver::new(&model), State::new(&model), Vec::new());
+    let steps = model.steps as usize;
+    let weak = [732usize, 1265, 543];
+    let (mut direct, mut force) = (vec![Vec::new(); 2], vec![Vec::new(); 3]);
+    for _ in 0..steps {
+        solver.step(&mut state, false, &mut events);
+        for (s, d) in direct.iter_mut().enumerate() {
+            d.push(solver.measures.sensor_acceleration[s]);
+        }
+        for (f, &b) in force.iter_mut().zip(&weak) {
+            let [i, j] = model.bar_nodes[b];
+            let (p, q) = (state.x[i as usize], state.x[j as usize]);
+            let l = (0..3).map(|c| (q[c] - p[c]).powi(2)).sum::<f64>().sqrt();
+            let eps = (l - model.l0[b]) / model.l0[b];
+            let (ea, ep, er) = (model.ea[b], model.critical_strain[b], model.limit_strain[b]);
+            f.push(ldem::material::bilinear_force(
+                eps,
+                state.max_strain[b],
+                ea,
+                ep,
+                er,
+            ));
+        }
+    }
+    let ruptures: Vec<f64> = (events.iter())
+        .filter(|e| e.kind == ldem::EventKind::Rupture)
+        .map(|e| e.time)
+        .collect();
+    assert_eq!(
+        ruptures.len(),
+        3,
+        "the three weak bars, and only they, break"
+    );
+    let fs = 1.0 / model.time_step;
+    let band = ldem_ae::filter::Filter::bandpass(4, 20e3, 0.4 * fs, fs).unwrap();
+    let length = ldem::GreenLength {
+        decay_db: 40.0,
+        max_steps: 20_000,
+        stride: 1,
+    };
+    let bars: Vec<u32> = weak.iter().map(|&b| b as u32).collect();
+    for (s, record) in direct.iter().enumerate() {
+        let g = ldem::sensor_green(&model, s, &bars, length).unwrap();
+        let mut synthesised = vec![0.0; steps];
+        for (k, f) in force.iter().enumerate() {
+            // the force each step loses, through the bar's Green's function
+            for m in 1..steps {
+                let loss = f[m - 1] - f[m];
+                if loss > 0.0 {
+                    let gk = g.of(k);
+                    for (n, out) in synthesised.iter_mut().enumerate().skip(m).take(gk.len()) {
+                        *out += gk[n - m] as f64 * loss;
+                    }
+                }
+            }
+        }
+        let (d, y) = (band.apply(record), band.apply(&synthesised));
+        for &t in &ruptures {
+            let i = (t / model.time_step) as usize;
+            let (a, b) = (i - 50, (i + 1500).min(steps));
+            let ((pd, ad), (py, ay)) = (burst(&d, a, b), burst(&y, a, b));
+            eprintln!(
+                "sensor {s}, rupture at {t:e} s: peaks {pd:.1} / {py:.1}, arrivals {ad} / {ay}"
+            );
+            assert!(ad.abs_diff(ay) <= 1, "arrivals {ad}, {ay}");
+            assert!((0.75..=1.33).contains(&(py / pd)), "peaks {pd}, {py}");
+        }
+    }
+}
