@@ -16,7 +16,7 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 
 /// One rupture: the `green`-th of a sensor's Green's functions, its force and its time.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Rupture {
     /// Its bar's index among the Green's functions.
     pub green: usize,
@@ -26,6 +26,9 @@ pub struct Rupture {
     pub duration_s: f64,
     /// The force it loses, N.
     pub force_n: f64,
+    /// The force it loses in each sample from its start, N, as the run had it; empty: `force_n`
+    /// lost evenly over `duration_s`.
+    pub losses: Vec<f64>,
 }
 
 /// The start of each rupture in laboratory time: its cluster's time (`cluster_time_s[c]` of the
@@ -47,7 +50,8 @@ pub fn laboratory_starts(
 
 /// Adds the waves of `ruptures`, starting at `starts` (laboratory s), to `record` (samples every
 /// `dt` s from 0), each through its Green's function `green(r.green)` (sampled every `dt` from
-/// `dt/2`): the box mean of `g` over the rupture's samples, by prefix sums.
+/// `dt/2`): each sample's loss of force times `g` from that sample on, or without the losses the
+/// box mean of `g` over the rupture's samples, by prefix sums.
 pub fn add_ruptures<'g>(
     record: &mut [f64],
     dt: f64,
@@ -58,6 +62,10 @@ pub fn add_ruptures<'g>(
     let mut prefix: Vec<f64> = Vec::new();
     for (r, &t0) in ruptures.iter().zip(starts) {
         let g = green(r.green);
+        if !r.losses.is_empty() {
+            add_losses(record, dt, g, &r.losses, t0);
+            continue;
+        }
         prefix.clear();
         prefix.push(0.0);
         let mut acc = 0.0;
@@ -74,6 +82,18 @@ pub fn add_ruptures<'g>(
             let hi = (n - first + 1).min(g.len());
             let lo = (n + 1).saturating_sub(first + width).min(g.len());
             *out += scale * (prefix[hi] - prefix[lo]);
+        }
+    }
+}
+
+/// Adds to `record` the wave of the force `losses` lost sample by sample from `t0` through `g`.
+fn add_losses(record: &mut [f64], dt: f64, g: &[f32], losses: &[f64], t0: f64) {
+    let first = (t0 / dt).round() as usize;
+    for (q, &loss) in losses.iter().enumerate().filter(|(_, l)| **l != 0.0) {
+        let from = first + q;
+        let samples = record.iter_mut().skip(from).take(g.len());
+        for (out, gk) in samples.zip(g) {
+            *out += loss * *gk as f64;
         }
     }
 }
@@ -105,7 +125,8 @@ mod tests {
     use super::*;
 
     /// A rupture of one sample adds `T · g` shifted to its start; of three samples, the running
-    /// mean of `g` over three; a cluster's members keep their offsets at a time scale.
+    /// mean of `g` over three; with its losses, each loss times `g` from its sample on; a
+    /// cluster's members keep their offsets at a time scale.
     #[test]
     fn a_rupture_adds_its_force_times_the_box_mean_of_its_green_function() {
         let g: Vec<f32> = vec![1.0, 2.0, 4.0, 8.0];
@@ -114,30 +135,32 @@ mod tests {
             start_s: 0.0,
             duration_s: 1.0,
             force_n: 2.0,
+            losses: Vec::new(),
         };
         let mut x = vec![0.0; 8];
-        add_ruptures(&mut x, 1.0, |_| &g, &[one], &[2.0]);
+        add_ruptures(&mut x, 1.0, |_| &g, std::slice::from_ref(&one), &[2.0]);
         assert_eq!(x, [0.0, 0.0, 2.0, 4.0, 8.0, 16.0, 0.0, 0.0]);
         let three = Rupture {
             duration_s: 3.0,
             force_n: 3.0,
-            ..one
+            ..one.clone()
         };
         let mut y = vec![0.0; 8];
         add_ruptures(&mut y, 1.0, |_| &g, &[three], &[0.0]);
         assert_eq!(y, [1.0, 3.0, 7.0, 14.0, 12.0, 8.0, 0.0, 0.0]);
-        let starts = laboratory_starts(
-            &[
-                one,
-                Rupture {
-                    start_s: 0.5,
-                    ..one
-                },
-            ],
-            &[Some(0), Some(0)],
-            &[0.4],
-            10.0,
-        );
+        // losses of 1 N then 3 N, the second a sample later: g and 3 g one sample on
+        let shaped = Rupture {
+            losses: vec![1.0, 3.0],
+            ..one.clone()
+        };
+        let mut z = vec![0.0; 8];
+        add_ruptures(&mut z, 1.0, |_| &g, &[shaped], &[1.0]);
+        assert_eq!(z, [0.0, 1.0, 5.0, 10.0, 20.0, 24.0, 0.0, 0.0]);
+        let later = Rupture {
+            start_s: 0.5,
+            ..one.clone()
+        };
+        let starts = laboratory_starts(&[one, later], &[Some(0), Some(0)], &[0.4], 10.0);
         assert_eq!(starts, [4.0 - 0.4, 4.0 + 0.1]);
     }
 }

@@ -10,6 +10,21 @@ use serde_json::Value;
 /// they break at 5.8, 8.5 and 11.3 ms, alone, and the run stops before the rest fails.
 const WEAK_BARS: &str = include_str!("../../ldem/tests/decks/weak_bars.toml");
 
+/// A folder `to` holding the files of `run` an analysis reads (its own `ae/` apart).
+fn inputs_of(run: &std::path::Path, to: &std::path::Path) -> std::path::PathBuf {
+    std::fs::create_dir_all(to).unwrap();
+    for file in [
+        "deck.toml",
+        "events.csv",
+        "sensors.csv",
+        "model.json",
+        "summary.json",
+    ] {
+        std::fs::copy(run.join(file), to.join(file)).unwrap();
+    }
+    to.to_path_buf()
+}
+
 fn summary(run: &std::path::Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(run.join("ae/ae_summary.json")).unwrap()).unwrap()
 }
@@ -34,17 +49,7 @@ fn the_ruptures_are_placed_at_the_time_scale_and_keep_their_waves() {
     assert_eq!(events.matches(",rupture,").count(), 3, "{events}");
     let mut at = Vec::new();
     for f in ["1", "50"] {
-        let copy = scratch.join(format!("run-{f}"));
-        std::fs::create_dir_all(&copy).unwrap();
-        for file in [
-            "deck.toml",
-            "events.csv",
-            "sensors.csv",
-            "model.json",
-            "summary.json",
-        ] {
-            std::fs::copy(run.join(file), copy.join(file)).unwrap();
-        }
+        let copy = inputs_of(&run, &scratch.join(format!("run-{f}")));
         let c = copy.to_str().unwrap();
         let args = [
             "ae",
@@ -140,4 +145,64 @@ fn the_decks_time_scale_is_the_runs_analysis() {
         let deck = write_deck(scratch.path(), &format!("{WEAK_BARS}\n{bad}"));
         assert_refused(&ldem(&["check", deck.to_str().unwrap()]), &[key]);
     }
+}
+
+/// The hits of `run`'s `ae/hits.csv` of two counts or more: sensor, time, amplitude.
+fn hits(run: &std::path::Path) -> Vec<(String, f64, f64)> {
+    let t = ldem::format::read_csv(&run.join("ae"), "hits.csv", &["sensor", "class"], &[]);
+    let t = t.table.unwrap();
+    let (s, time) = (t.text("sensor").unwrap(), t.col("time_s").unwrap());
+    let (amp, counts) = (t.col("amplitude").unwrap(), t.col("counts").unwrap());
+    (0..t.rows)
+        .filter(|&i| counts[i] >= 2.0)
+        .map(|i| (s[i].clone(), time[i], amp[i]))
+        .collect()
+}
+
+/// Test 3 of issue 36: where the emission does not overlap (three bars breaking alone, 2.7 ms
+/// apart, a prism pulled at 0.5 mm/s), the record synthesised at `F` = 1 against the direct one,
+/// both analysed with the defaults: the same hits of two counts or more (3 and 3 per sensor; the
+/// synthesised record has besides a hit of one count, a lone peak of a coda, as a laboratory's
+/// front-end filter would drop), each within two samples of the direct one (measured: 0 to 2),
+/// and the median ratio of their amplitudes within 0.8–1.25 (measured 0.93; each 0.68–1.07).
+/// The sources are the bars' forces as the run had them.
+#[test]
+fn where_the_emission_does_not_overlap_the_synthesised_hits_are_the_direct_ones() {
+    let scratch = tmp("virtual-ae-direct");
+    let deck = write_deck(scratch.path(), WEAK_BARS);
+    let run = scratch.join("run");
+    assert_ok(&ldem_run(&deck, &run, &["--no-report"]));
+    let synth = inputs_of(&run, &scratch.join("synth"));
+    let (r, s) = (run.to_str().unwrap(), synth.to_str().unwrap());
+    assert_ok(&ldem(&["ae", "analyze", r]));
+    assert_ok(&ldem(&["ae", "analyze", s, "--time-scale", "1"]));
+    let (direct, synthesised) = (hits(&run), hits(&synth));
+    let (nd, ns) = (direct.len() as f64, synthesised.len() as f64);
+    assert!(
+        (nd - ns).abs() <= 0.1 * nd,
+        "{nd} direct hits, {ns} synthesised"
+    );
+    let dt = 1.0
+        / summary(&run)["sensors"][0]["sample_rate_hz"]
+            .as_f64()
+            .unwrap();
+    let mut ratios = Vec::new();
+    for (sensor, t, a) in &direct {
+        let nearest = (synthesised.iter())
+            .filter(|h| h.0 == *sensor)
+            .min_by(|x, y| (x.1 - t).abs().total_cmp(&(y.1 - t).abs()))
+            .unwrap();
+        assert!(
+            (nearest.1 - t).abs() <= 2.01 * dt,
+            "{sensor} at {t}: {nearest:?}"
+        );
+        ratios.push(nearest.2 / a);
+    }
+    assert_eq!(ratios.len(), 6, "three bursts on each sensor");
+    ratios.sort_by(f64::total_cmp);
+    let median = 0.5 * (ratios[2] + ratios[3]);
+    assert!(
+        (0.8..=1.25).contains(&median),
+        "amplitude ratios {ratios:?}"
+    );
 }

@@ -250,6 +250,9 @@ pub struct Synthesis {
     pub green_function_s: f64,
     /// dB below the peak at which a Green's function ends.
     pub green_decay_db: f64,
+    /// The steps of the run repeated to read each rupturing bar's force, step by step, from its
+    /// damage event to its rupture (the sources' shape).
+    pub source_steps: usize,
     /// The steps of the reciprocal runs, all sensors together.
     pub green_steps: usize,
     /// Bytes the Green's functions of one sensor hold.

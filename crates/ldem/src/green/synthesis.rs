@@ -14,6 +14,7 @@ use super::{sensor_green, GreenLength};
 use crate::deck::Deck;
 use crate::error::ModelError;
 use crate::model::Model;
+use crate::solver::{Solver, State};
 use ldem_ae::analyze::{analyze_synthesised, AnalyzeOptions, AnalyzeSummary, Synthesised};
 use ldem_ae::catalogue::{cluster_events, BarEvent, ClusterParams, EventKind, KindFilter};
 use ldem_ae::io::{Channel, WaveformSet};
@@ -109,6 +110,7 @@ fn sources(model: &Model, events: &[BarEvent]) -> Result<Sources> {
             start_s: start,
             duration_s: (e.time_s - start).max(model.time_step),
             force_n: model.ea[b] * model.critical_strain[b],
+            losses: Vec::new(),
         });
         event_of.push(i);
     }
@@ -117,6 +119,60 @@ fn sources(model: &Model, events: &[BarEvent]) -> Result<Sources> {
         bars,
         event_of,
     })
+}
+
+/// The force of bar `b` of `model` in `state`, N (the bilinear law at its current strain).
+fn bar_force(model: &Model, state: &State, b: usize) -> f64 {
+    let [i, j] = model.bar_nodes[b];
+    let (p, q) = (state.x[i as usize], state.x[j as usize]);
+    let l = (0..3).map(|c| (q[c] - p[c]).powi(2)).sum::<f64>().sqrt();
+    let strain = (l - model.l0[b]) / model.l0[b];
+    let (ea, ep, er) = (model.ea[b], model.critical_strain[b], model.limit_strain[b]);
+    crate::material::bilinear_force(strain, state.max_strain[b], ea, ep, er)
+}
+
+/// Fills each rupture's `losses`: the force its bar lost in each sample of `dt` from its
+/// start, as the run had it. The run is repeated (on one process: the same steps, bitwise, as
+/// on any number) up to its last rupture, and each rupturing bar's force read every step from
+/// one step before its damage event to one after its rupture. Returns the steps repeated.
+fn record_losses(model: &Model, src: &mut Sources, dt: f64) -> usize {
+    let h = model.time_step;
+    let window = |r: &Rupture| (r.start_s - h, r.start_s + r.duration_s + h);
+    let mut order: Vec<usize> = (0..src.ruptures.len()).collect();
+    order.sort_by(|&a, &b| src.ruptures[a].start_s.total_cmp(&src.ruptures[b].start_s));
+    let end = src.ruptures.iter().map(|r| window(r).1).fold(0.0, f64::max);
+    let (mut solver, mut state, mut events) = (Solver::new(model), State::new(model), Vec::new());
+    let (mut next, mut active, mut last) = (
+        0usize,
+        Vec::<usize>::new(),
+        vec![f64::NAN; src.ruptures.len()],
+    );
+    let mut steps = 0;
+    while state.time <= end && steps < model.steps as usize {
+        solver.step(&mut state, false, &mut events);
+        events.clear();
+        steps += 1;
+        let t = state.time;
+        while next < order.len() && window(&src.ruptures[order[next]]).0 <= t {
+            active.push(order[next]);
+            next += 1;
+        }
+        active.retain(|&i| window(&src.ruptures[i]).1 >= t);
+        for &i in &active {
+            let r = &mut src.ruptures[i];
+            let f = bar_force(model, &state, src.bars[r.green] as usize);
+            let loss = (last[i] - f).max(0.0);
+            last[i] = f;
+            if loss > 0.0 {
+                let q = ((t - r.start_s) / dt).round().max(0.0) as usize;
+                if r.losses.len() <= q {
+                    r.losses.resize(q + 1, 0.0);
+                }
+                r.losses[q] += loss;
+            }
+        }
+    }
+    steps
 }
 
 /// Each event at its laboratory time, and the clusters' count: a rupture of a cluster at `F`
@@ -194,10 +250,11 @@ pub fn analyze_at_laboratory_time(
     let model = Model::build(&deck)?;
     let events = ldem_ae::io::read_events_csv(&run_dir.join("events.csv"))?;
     let direct = ldem_ae::io::read_waveform_csv(&run_dir.join("sensors.csv"))?;
-    let src = sources(&model, &events)?;
+    let mut src = sources(&model, &events)?;
     let (lab_events, starts, clusters) = laboratory_events(&events, &src, opts, time_scale)?;
     let dt = 1.0 / direct.sample_rate_hz;
     let stride = ((dt / model.time_step).round() as usize).max(1);
+    let source_steps = record_losses(&model, &mut src, dt);
     let length = GreenLength {
         decay_db: GREEN_DECAY_DB,
         max_steps: (GREEN_MAX_S / model.time_step).ceil() as usize,
@@ -264,6 +321,7 @@ pub fn analyze_at_laboratory_time(
         clusters,
         green_function_s: green_len as f64 * dt,
         green_decay_db: GREEN_DECAY_DB,
+        source_steps,
         green_steps: steps,
         green_bytes,
         record_s: samples as f64 * dt,
