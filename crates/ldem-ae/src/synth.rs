@@ -50,8 +50,8 @@ pub fn laboratory_starts(
 
 /// Adds the waves of `ruptures`, starting at `starts` (laboratory s), to `record` (samples every
 /// `dt` s from 0), each through its Green's function `green(r.green)` (sampled every `dt` from
-/// `dt/2`): each sample's loss of force times `g` from that sample on, or without the losses the
-/// box mean of `g` over the rupture's samples, by prefix sums.
+/// `dt/2`): each sample's loss of force times `g` from that sample on ([`EXACT_LOSSES`] says
+/// which), or without the losses the box mean of `g` over the rupture's samples, by prefix sums.
 pub fn add_ruptures<'g>(
     record: &mut [f64],
     dt: f64,
@@ -62,10 +62,6 @@ pub fn add_ruptures<'g>(
     let mut prefix: Vec<f64> = Vec::new();
     for (r, &t0) in ruptures.iter().zip(starts) {
         let g = green(r.green);
-        if !r.losses.is_empty() {
-            add_losses(record, dt, g, &r.losses, t0);
-            continue;
-        }
         prefix.clear();
         prefix.push(0.0);
         let mut acc = 0.0;
@@ -73,28 +69,62 @@ pub fn add_ruptures<'g>(
             acc += *v as f64;
             prefix.push(acc);
         }
-        let width = ((r.duration_s / dt).round() as usize).max(1);
-        let first = (t0 / dt).round() as usize;
-        let scale = r.force_n / width as f64;
-        // sample n sees g over [n − first − width + 1, n − first]
-        let last = (first + g.len() + width).min(record.len());
-        for (n, out) in record.iter_mut().enumerate().take(last).skip(first) {
-            let hi = (n - first + 1).min(g.len());
-            let lo = (n + 1).saturating_sub(first + width).min(g.len());
-            *out += scale * (prefix[hi] - prefix[lo]);
+        if r.losses.is_empty() {
+            let width = ((r.duration_s / dt).round() as usize).max(1);
+            add_box(
+                record,
+                g,
+                &prefix,
+                (t0 / dt).round() as usize,
+                width,
+                r.force_n,
+            );
+        } else {
+            add_losses(record, dt, g, &prefix, &r.losses, t0);
         }
     }
 }
 
-/// Adds to `record` the wave of the force `losses` lost sample by sample from `t0` through `g`.
-fn add_losses(record: &mut [f64], dt: f64, g: &[f32], losses: &[f64], t0: f64) {
+/// The last samples of a rupture's losses sent through its Green's function as they are: its
+/// collapse (a bar keeps most of its force until the last steps of its softening). The losses
+/// before them, a slow softening that radiates little in the band, go as one even loss over
+/// their span: so a rupture costs at most this many passes over its Green's function, however
+/// long it softened.
+pub const EXACT_LOSSES: usize = 32;
+
+/// Adds to `record` the wave of the force `losses` lost sample by sample from `t0` through `g`
+/// (the last [`EXACT_LOSSES`] as they are, the earlier as their sum spread evenly over them).
+fn add_losses(record: &mut [f64], dt: f64, g: &[f32], prefix: &[f64], losses: &[f64], t0: f64) {
     let first = (t0 / dt).round() as usize;
-    for (q, &loss) in losses.iter().enumerate().filter(|(_, l)| **l != 0.0) {
-        let from = first + q;
-        let samples = record.iter_mut().skip(from).take(g.len());
+    let split = losses.len().saturating_sub(EXACT_LOSSES);
+    let early: f64 = losses[..split].iter().sum();
+    if early > 0.0 {
+        add_box(record, g, prefix, first, split, early);
+    }
+    for (q, &loss) in losses
+        .iter()
+        .enumerate()
+        .skip(split)
+        .filter(|(_, l)| **l != 0.0)
+    {
+        let samples = record.iter_mut().skip(first + q).take(g.len());
         for (out, gk) in samples.zip(g) {
             *out += loss * *gk as f64;
         }
+    }
+}
+
+/// Adds `force` lost evenly over `width` samples from sample `first`, through `g` (its prefix
+/// sums `prefix`): at sample `n` the sum of `g` over the `width` samples before it, times
+/// `force / width`.
+fn add_box(record: &mut [f64], g: &[f32], prefix: &[f64], first: usize, width: usize, force: f64) {
+    let width = width.max(1);
+    let scale = force / width as f64;
+    let last = (first + g.len() + width).min(record.len());
+    for (n, out) in record.iter_mut().enumerate().take(last).skip(first) {
+        let hi = (n - first + 1).min(g.len());
+        let lo = (n + 1).saturating_sub(first + width).min(g.len());
+        *out += scale * (prefix[hi] - prefix[lo]);
     }
 }
 
