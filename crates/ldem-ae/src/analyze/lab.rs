@@ -18,7 +18,7 @@ use super::{counting_bound_share, AnalyzeOptions, AnalyzeSummary, SensorSummary,
 use crate::bvalue::{self, WindowB};
 use crate::features::{amplitude_db, hit_features, HitFeatures, EU_V2S};
 use crate::hitevents::{self, HitTime, Located, LocationSummary};
-use crate::rafa::{self, RaAfCounts};
+use crate::rafa;
 use crate::vallen::{pridb, tradb};
 use crate::AeError;
 use ldem_format::LaboratoryTest;
@@ -248,23 +248,12 @@ fn channel_summaries(
             counting_bound_share: counting_bound_share(&times, end_time_s, opts.hdt_s + opts.hlt_s),
             total_energy: own.iter().map(|h| h.f.energy).sum(),
             bvalue: stats,
-            ra_af: count_classes(&own),
+            ra_af: rafa::count_classes(own.iter().map(|h| (h.f.ra, h.f.af_hz)), opts.ra_af_slope),
             bvalue_windows: win.len(),
         });
         all_windows.extend(win.into_iter().map(|w| (name.clone(), w)));
     }
     (summaries, all_windows)
-}
-
-fn count_classes(hits: &[&SensorHit]) -> RaAfCounts {
-    let mut c = RaAfCounts::default();
-    for h in hits {
-        match h.class {
-            rafa::CrackClass::Tensile => c.tensile += 1,
-            rafa::CrackClass::Shear => c.shear += 1,
-        }
-    }
-    c
 }
 
 /// The hit events located from the sensors' positions of `test.sensors` at the options' wave

@@ -144,8 +144,18 @@ fn file_id(values: impl Iterator<Item = f64> + Clone) -> String {
     )
 }
 
-/// Opens `path.tmp` as a new database for writing (an earlier one removed).
-fn create(path: &Path) -> Result<(Connection, std::path::PathBuf), AeError> {
+/// Key and value of a row of a file's global info (`*_globalinfo`).
+type Global = (&'static str, rusqlite::types::Value);
+
+/// Writes the database `path`: a new `path.tmp` (an earlier one removed) with the tables and
+/// views of `schema`, the rows `fill` inserts in one transaction, and the global info it returns
+/// as the rows of `globalinfo`; then renamed over `path`.
+fn write_database(
+    path: &Path,
+    schema: &str,
+    globalinfo: &str,
+    fill: impl FnOnce(&rusqlite::Transaction) -> rusqlite::Result<Vec<Global>>,
+) -> Result<(), AeError> {
     let tmp = path.with_extension(format!(
         "{}.tmp",
         path.extension().and_then(|e| e.to_str()).unwrap_or("")
@@ -154,16 +164,20 @@ fn create(path: &Path) -> Result<(Connection, std::path::PathBuf), AeError> {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(bad(&tmp, e)),
         _ => {}
     }
-    let conn = Connection::open(&tmp).map_err(|e| bad(&tmp, e))?;
+    let e = |e: rusqlite::Error| bad(&tmp, e);
+    let mut conn = Connection::open(&tmp).map_err(e)?;
     conn.execute_batch("pragma journal_mode = off; pragma synchronous = off;")
-        .map_err(|e| bad(&tmp, e))?;
-    Ok((conn, tmp))
-}
-
-/// Closes `conn` and renames `tmp` over `path`.
-fn finish(conn: Connection, tmp: &Path, path: &Path) -> Result<(), AeError> {
-    conn.close().map_err(|(_, e)| bad(tmp, e))?;
-    std::fs::rename(tmp, path).map_err(|e| bad(path, e))
+        .map_err(e)?;
+    conn.execute_batch(schema).map_err(e)?;
+    let tx = conn.transaction().map_err(e)?;
+    let global = fill(&tx).map_err(e)?;
+    let insert = format!("insert into {globalinfo} values (?1, ?2)");
+    for (k, v) in global {
+        tx.execute(&insert, params![k, v]).map_err(e)?;
+    }
+    tx.commit().map_err(e)?;
+    conn.close().map_err(|(_, err)| e(err))?;
+    std::fs::rename(&tmp, path).map_err(|err| bad(path, err))
 }
 
 /// The tables, views and field info of a `.pridb` at `time_base` ticks a second.
@@ -265,57 +279,45 @@ fn write_pridb(
     id: &str,
     hits: &[ExportHit],
 ) -> Result<(), AeError> {
-    let (mut conn, tmp) = create(path)?;
-    let e = |e: rusqlite::Error| bad(&tmp, e);
-    conn.execute_batch(&pridb_schema(info.time_base))
-        .map_err(e)?;
-    let tx = conn.transaction().map_err(e)?;
-    tx.execute("insert into ae_params values (1, 1, 0, 0, 0, 0)", [])
-        .map_err(e)?;
-    for (c, s) in scales {
+    let schema = pridb_schema(info.time_base);
+    write_database(path, &schema, "ae_globalinfo", |tx| {
+        tx.execute("insert into ae_params values (1, 1, 0, 0, 0, 0)", [])?;
+        for (c, s) in scales {
+            tx.execute(
+                "insert into ae_params values (?1, 1, ?2, ?3, ?4, ?5)",
+                params![param_id(*c), c, s.adc_uv, s.adc_te, s.adc_ss],
+            )?;
+        }
+        // a section's start, then the labels, at time 0
+        let mut set_id = 1i64;
         tx.execute(
-            "insert into ae_params values (?1, 1, ?2, ?3, ?4, ?5)",
-            params![param_id(*c), c, s.adc_uv, s.adc_te, s.adc_ss],
-        )
-        .map_err(e)?;
-    }
-    // a section's start, then the labels, at time 0
-    let mut set_id = 1i64;
-    tx.execute(
-        "insert into ae_data (SetID, SetType, Time) values (1, 6, 0)",
-        [],
-    )
-    .map_err(e)?;
-    tx.execute("insert into ae_markers values (1, 1, '')", [])
-        .map_err(e)?;
-    for (k, text) in info.labels.iter().enumerate() {
-        set_id += 1;
-        tx.execute(
-            "insert into ae_data (SetID, SetType, Time) values (?1, 4, 0)",
-            [set_id],
-        )
-        .map_err(e)?;
-        tx.execute(
-            "insert into ae_markers values (?1, ?2, ?3)",
-            params![set_id, k as i64 + 1, text],
-        )
-        .map_err(e)?;
-    }
-    let tick = |t: f64| steps(t, 1.0 / info.time_base);
-    {
-        let mut insert = tx
-            .prepare(
+            "insert into ae_data (SetID, SetType, Time) values (1, 6, 0)",
+            [],
+        )?;
+        tx.execute("insert into ae_markers values (1, 1, '')", [])?;
+        for (k, text) in info.labels.iter().enumerate() {
+            set_id += 1;
+            tx.execute(
+                "insert into ae_data (SetID, SetType, Time) values (?1, 4, 0)",
+                [set_id],
+            )?;
+            tx.execute(
+                "insert into ae_markers values (?1, ?2, ?3)",
+                params![set_id, k as i64 + 1, text],
+            )?;
+        }
+        let tick = |t: f64| steps(t, 1.0 / info.time_base);
+        {
+            let mut insert = tx.prepare(
                 "insert into ae_data (SetID, SetType, Time, Chan, Status, ParamID, Thr, Amp, \
                  RiseT, Dur, Eny, SS, RMS, Counts, TRAI) \
                  values (?1, 2, ?2, ?3, 0, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)",
-            )
-            .map_err(e)?;
-        for h in hits {
-            set_id += 1;
-            let s = scale_of(scales, h.channel);
-            let uv = s.adc_uv * 1e-6;
-            insert
-                .execute(params![
+            )?;
+            for h in hits {
+                set_id += 1;
+                let s = scale_of(scales, h.channel);
+                let uv = s.adc_uv * 1e-6;
+                insert.execute(params![
                     set_id,
                     tick(h.time_s),
                     h.channel,
@@ -329,28 +331,22 @@ fn write_pridb(
                     steps(h.rms_v, 0.0065536 * uv),
                     h.counts as i64,
                     (h.trai > 0).then_some(h.trai),
-                ])
-                .map_err(e)?;
+                ])?;
+            }
         }
-    }
-    let global: [(&str, rusqlite::types::Value); 7] = [
-        ("Version", 1.into()),
-        ("FileStatus", 0.into()),
-        ("TimeBase", (info.time_base as i64).into()),
-        ("WriterID", info.writer.clone().into()),
-        ("FileID", id.to_string().into()),
-        ("ValidSets", set_id.into()),
-        (
-            "TRAI",
-            hits.iter().map(|h| h.trai).max().unwrap_or(0).into(),
-        ),
-    ];
-    for (k, v) in global {
-        tx.execute("insert into ae_globalinfo values (?1, ?2)", params![k, v])
-            .map_err(e)?;
-    }
-    tx.commit().map_err(e)?;
-    finish(conn, &tmp, path)
+        Ok(vec![
+            ("Version", 1.into()),
+            ("FileStatus", 0.into()),
+            ("TimeBase", (info.time_base as i64).into()),
+            ("WriterID", info.writer.clone().into()),
+            ("FileID", id.to_string().into()),
+            ("ValidSets", set_id.into()),
+            (
+                "TRAI",
+                hits.iter().map(|h| h.trai).max().unwrap_or(0).into(),
+            ),
+        ])
+    })
 }
 
 /// The `TR_mV` of record `r`: its largest |sample| / 32 767, in mV (1 for a silent record).
@@ -383,44 +379,33 @@ fn write_tradb(
     reference: &str,
     records: &[ExportRecord],
 ) -> Result<(), AeError> {
-    let (mut conn, tmp) = create(path)?;
-    let e = |e: rusqlite::Error| bad(&tmp, e);
-    conn.execute_batch(&tradb_schema(info.time_base))
-        .map_err(e)?;
-    let tx = conn.transaction().map_err(e)?;
-    tx.execute("insert into tr_params values (1, 1, 0, 0, 0)", [])
-        .map_err(e)?;
-    {
-        // each record its own range: its largest sample is ±32 767
-        let mut param = tx
-            .prepare("insert into tr_params values (?1, 1, ?2, ?3, ?4)")
-            .map_err(e)?;
-        for (k, r) in records.iter().enumerate() {
-            let s = scale_of(scales, r.channel);
-            param
-                .execute(params![k as i64 + 2, r.channel, s.adc_uv, tr_mv(r)])
-                .map_err(e)?;
+    let schema = tradb_schema(info.time_base);
+    write_database(path, &schema, "tr_globalinfo", |tx| {
+        tx.execute("insert into tr_params values (1, 1, 0, 0, 0)", [])?;
+        {
+            // each record its own range: its largest sample is ±32 767
+            let mut param = tx.prepare("insert into tr_params values (?1, 1, ?2, ?3, ?4)")?;
+            for (k, r) in records.iter().enumerate() {
+                let s = scale_of(scales, r.channel);
+                param.execute(params![k as i64 + 2, r.channel, s.adc_uv, tr_mv(r)])?;
+            }
         }
-    }
-    {
-        let mut insert = tx
-            .prepare(
+        {
+            let mut insert = tx.prepare(
                 "insert into tr_data (SetID, Time, TRAI, Status, ParamID, Chan, Pretrigger, \
                  Thr, SampleRate, Samples, DataFormat, Data) \
                  values (?1, ?2, ?3, 0, ?4, ?5, ?6, ?7, ?8, ?9, 0, ?10)",
-            )
-            .map_err(e)?;
-        for (k, r) in records.iter().enumerate() {
-            let s = scale_of(scales, r.channel);
-            let step_v = tr_mv(r) * 1e-3;
-            let data: Vec<u8> = (r.samples_v.iter())
-                .flat_map(|v| {
-                    let q = (v / step_v).round().clamp(-32767.0, 32767.0) as i16;
-                    q.to_le_bytes()
-                })
-                .collect();
-            insert
-                .execute(params![
+            )?;
+            for (k, r) in records.iter().enumerate() {
+                let s = scale_of(scales, r.channel);
+                let step_v = tr_mv(r) * 1e-3;
+                let data: Vec<u8> = (r.samples_v.iter())
+                    .flat_map(|v| {
+                        let q = (v / step_v).round().clamp(-32767.0, 32767.0) as i16;
+                        q.to_le_bytes()
+                    })
+                    .collect();
+                insert.execute(params![
                     k as i64 + 1,
                     steps(r.time_s, 1.0 / info.time_base),
                     r.trai,
@@ -431,32 +416,26 @@ fn write_tradb(
                     r.samplerate_hz.round() as i64,
                     r.samples_v.len() as i64,
                     data,
-                ])
-                .map_err(e)?;
+                ])?;
+            }
         }
-    }
-    let own = file_id((records.iter()).flat_map(|r| {
-        let first = r.samples_v.first().copied().unwrap_or(0.0);
-        [r.time_s, r.trai as f64, r.samples_v.len() as f64, first]
-    }));
-    let global: [(&str, rusqlite::types::Value); 9] = [
-        ("Version", 1.into()),
-        ("FileStatus", 0.into()),
-        ("TimeBase", (info.time_base as i64).into()),
-        ("BytesPerSample", 2.into()),
-        ("WriterID", info.writer.clone().into()),
-        ("FileID", own.into()),
-        ("ReferenceID", reference.to_string().into()),
-        ("ValidSets", (records.len() as i64).into()),
-        (
-            "TRAI",
-            records.iter().map(|r| r.trai).max().unwrap_or(0).into(),
-        ),
-    ];
-    for (k, v) in global {
-        tx.execute("insert into tr_globalinfo values (?1, ?2)", params![k, v])
-            .map_err(e)?;
-    }
-    tx.commit().map_err(e)?;
-    finish(conn, &tmp, path)
+        let own = file_id((records.iter()).flat_map(|r| {
+            let first = r.samples_v.first().copied().unwrap_or(0.0);
+            [r.time_s, r.trai as f64, r.samples_v.len() as f64, first]
+        }));
+        Ok(vec![
+            ("Version", 1.into()),
+            ("FileStatus", 0.into()),
+            ("TimeBase", (info.time_base as i64).into()),
+            ("BytesPerSample", 2.into()),
+            ("WriterID", info.writer.clone().into()),
+            ("FileID", own.into()),
+            ("ReferenceID", reference.to_string().into()),
+            ("ValidSets", (records.len() as i64).into()),
+            (
+                "TRAI",
+                records.iter().map(|r| r.trai).max().unwrap_or(0).into(),
+            ),
+        ])
+    })
 }
